@@ -1,0 +1,109 @@
+"""Command line: ``periodic-ocp run [PROBLEM] --out DIR`` and ``periodic-ocp modes PROBLEM --out DIR``.
+
+Exit status: 0 success; 2 a bad problem file or bad arguments (one line on stderr naming the key);
+3 a solver that did not converge (status, iterations and residual on stderr).
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+import time
+from pathlib import Path
+
+from .config import ConfigError, Table, load_problem, problem_from_dict
+
+#: study kind -> "module:function"; each function is ``run(problem: Table, out: Path, log) -> dict``.
+STUDIES = {
+    "isolator": "periodic_ocp.studies.isolator:run",
+    "modes": "periodic_ocp.studies.modes:run",
+    "rotor": "periodic_ocp.studies.rotor:run",
+}
+
+
+def default_problem() -> Table:
+    """The built-in default problem: the Ch. 9 semi-active isolator study."""
+    from .studies.isolator import default_problem_dict
+
+    return problem_from_dict(default_problem_dict(), "<built-in default: ch9 isolator>")
+
+
+def _runner(kind: str):
+    module, func = STUDIES[kind].split(":")
+    return getattr(importlib.import_module(module), func)
+
+
+def _kind(problem: Table, allowed) -> str:
+    return problem.str("kind", choices=allowed)
+
+
+def _write_summary(out: Path, summary: dict) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "summary.json"
+    path.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    return path
+
+
+def _json_default(obj):
+    import numpy as np
+
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def _log(msg: str) -> None:
+    print(msg, flush=True)
+
+
+def _run(problem: Table, out: Path, kind: str) -> int:
+    t0 = time.perf_counter()
+    summary = _runner(kind)(problem, out, _log)
+    summary.setdefault("kind", kind)
+    summary.setdefault("problem", problem.source)
+    summary["wall_time_total_s"] = time.perf_counter() - t0
+    path = _write_summary(out, summary)
+    _log(f"wrote {path}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="periodic-ocp", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    p_run = sub.add_parser("run", help="solve a problem file (default: the built-in Ch. 9 isolator study)")
+    p_run.add_argument("problem", nargs="?", help="TOML problem file")
+    p_run.add_argument("--out", default="results/run", help="output directory (default: results/run)")
+    p_modes = sub.add_parser("modes", help="rotating natural frequencies and mode shapes of a blade")
+    p_modes.add_argument("problem", help="TOML problem file with a [blade] description")
+    p_modes.add_argument("--out", default="results/modes", help="output directory (default: results/modes)")
+    args = parser.parse_args(argv)
+
+    from .core.solver import SolveError
+
+    try:
+        if args.command == "run":
+            problem = load_problem(args.problem) if args.problem else default_problem()
+            kind = _kind(problem, [k for k in STUDIES])
+            return _run(problem, Path(args.out), kind)
+        problem = load_problem(args.problem)
+        if "kind" in problem:
+            _kind(problem, ["modes", "rotor"])
+        return _run(problem, Path(args.out), "modes")
+    except ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except SolveError as exc:
+        print(f"solver failed: {exc}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
