@@ -1,0 +1,553 @@
+"""The periodic optimal-control NLP: collocation, Fourier accumulators, controls, parameters.
+
+A :class:`PeriodicOCP` is declared from
+
+* an implicit residual ``r(t, x, x', u, p) = 0`` (a CasADi ``Function``, SX-expandable), so that
+  second-order systems ``M q'' + C(t) q' + K(t) q = F`` need no mass-matrix inverse;
+* optional outputs ``y(t, x, x', u, p)`` whose Fourier coefficients are wanted (hub loads, the
+  support force …) — registered with :meth:`PeriodicOCP.add_harmonics`;
+* controls (:mod:`periodic_ocp.core.controls`), linear in their decision variables;
+* global parameters (trim, inflow …) with bounds;
+* an objective and constraints written on a :class:`Symbols` object (harmonic coefficients,
+  parameters, control variables);
+* path constraints ``g(t, x, x', u, p)`` imposed at every collocation point.
+
+Transcription (research/ocp_anchors.md §4.2, §8): the per-element residuals, end value and Fourier
+contributions are one SX ``Function`` mapped over the elements; periodicity is folded into the last
+continuity equation; Fourier coefficients are lifted as running-sum accumulator variables (banded
+Jacobian, sparse Hessian); ``nlpsol(..., expand=True)``.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+
+from .collocation import CollocationGrid
+from .controls import FreeControl, HarmonicControl
+from .fourier import FourierProjection, coefficient_labels, n_coefficients
+from .solver import IpoptOptions, NlpSolver, SolveError, SolverStats, as_column
+
+__all__ = ["Parameter", "PeriodicOCP", "Symbols", "Solution"]
+
+
+@dataclass
+class Parameter:
+    """A global decision variable (vector) of the periodic problem."""
+
+    name: str
+    size: int = 1
+    lower: float | np.ndarray = -np.inf
+    upper: float | np.ndarray = np.inf
+    initial: float | np.ndarray = 0.0
+
+
+@dataclass
+class _Harmonics:
+    name: str
+    outputs: list
+    harmonics: list
+    projection: FourierProjection
+    offset: int  # into the accumulator vector
+
+    @property
+    def size(self) -> int:
+        return len(self.outputs) * self.projection.n_coef
+
+
+@dataclass
+class _Constraint:
+    name: str
+    fn: Callable
+    lower: object
+    upper: object
+    size: int = 0
+
+
+@dataclass
+class _PathConstraint:
+    name: str
+    fn: ca.Function
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+class Symbols:
+    """Symbolic quantities available to objectives and constraints.
+
+    ``coef[name]`` is a (n_outputs, n_coef) matrix of Fourier coefficients of a registered harmonic
+    set; ``p[name]`` a parameter; ``c[name]`` the decision variables of a control; ``X0``/``Xc`` the
+    element-start and collocation states.
+    """
+
+    def __init__(self):
+        self.coef: dict[str, ca.MX] = {}
+        self.p: dict[str, ca.MX] = {}
+        self.c: dict[str, ca.MX] = {}
+        self.X0 = None
+        self.Xc = None
+
+
+class PeriodicOCP:
+    """Periodic boundary-value / optimal-control problem on one period.
+
+    Parameters
+    ----------
+    grid : CollocationGrid
+    n_states : int
+    residual : casadi.Function
+        ``(t, x, xdot, u, p) -> r`` with ``r`` of size ``n_states``.
+    controls : list of HarmonicControl / FreeControl
+        In the order of ``u``.
+    params : list of Parameter
+        In the order of ``p`` (concatenated).
+    outputs : casadi.Function, optional
+        ``(t, x, xdot, u, p) -> y``.
+    output_names : list of str, optional
+    name : str
+    """
+
+    def __init__(self, grid: CollocationGrid, n_states: int, residual: ca.Function, *,
+                 controls=(), params=(), outputs: ca.Function | None = None,
+                 output_names=None, name: str = "periodic_ocp"):
+        self.grid = grid
+        self.nx = int(n_states)
+        self.residual = residual
+        self.controls = list(controls)
+        for c in self.controls:
+            if isinstance(c, FreeControl):
+                c.bind(grid)
+        names = [c.name for c in self.controls]
+        if len(set(names)) != len(names):
+            raise ValueError(f"control names must be distinct: {names}")
+        self.params = list(params)
+        self.np = int(sum(p.size for p in self.params))
+        self.nu = len(self.controls)
+        self.outputs = outputs
+        self.ny = 0 if outputs is None else int(outputs.size1_out(0))
+        self.output_names = list(output_names) if output_names else [f"y{i}" for i in range(self.ny)]
+        self.name = name
+        self._harm: list[_Harmonics] = []
+        self._constraints: list[_Constraint] = []
+        self._path: list[_PathConstraint] = []
+        self._objective: Callable | None = None
+        self._built = None
+        self._check_signature()
+
+    # -- declaration -----------------------------------------------------------------------
+    def _check_signature(self):
+        f = self.residual
+        if f.n_in() != 5:
+            raise ValueError("residual must take (t, x, xdot, u, p)")
+        sizes = [f.size1_in(i) * f.size2_in(i) for i in range(5)]
+        expect = [1, self.nx, self.nx, self.nu, self.np]
+        for what, s, e in zip(("t", "x", "xdot", "u", "p"), sizes, expect):
+            if s != e and not (e == 0 and s <= 1):
+                raise ValueError(f"residual input {what!r} has size {s}, expected {e}")
+        if f.size1_out(0) * f.size2_out(0) != self.nx:
+            raise ValueError(f"residual output has size {f.size1_out(0)}, expected {self.nx}")
+
+    def _output_index(self, o) -> int:
+        if isinstance(o, str):
+            if o not in self.output_names:
+                raise ValueError(f"unknown output {o!r}; have {self.output_names}")
+            return self.output_names.index(o)
+        if not 0 <= int(o) < self.ny:
+            raise ValueError(f"output index {o} out of range 0..{self.ny - 1}")
+        return int(o)
+
+    def add_harmonics(self, name: str, harmonics, outputs=None, exact: bool = True) -> None:
+        """Lift the Fourier coefficients of ``outputs`` (names or indices; default all) for use as
+        ``sym.coef[name]`` (rows: outputs, columns: :func:`coefficient_labels` of ``harmonics``)."""
+        if self.outputs is None:
+            raise ValueError("add_harmonics needs an outputs function")
+        idx = [self._output_index(o) for o in (outputs if outputs is not None else range(self.ny))]
+        offset = sum(h.size for h in self._harm)
+        proj = FourierProjection(self.grid, harmonics, exact=exact)
+        self._harm.append(_Harmonics(name, idx, list(harmonics), proj, offset))
+        self._built = None
+
+    def set_objective(self, fn: Callable[[Symbols], ca.MX]) -> None:
+        """``fn(sym) -> scalar``; default is 0 (a pure periodic response / feasibility problem)."""
+        self._objective = fn
+        self._built = None
+
+    def add_constraint(self, name: str, fn: Callable[[Symbols], ca.MX], lower=0.0, upper=0.0) -> None:
+        """``lower ≤ fn(sym) ≤ upper`` (a named group; groups can be switched off per solve)."""
+        self._constraints.append(_Constraint(name, fn, lower, upper))
+        self._built = None
+
+    def add_path_constraint(self, name: str, fn: ca.Function, lower, upper) -> None:
+        """``lower ≤ fn(t, x, xdot, u, p) ≤ upper`` at every collocation point."""
+        n = fn.size1_out(0)
+        self._path.append(_PathConstraint(name, fn, as_column(lower, n, name), as_column(upper, n, name)))
+        self._built = None
+
+    # -- transcription ---------------------------------------------------------------------
+    def _element_function(self) -> ca.Function:
+        g, nx, nu, npar = self.grid, self.nx, self.nu, self.np
+        d = g.degree
+        tk = ca.SX.sym("tk")
+        z = ca.SX.sym("z", nx * (d + 1))
+        U = ca.SX.sym("U", nu * d)
+        p = ca.SX.sym("p", npar)
+        nW = sum(h.projection.n_coef * d for h in self._harm)
+        W = ca.SX.sym("W", nW)
+        Z = ca.reshape(z, nx, d + 1)
+        Um = ca.reshape(U, nu, d) if nu else ca.SX(0, d)
+        res, ys, paths = [], [], []
+        for j in range(d):
+            t = tk + g.h * g.tau[j]
+            x = Z[:, j + 1]
+            xdot = ca.mtimes(Z, ca.DM(g.C[:, j])) / g.h
+            u = Um[:, j]
+            res.append(self.residual(t, x, xdot, u, p))
+            if self.outputs is not None:
+                ys.append(self.outputs(t, x, xdot, u, p))
+            for pc in self._path:
+                paths.append(pc.fn(t, x, xdot, u, p))
+        xend = ca.mtimes(Z, ca.DM(g.D))
+        contrib = []
+        woff = 0
+        if self._harm:
+            Y = ca.horzcat(*ys)  # (ny, d)
+            for h in self._harm:
+                nc = h.projection.n_coef
+                Wk = ca.reshape(W[woff:woff + nc * d], nc, d)
+                woff += nc * d
+                Yh = ca.vertcat(*[Y[i, :] for i in h.outputs])  # (n_out, d)
+                contrib.append(ca.vec(ca.mtimes(Yh, Wk.T)))
+        return ca.Function(
+            "element", [tk, z, U, p, W],
+            [ca.vertcat(*res), xend, ca.vertcat(*contrib) if contrib else ca.SX(0, 1),
+             ca.vertcat(*paths) if paths else ca.SX(0, 1)],
+            ["tk", "z", "U", "p", "W"], ["res", "xend", "contrib", "path"])
+
+    def _weights_per_element(self) -> np.ndarray:
+        """Projection weights of all harmonic sets, one column per element, (nW, N).
+
+        Each set's (n_coef, d) block is flattened column-major, as the element function reshapes it.
+        """
+        g = self.grid
+        if not self._harm:
+            return np.zeros((0, g.n_elements))
+        cols = [np.concatenate([h.projection.element_node_weights()[k].ravel(order="F") for h in self._harm])
+                for k in range(g.n_elements)]
+        return np.stack(cols, axis=1)
+
+    def build(self) -> None:
+        """Transcribe to an NLP (done automatically by :meth:`solve`)."""
+        t0 = time.perf_counter()
+        g, nx, nu = self.grid, self.nx, self.nu
+        N, d = g.n_elements, g.degree
+        X0 = ca.MX.sym("X0", nx, N)
+        Xc = ca.MX.sym("Xc", nx, N * d)
+        nA = sum(h.size for h in self._harm)
+        A = ca.MX.sym("A", nA, N)
+        P = [ca.MX.sym(p.name, p.size) for p in self.params]
+        Cv = [ca.MX.sym(c.name, c.n_params) for c in self.controls]
+        pvec = ca.vertcat(*P) if P else ca.MX(0, 1)
+
+        # controls at the nodes, linear in their variables
+        Urows = [ca.mtimes(ca.DM(c.node_matrix(g)), cv).T for c, cv in zip(self.controls, Cv)]
+        Unodes = ca.vertcat(*Urows) if Urows else ca.MX(0, N * d)
+
+        elem = self._element_function().map(N)
+        Zall = ca.vertcat(X0, ca.reshape(Xc, nx * d, N))
+        Uall = ca.reshape(Unodes, nu * d, N) if nu else ca.MX(0, N)
+        Wall = ca.DM(self._weights_per_element())
+        res, xend, contrib, path = elem(ca.DM(g.t_start).T, Zall, Uall, pvec, Wall)
+
+        groups = []  # (name, expr, lb, ub)
+        groups.append(("collocation", ca.vec(res), 0.0, 0.0))
+        groups.append(("continuity", ca.vec(xend - ca.horzcat(X0[:, 1:], X0[:, 0])), 0.0, 0.0))
+        if nA:
+            Aprev = ca.horzcat(ca.MX.zeros(nA, 1), A[:, :-1])
+            groups.append(("fourier", ca.vec(A - Aprev - contrib), 0.0, 0.0))
+        for c, cv in zip(self.controls, Cv):
+            pc = c.path_constraint(g)
+            if pc is not None:
+                G, lb, ub = pc
+                groups.append((f"path:{c.name}", ca.mtimes(ca.DM(G), cv), lb, ub))
+        if self._path:
+            npc = sum(pc.fn.size1_out(0) for pc in self._path)
+            lb = np.tile(np.concatenate([pc.lower for pc in self._path]), N * d)
+            ub = np.tile(np.concatenate([pc.upper for pc in self._path]), N * d)
+            groups.append(("path", ca.vec(path), lb, ub))
+
+        sym = Symbols()
+        sym.X0, sym.Xc = X0, Xc
+        for h in self._harm:
+            block = A[h.offset:h.offset + h.size, N - 1]
+            sym.coef[h.name] = ca.reshape(block, len(h.outputs), h.projection.n_coef)
+        sym.p = {p.name: s for p, s in zip(self.params, P)}
+        sym.c = {c.name: s for c, s in zip(self.controls, Cv)}
+        for con in self._constraints:
+            expr = ca.vec(con.fn(sym))
+            con.size = expr.size1()
+            groups.append((f"user:{con.name}", expr, as_column(con.lower, con.size, con.name),
+                           as_column(con.upper, con.size, con.name)))
+
+        f = self._objective(sym) if self._objective is not None else ca.MX(0)
+        w_parts = [ca.vec(X0), ca.vec(Xc), ca.vec(A)] + P + Cv
+        w = ca.vertcat(*w_parts)
+        gexpr = ca.vertcat(*[e for _, e, _, _ in groups])
+        slices, off = {}, 0
+        lbg, ubg = [], []
+        for nm, e, lb, ub in groups:
+            n = e.size1()
+            slices[nm] = slice(off, off + n)
+            lbg.append(as_column(lb, n, nm))
+            ubg.append(as_column(ub, n, nm))
+            off += n
+        # variable layout
+        wsl, off = {}, 0
+        for nm, part in zip(["X0", "Xc", "A"] + [f"p:{p.name}" for p in self.params]
+                            + [f"c:{c.name}" for c in self.controls], w_parts):
+            n = part.numel()
+            wsl[nm] = slice(off, off + n)
+            off += n
+        lbx = np.full(off, -np.inf)
+        ubx = np.full(off, np.inf)
+        for p in self.params:
+            lbx[wsl[f"p:{p.name}"]] = as_column(p.lower, p.size, p.name)
+            ubx[wsl[f"p:{p.name}"]] = as_column(p.upper, p.size, p.name)
+        for c in self.controls:
+            lo, hi = c.param_bounds()
+            lbx[wsl[f"c:{c.name}"]] = lo
+            ubx[wsl[f"c:{c.name}"]] = hi
+        self._built = dict(
+            solver=None, nlp={"x": w, "f": f, "g": gexpr}, lbx=lbx, ubx=ubx,
+            lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), gsl=slices, wsl=wsl, nA=nA,
+            transcription_time_s=time.perf_counter() - t0)
+
+    # -- solving ---------------------------------------------------------------------------
+    def _initial_w(self, initial) -> np.ndarray:
+        b = self._built
+        g, nx = self.grid, self.nx
+        w = np.zeros(b["lbx"].size)
+        for p in self.params:
+            w[b["wsl"][f"p:{p.name}"]] = as_column(p.initial, p.size, p.name)
+        for c in self.controls:
+            w[b["wsl"][f"c:{c.name}"]] = c.initial
+        if initial is None:
+            return w
+        if isinstance(initial, Solution):
+            same = initial.grid == g and initial._w is not None and initial._w.size == w.size
+            if same:
+                return initial._w.copy()
+            X0 = initial.x(g.t_start)
+            Xc = initial.x(g.t_nodes)
+            for p in self.params:
+                if p.name in initial.params:
+                    w[b["wsl"][f"p:{p.name}"]] = initial.params[p.name]
+            for c in self.controls:
+                if c.name in initial.controls and isinstance(c, HarmonicControl):
+                    w[b["wsl"][f"c:{c.name}"]] = initial.controls[c.name]
+        elif callable(initial):
+            X0 = np.stack([np.asarray(initial(t), float).ravel() for t in g.t_start], axis=1)
+            Xc = np.stack([np.asarray(initial(t), float).ravel() for t in g.t_nodes], axis=1)
+        else:
+            raise TypeError("initial must be None, a Solution or a callable t -> x")
+        w[b["wsl"]["X0"]] = X0.ravel(order="F")
+        w[b["wsl"]["Xc"]] = Xc.ravel(order="F")
+        return w
+
+    def solve(self, *, initial=None, fix_params: dict | None = None, fix_controls: dict | None = None,
+              disable: tuple = (), options: IpoptOptions | None = None, warm_multipliers: bool = False,
+              path_tol: float = 1e-7) -> "Solution":
+        """Solve the NLP and return a :class:`Solution` (or raise :class:`SolveError`).
+
+        Parameters
+        ----------
+        initial : Solution, callable or None
+            Warm start: a previous solution (same grid: the whole primal vector; otherwise its
+            interpolated states) or ``t -> x``.
+        fix_params, fix_controls : dict
+            Values that hold the named parameters / control variables fixed (e.g. frozen trim, or the
+            inputs of a T-matrix perturbation); a problem with everything fixed but the states is the
+            square periodic-response solve.
+        disable : tuple of str
+            Names of constraint groups (``add_constraint``) to switch off, e.g. the trim equations
+            when the trim is fixed.
+        options : IpoptOptions
+        warm_multipliers : bool
+            Also reuse the multipliers of ``initial`` (IPOPT warm-start mode).
+        path_tol : float
+            Allowed violation of a control's path bound on a dense check grid (IPOPT itself relaxes
+            bounds by ~1e-8, its ``bound_relax_factor``); a worse violation raises SolveError.
+        """
+        if self._built is None:
+            self.build()
+        b = self._built
+        options = options or IpoptOptions()
+        key = repr(options)
+        if b["solver"] is None or b.get("solver_key") != key:
+            b["solver"] = NlpSolver(b["nlp"], options, self.name)
+            b["solver_key"] = key
+        lbx, ubx = b["lbx"].copy(), b["ubx"].copy()
+        lbg, ubg = b["lbg"].copy(), b["ubg"].copy()
+        w0 = self._initial_w(initial)
+        for name, val in (fix_params or {}).items():
+            sl = b["wsl"].get(f"p:{name}")
+            if sl is None:
+                raise KeyError(f"unknown parameter {name!r}")
+            v = as_column(val, sl.stop - sl.start, name)
+            lbx[sl] = ubx[sl] = w0[sl] = v
+        for name, val in (fix_controls or {}).items():
+            sl = b["wsl"].get(f"c:{name}")
+            if sl is None:
+                raise KeyError(f"unknown control {name!r}")
+            v = as_column(val, sl.stop - sl.start, name)
+            lbx[sl] = ubx[sl] = w0[sl] = v
+        for name in disable:
+            sl = b["gsl"].get(f"user:{name}")
+            if sl is None:
+                raise KeyError(f"unknown constraint group {name!r}")
+            lbg[sl], ubg[sl] = -np.inf, np.inf
+        w0 = np.clip(w0, lbx, ubx)
+        lam_x0 = lam_g0 = None
+        if warm_multipliers and isinstance(initial, Solution) and initial._lam_g is not None \
+                and initial._lam_g.size == lbg.size and initial._w.size == w0.size:
+            lam_x0, lam_g0 = initial._lam_x, initial._lam_g
+        res, stats = b["solver"].solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0)
+        sol = self._solution(res, stats)
+        worst = max([c.max_violation(sol.controls[c.name], self.grid.period)
+                     for c in self.controls if c.bounded] + [0.0])
+        if worst > path_tol:
+            bad = SolverStats(**{**stats.to_dict(), "status": f"Path_Bound_Violated({worst:.2e})",
+                                 "success": False})
+            raise SolveError(f"{self.name}: control bound violated between samples", bad)
+        return sol
+
+    def sensitivity(self, sol: "Solution", of: str, wrt, implicit_params=(), constraints=()) -> np.ndarray:
+        """Exact derivative of a harmonic set with respect to control variables / parameters.
+
+        By the implicit-function theorem on the periodic solution: the unknowns are the states, the
+        Fourier accumulators and the ``implicit_params`` (e.g. trim, held by the ``constraints``
+        groups, e.g. the trim equations); ``wrt`` names controls or parameters that are varied.
+        Returns ``d coef[of] / d wrt`` of shape (n_outputs, n_coef, n_wrt) — the analytical
+        T-matrix of the seeds' controller (Eq. 3.3, 9.6).
+        """
+        if self._built is None:
+            self.build()
+        b = self._built
+        if "jac_g" not in b:
+            b["jac_g"] = ca.Function("jac_g", [b["nlp"]["x"]], [ca.jacobian(b["nlp"]["g"], b["nlp"]["x"])])
+        from scipy.sparse import csc_matrix
+        from scipy.sparse.linalg import splu
+
+        Jdm = b["jac_g"](sol._w)
+        r, c = Jdm.sparsity().get_triplet()
+        J = csc_matrix((np.array(Jdm.nonzeros()), (r, c)), shape=Jdm.shape)
+        wsl, gsl = b["wsl"], b["gsl"]
+
+        def idx(sl):
+            return np.arange(sl.start, sl.stop)
+
+        def var(name):
+            for key in (f"c:{name}", f"p:{name}"):
+                if key in wsl:
+                    return idx(wsl[key])
+            raise KeyError(f"unknown control or parameter {name!r}")
+
+        dep = np.concatenate([idx(wsl["X0"]), idx(wsl["Xc"]), idx(wsl["A"])]
+                             + [idx(wsl[f"p:{p}"]) for p in implicit_params])
+        ind = np.concatenate([var(n) for n in wrt])
+        rows = np.concatenate([idx(gsl[k]) for k in ("collocation", "continuity", "fourier") if k in gsl]
+                              + [idx(gsl[f"user:{k}"]) for k in constraints])
+        if rows.size != dep.size:
+            raise ValueError(f"sensitivity system is not square: {rows.size} equations, {dep.size} unknowns")
+        Jd = J[rows][:, dep].tocsc()
+        Ji = J[rows][:, ind].toarray()
+        dW = -splu(Jd).solve(Ji)
+        h = next(h for h in self._harm if h.name == of)
+        N = self.grid.n_elements
+        nA = b["nA"]
+        a_start = wsl["A"].start
+        # accumulator layout: A is (nA, N) column-major; final column N-1
+        pos = {v: i for i, v in enumerate(dep)}
+        sel = [pos[a_start + (N - 1) * nA + h.offset + i] for i in range(h.size)]
+        return dW[sel].reshape(len(h.outputs), h.projection.n_coef, -1, order="F")
+
+    def _solution(self, res, stats: SolverStats) -> "Solution":
+        b = self._built
+        w = np.array(res["x"]).ravel()
+        g, nx, N = self.grid, self.nx, self.grid.n_elements
+        X0 = w[b["wsl"]["X0"]].reshape(nx, N, order="F")
+        Xc = w[b["wsl"]["Xc"]].reshape(nx, N * g.degree, order="F")
+        A = w[b["wsl"]["A"]].reshape(b["nA"], N, order="F") if b["nA"] else np.zeros((0, N))
+        coef = {h.name: A[h.offset:h.offset + h.size, -1].reshape(len(h.outputs), -1, order="F")
+                for h in self._harm}
+        params = {p.name: w[b["wsl"][f"p:{p.name}"]].copy() for p in self.params}
+        controls = {c.name: w[b["wsl"][f"c:{c.name}"]].copy() for c in self.controls}
+        return Solution(problem=self, grid=g, X0=X0, Xc=Xc, params=params, controls=controls,
+                        coef=coef, objective=float(res["f"]), stats=stats, _w=w,
+                        _lam_x=np.array(res["lam_x"]).ravel(), _lam_g=np.array(res["lam_g"]).ravel())
+
+
+@dataclass
+class Solution:
+    """A converged periodic solution.
+
+    Attributes
+    ----------
+    X0, Xc : ndarray
+        Element-start states (nx, N) and collocation states (nx, N d).
+    params, controls : dict of ndarray
+        Parameter values and control decision variables.
+    coef : dict of ndarray
+        Lifted Fourier coefficients of the registered harmonic sets, (n_outputs, n_coef).
+    objective : float
+    stats : SolverStats
+    """
+
+    problem: PeriodicOCP
+    grid: CollocationGrid
+    X0: np.ndarray
+    Xc: np.ndarray
+    params: dict
+    controls: dict
+    coef: dict
+    objective: float
+    stats: SolverStats
+    _w: np.ndarray | None = field(default=None, repr=False)
+    _lam_x: np.ndarray | None = field(default=None, repr=False)
+    _lam_g: np.ndarray | None = field(default=None, repr=False)
+
+    def x(self, t) -> np.ndarray:
+        """States at times ``t`` (nx, len(t)) from the collocation polynomials."""
+        return self.grid.interpolate(self.X0, self.Xc, t)
+
+    def xdot(self, t) -> np.ndarray:
+        return self.grid.interpolate(self.X0, self.Xc, t, derivative=True)
+
+    def u(self, t) -> np.ndarray:
+        """Controls at times ``t`` (nu, len(t))."""
+        t = np.atleast_1d(t)
+        rows = [c.evaluate(self.controls[c.name], t, self.grid.period) for c in self.problem.controls]
+        return np.stack(rows) if rows else np.zeros((0, t.size))
+
+    @property
+    def p(self) -> np.ndarray:
+        vals = [np.atleast_1d(self.params[p.name]) for p in self.problem.params]
+        return np.concatenate(vals) if vals else np.zeros(0)
+
+    def y(self, t) -> np.ndarray:
+        """Outputs at times ``t`` (ny, len(t)), from the polynomial states and their derivatives."""
+        pb = self.problem
+        if pb.outputs is None:
+            raise ValueError("problem has no outputs")
+        t = np.atleast_1d(np.asarray(t, float))
+        f = pb.outputs.map(t.size)
+        out = f(ca.DM(t).T, self.x(t), self.xdot(t), self.u(t) if pb.nu else ca.DM(0, t.size),
+                ca.repmat(ca.DM(self.p), 1, t.size))
+        return np.array(out)
+
+    def harmonics(self, name: str) -> tuple[np.ndarray, list]:
+        """Coefficients of a registered harmonic set and their labels."""
+        h = next(h for h in self.problem._harm if h.name == name)
+        return self.coef[name], coefficient_labels(h.harmonics)

@@ -1,0 +1,184 @@
+"""IPOPT through CasADi ``nlpsol``: options, statistics, and a clear error on non-convergence.
+
+Rules from DESIGN.md / research/ocp_anchors.md §4.2: always ``expand=True`` (SX virtual machine);
+MUMPS and SPRAL both ship with the CasADi wheel, neither is uniformly better (MUMPS can be
+pathologically slow on Legendre grids), so the linear solver is an option and a failed solve is
+retried once with the other one; HSL solvers are used only when ``ipopt.hsllib`` is given.
+A solve that ends in any status but ``Solve_Succeeded`` (or, when allowed,
+``Solved_To_Acceptable_Level``) raises :class:`SolveError` with status, iterations and residuals.
+"""
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass, field, asdict
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["IpoptOptions", "SolverStats", "SolveError", "NlpSolver"]
+
+LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma86", "ma97")
+
+
+@dataclass
+class IpoptOptions:
+    """The IPOPT settings a study may change (everything else is IPOPT's default).
+
+    Attributes
+    ----------
+    linear_solver : str
+        ``"mumps"`` or ``"spral"`` (in the wheel); HSL names need ``hsllib``.
+    tol : float
+        IPOPT's overall NLP tolerance (on the scaled problem).
+    max_iter : int
+    print_level : int
+        0 (silent) … 5 (IPOPT default).
+    accept_acceptable : bool
+        Treat ``Solved_To_Acceptable_Level`` as converged (it is reported either way).
+    fallback : bool
+        Retry a failed solve once with the other of MUMPS/SPRAL.
+    hsllib : str or None
+        Path of a licensed ``libcoinhsl.so``; default from ``$PERIODIC_OCP_HSLLIB``.
+    extra : dict
+        Raw ``ipopt.*`` options (keys without the ``ipopt.`` prefix).
+    """
+
+    linear_solver: str = "mumps"
+    tol: float = 1e-9
+    max_iter: int = 500
+    print_level: int = 0
+    accept_acceptable: bool = False
+    fallback: bool = True
+    hsllib: str | None = field(default_factory=lambda: os.environ.get("PERIODIC_OCP_HSLLIB"))
+    extra: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.linear_solver not in LINEAR_SOLVERS:
+            raise ValueError(f"linear_solver must be one of {LINEAR_SOLVERS}, got {self.linear_solver!r}")
+        if self.linear_solver.startswith("ma") and not self.hsllib:
+            raise ValueError(f"linear_solver {self.linear_solver!r} needs an HSL library: set "
+                             "hsllib or $PERIODIC_OCP_HSLLIB (HSL is not in the CasADi wheel)")
+
+    def nlpsol_options(self, linear_solver: str | None = None) -> dict:
+        opts = {
+            "expand": True,
+            "print_time": False,
+            "ipopt.linear_solver": linear_solver or self.linear_solver,
+            "ipopt.tol": self.tol,
+            "ipopt.max_iter": self.max_iter,
+            "ipopt.print_level": self.print_level,
+            "ipopt.sb": "yes",
+        }
+        if self.hsllib:
+            opts["ipopt.hsllib"] = self.hsllib
+        opts.update({f"ipopt.{k}": v for k, v in self.extra.items()})
+        return opts
+
+
+@dataclass
+class SolverStats:
+    """What a solve did: IPOPT status, iterations, residuals, wall times."""
+
+    status: str
+    success: bool
+    iterations: int
+    objective: float
+    primal_infeasibility: float
+    dual_infeasibility: float
+    wall_time_s: float
+    linear_solver: str
+    build_time_s: float = 0.0
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+class SolveError(RuntimeError):
+    """IPOPT did not converge; carries the :class:`SolverStats` of the failed attempt(s)."""
+
+    def __init__(self, what: str, stats: SolverStats, attempts: list[SolverStats] | None = None):
+        self.stats = stats
+        self.attempts = attempts or [stats]
+        tries = "; ".join(
+            f"{s.linear_solver}: {s.status} after {s.iterations} iterations "
+            f"(primal infeasibility {s.primal_infeasibility:.2e}, dual {s.dual_infeasibility:.2e})"
+            for s in self.attempts)
+        super().__init__(f"{what}: {tries}")
+
+
+class NlpSolver:
+    """A CasADi NLP with cached IPOPT instances (one per linear solver).
+
+    Parameters
+    ----------
+    nlp : dict
+        ``{"x": w, "f": f, "g": g}`` of CasADi MX/SX expressions.
+    options : IpoptOptions
+    name : str
+        Used in error messages.
+    """
+
+    def __init__(self, nlp: dict, options: IpoptOptions | None = None, name: str = "nlp"):
+        self.nlp = nlp
+        self.options = options or IpoptOptions()
+        self.name = name
+        self._solvers: dict[tuple, ca.Function] = {}
+        self.build_time_s = 0.0
+
+    def _solver(self, linear_solver: str, warm: bool) -> ca.Function:
+        key = (linear_solver, warm)
+        if key not in self._solvers:
+            t0 = time.perf_counter()
+            opts = self.options.nlpsol_options(linear_solver)
+            if warm:
+                opts.update({"ipopt.warm_start_init_point": "yes",
+                             "ipopt.warm_start_bound_push": 1e-9,
+                             "ipopt.warm_start_mult_bound_push": 1e-9,
+                             "ipopt.mu_init": 1e-6})
+            self._solvers[key] = ca.nlpsol(self.name, "ipopt", self.nlp, opts)
+            self.build_time_s += time.perf_counter() - t0
+        return self._solvers[key]
+
+    def solve(self, x0, lbx, ubx, lbg, ubg, lam_x0=None, lam_g0=None) -> tuple[dict, SolverStats]:
+        """Solve; return ``(result, stats)`` or raise :class:`SolveError`."""
+        warm = lam_x0 is not None and lam_g0 is not None
+        order = [self.options.linear_solver]
+        if self.options.fallback and self.options.linear_solver in ("mumps", "spral"):
+            order.append("spral" if self.options.linear_solver == "mumps" else "mumps")
+        attempts = []
+        for ls in order:
+            solver = self._solver(ls, warm)
+            args = dict(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+            if warm:
+                args.update(lam_x0=lam_x0, lam_g0=lam_g0)
+            t0 = time.perf_counter()
+            res = solver(**args)
+            wall = time.perf_counter() - t0
+            st = solver.stats()
+            status = st.get("return_status", "unknown")
+            ok = status == "Solve_Succeeded" or (
+                status == "Solved_To_Acceptable_Level" and self.options.accept_acceptable)
+            it = st.get("iterations", {})
+            pr = float(it["inf_pr"][-1]) if it and len(it.get("inf_pr", [])) else float("nan")
+            du = float(it["inf_du"][-1]) if it and len(it.get("inf_du", [])) else float("nan")
+            stats = SolverStats(status=status, success=ok, iterations=int(st.get("iter_count", -1)),
+                                objective=float(res["f"]), primal_infeasibility=pr,
+                                dual_infeasibility=du, wall_time_s=wall, linear_solver=ls,
+                                build_time_s=self.build_time_s)
+            attempts.append(stats)
+            if ok:
+                return res, stats
+            if status in ("Invalid_Option", "Invalid_Problem_Definition"):
+                break
+        raise SolveError(self.name, attempts[-1], attempts)
+
+
+def as_column(value, n: int, what: str) -> np.ndarray:
+    """Broadcast a scalar or length-n array to a float column of length n."""
+    arr = np.asarray(value, float).ravel()
+    if arr.size == 1:
+        arr = np.full(n, arr.item())
+    if arr.size != n:
+        raise ValueError(f"{what}: expected {n} values, got {arr.size}")
+    return arr
