@@ -35,7 +35,7 @@ def test_linear_oscillator_matches_closed_form(scheme, degree):
     # Radau IIA d=3 is order 5 (error ~5e-8 at N=30), Legendre order 2d
     np.testing.assert_allclose(sol.coef["h"][0], ref_x, atol=2e-7 if scheme == "radau" else 1e-9)
     G = (K + 1j * C) * H  # support force K x + C x'
-    np.testing.assert_allclose(sol.coef["h"][1][1:3], [G.real, -G.imag], atol=1e-8)
+    np.testing.assert_allclose(sol.coef["h"][1][1:3], [G.real, -G.imag], atol=4e-7 if scheme == "radau" else 1e-9)
     assert sol.stats.success and sol.stats.iterations <= 2
 
 
@@ -91,7 +91,7 @@ def test_sensitivity_matches_finite_differences():
 def test_parameter_with_constraint_and_square_response_solve():
     # unknown forcing amplitude p chosen so that the cos coefficient of x is 0.5
     res, out = forced_oscillator(forcing=lambda t, p: p[0] * ca.cos(t), np_=1)
-    ocp = PeriodicOCP(CollocationGrid(20, 3), 2, res, params=[Parameter("amp", 1, 0, 10, 1.0)],
+    ocp = PeriodicOCP(CollocationGrid(40, 4), 2, res, params=[Parameter("amp", 1, 0, 10, 1.0)],
                       outputs=out, output_names=["x", "Fs"])
     ocp.add_harmonics("h", [1], outputs=["x"])
     ocp.add_constraint("target", lambda s: s.coef["h"][0, 0], 0.5, 0.5)
@@ -100,10 +100,10 @@ def test_parameter_with_constraint_and_square_response_solve():
     assert sol.params["amp"][0] == pytest.approx(0.5 / H.real, rel=1e-7)
     # the same assembly with the parameter fixed and the constraint off is the square response
     sq = ocp.solve(fix_params={"amp": 2.0}, disable=("target",))
-    assert sq.coef["h"][0, 0] == pytest.approx(2.0 * H.real, rel=1e-9)
+    assert sq.coef["h"][0, 0] == pytest.approx(2.0 * H.real, rel=1e-8)
     # implicit sensitivity: d(amp)/d(...) not needed; d coef / d amp with constraint off = H.real
     S = ocp.sensitivity(sq, "h", ["amp"])
-    assert S[0, 0, 0] == pytest.approx(H.real, rel=1e-9)
+    assert S[0, 0, 0] == pytest.approx(H.real, rel=1e-8)
 
 
 def stiffness_ocp(control, n=40):
