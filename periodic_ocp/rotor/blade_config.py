@@ -167,7 +167,7 @@ def _node(t: Table, blade: BladeData) -> int:
     if not 1 <= i <= props.n_elements:
         key = "radius" if "radius" in t else "node"
         raise t.error(key, f"node {i} does not exist or is the clamped root; free nodes are 1..{props.n_elements} "
-                           f"at {[round(x, 6) for x in props.nodes[1:]]}")
+                           f"at {[round(float(x), 6) for x in props.nodes[1:]]}")
     return i
 
 
