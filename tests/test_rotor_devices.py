@@ -7,8 +7,8 @@ from periodic_ocp.config import ConfigError, problem_from_dict
 from periodic_ocp.rotor.blade_config import read_blade, read_blade_and_devices
 from periodic_ocp.rotor.devices import (Damper, DeviceError, DualSpring, Modulation,
                                         RootElementStiffness, SingleSpring, TorsionSpring,
-                                        damping_ratios, device_matrices, size_dampers,
-                                        total_matrices)
+                                        damping_ratios, device_matrices, periodic_matrices,
+                                        size_dampers, total_matrices)
 from periodic_ocp.rotor.fem import assemble
 from periodic_ocp.rotor.properties import uniform_blade
 
@@ -239,3 +239,15 @@ def test_schema_bad_data_names_the_key(blade, devices, key):
     print(msg)
     assert msg.startswith(f"t.toml: {key}:"), msg
     assert "\n" not in msg
+
+
+def test_periodic_matrices_combine_devices(fem):
+    mod = Modulation((2,), (0.4,), (0.0,))
+    spring = SingleSpring("flap", 1, 2.0, np.radians(15), 0.04, mod, name="s")
+    damper = Damper("lag", 1, 3.0, np.radians(20), 0.08, mod, name="d")
+    root = RootElementStiffness("EIz", modulation=mod)
+    psi = np.pi / 4                                       # m = 0.4
+    M, C, K = periodic_matrices(fem, [spring, damper, root], psi)
+    np.testing.assert_allclose(K, fem.K() + 1.4 * spring.unit_matrix(fem) + 0.4 * root.unit_matrix(fem))
+    np.testing.assert_allclose(C, 1.4 * damper.unit_matrix(fem))
+    np.testing.assert_allclose(M, fem.M)

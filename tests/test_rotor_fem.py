@@ -6,7 +6,6 @@ import scipy.linalg
 
 from periodic_ocp.rotor.fem import (SHAPE_ROWS, DofMap, assemble, gauss_points, shape_matrices,
                                     tension)
-from periodic_ocp.rotor.modes import rotating_modes
 from periodic_ocp.rotor.properties import BladeProperties, PropertyError, uniform_blade
 
 # Clamped-free Euler-Bernoulli beam: βnL (textbook, e.g. Meirovitch; rotor_anchors §4.1).

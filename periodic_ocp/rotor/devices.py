@@ -38,7 +38,7 @@ import numpy as np
 from .fem import BladeFEM, element_elastic, scatter
 
 __all__ = ["Modulation", "DeviceLoads", "RootElementStiffness", "DualSpring", "TorsionSpring",
-           "SingleSpring", "Damper", "device_matrices", "total_matrices", "damping_ratios", "size_dampers", "DAMPING_DEFINITIONS",
+           "SingleSpring", "Damper", "device_matrices", "total_matrices", "damping_ratios", "size_dampers", "DAMPING_DEFINITIONS", "periodic_matrices",
            "DeviceError"]
 
 
@@ -133,9 +133,13 @@ class _Device:
     def check(self, fem: BladeFEM) -> None:
         """Refuse a device that does not fit the blade (``DeviceError`` naming the field)."""
 
+    def loads(self, fem: BladeFEM, q, qdot=None, m=0.0) -> "DeviceLoads":  # pragma: no cover
+        """:class:`DeviceLoads` for displacements q, velocities q̇ and modulation value m = m(ψ)."""
+        raise NotImplementedError
+
 
 class _NodalDevice(_Device):
-    family = "flap"
+    """A device attached at boundary node ``node`` (1…N) acting on (u, u′), u = w or v."""
 
     def check(self, fem: BladeFEM) -> None:
         n = fem.dofmap.n_elements
@@ -504,3 +508,15 @@ def _size_complex(fem, devices, targets, c_max, tol, max_sweeps):
         if change <= tol * 10:
             break
     return devices
+
+
+def periodic_matrices(fem: BladeFEM, devices, psi: float, rotor_speed: float = 1.0):
+    """(M, C(ψ), K(ψ)) with every device modulated: K(ψ) = K + Σ[K̄_d + m_d(ψ) K_unit,d] (Eq. 2.14),
+    C(ψ) likewise (Eq. 2.37).  Numeric; a symbolic builder multiplies the unit matrices by m(ψ)."""
+    M, C, K = total_matrices(fem, devices, rotor_speed)
+    C, K = C.copy(), K.copy()
+    for d in devices:
+        m = float(d.modulation(psi))
+        if m:
+            (C if d.kind == "damping" else K)[...] += m * d.unit_matrix(fem)
+    return M, C, K
