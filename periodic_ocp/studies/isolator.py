@@ -1,0 +1,270 @@
+"""The Ch. 9 semi-active isolator study (``kind = "isolator"``): passive, T-matrix and periodic OCP.
+
+Each case of the problem file gives a device (stiffness or damper) and a method:
+
+* ``passive`` — u = 0 (Fig. 9.6);
+* ``tmatrix`` — the seed's open-loop T-matrix input (Eq. 9.7, 9.12) on the 2Ω harmonics, W1 = I,
+  W2 = 0, without limits (Fig. 9.7, §9.4.2.2);
+* ``tmatrix_scaled`` — the same, "scaled down" to |u| ≤ limit (Eq. 9.10, Fig. 9.8, 9.10);
+* ``ocp_harmonic`` — u(t) restricted to chosen harmonics (default 2Ω), optimised directly with
+  |u(t)| ≤ limit as a path constraint;
+* ``ocp_free`` — u(t) a free piecewise-linear periodic signal under the same limit.
+
+OCP objectives: ``first_harmonic`` (|Fs(Ω)|², the seed's z) or ``total_force`` (mean square of the
+oscillating support force, all harmonics).  Passive and T-matrix steady states come from the exact
+monodromy orbit; every OCP optimum is re-simulated the same way from its own u(t) and the agreement
+is reported (``verification``).
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..config import ConfigError, Table
+from ..core import CollocationGrid, FreeControl, HarmonicControl, IpoptOptions
+from ..isolator import (OBJECTIVES, IsolatorParams, build_isolator_ocp, harmonic_input,
+                        passive_transmissibility, periodic_steady_state)
+
+METHODS = ("passive", "tmatrix", "tmatrix_scaled", "ocp_harmonic", "ocp_free")
+DEVICES = ("stiffness", "damper")
+DEFAULT_FILE = Path(__file__).resolve().parent.parent / "data" / "ch9_isolator.toml"
+REPORT_HARMONICS = (1, 2, 3, 4, 5, 6, 7)
+
+
+def default_problem_dict() -> dict:
+    """The built-in default: the packaged copy of ``problems/ch9_isolator.toml``."""
+    import tomllib
+
+    return tomllib.loads(DEFAULT_FILE.read_text())
+
+
+# -- reading the problem file --------------------------------------------------------------------
+def read_system(t: Table) -> IsolatorParams:
+    """``[system]`` — Table 9.1 values by default."""
+    d = IsolatorParams()
+    p = dict(m=t.float("m", d.m, gt=0), C0=t.float("C0", d.C0, ge=0), K0=t.float("K0", d.K0, gt=0),
+             K1_ratio=t.float("K1_ratio", d.K1_ratio, ge=0, lt=1.5),
+             C1_ratio=t.float("C1_ratio", d.C1_ratio, ge=0, le=1),
+             F0=t.float("F0", d.F0, gt=0), omega=t.float("omega", d.omega, gt=0))
+    t.done()
+    return IsolatorParams(**p)
+
+
+def read_grid(t: Table, period: float) -> CollocationGrid:
+    g = CollocationGrid(t.int("n_elements", 60, ge=4, le=2000), t.int("degree", 3, ge=1, le=9),
+                        t.str("scheme", "legendre", choices=("legendre", "radau")), period)
+    t.done()
+    return g
+
+
+def read_solver(t: Table) -> IpoptOptions:
+    o = IpoptOptions(linear_solver=t.str("linear_solver", "mumps", choices=("mumps", "spral")),
+                     tol=t.float("tol", 1e-10, gt=0, lt=1), max_iter=t.int("max_iter", 500, ge=1),
+                     print_level=t.int("print_level", 0, ge=0, le=12))
+    t.done()
+    return o
+
+
+def read_case(name: str, t: Table) -> dict:
+    device = t.str("device", choices=DEVICES)
+    method = t.str("method", choices=METHODS)
+    case = dict(name=name, device=device, method=method)
+    if method.startswith("ocp"):
+        case["objective"] = t.str("objective", "first_harmonic", choices=OBJECTIVES)
+    unconstrained = t.bool("unconstrained", False)
+    if unconstrained and method in ("tmatrix_scaled", "ocp_free"):
+        raise t.error("unconstrained", f"method {method!r} needs a limit")
+    case["limit"] = None if unconstrained else t.float("limit", 1.0, gt=0, le=1.0)
+    if method == "ocp_harmonic":
+        case["harmonics"] = t.ints("harmonics", [2], min_length=1, ge=1, le=20, unique=True)
+    if method == "ocp_free":
+        case["free_degree"] = t.int("free_degree", 1, ge=0, le=1)
+    t.done()
+    return case
+
+
+def read_problem(problem: Table) -> dict:
+    problem.str("kind", choices=("isolator",))
+    title = problem.str("title", "semi-active isolator")
+    system = read_system(problem.table("system", {}))
+    grid = read_grid(problem.table("grid", {}), system.period)
+    solver = read_solver(problem.table("solver", {}))
+    tm = problem.table("tmatrix", {})
+    delta = tm.float("delta", 1e-4, gt=0, le=1)
+    tm.done()
+    out = problem.table("output", {})
+    n_samples = out.int("n_samples", 256, ge=200, le=100000)
+    figures = out.bool("figures", True)
+    out.done()
+    cases = [read_case(n, t) for n, t in problem.named_tables("cases").items()]
+    if not cases:
+        raise problem.error("cases", "at least one case is needed")
+    problem.done()
+    return dict(title=title, system=system, grid=grid, solver=solver, delta=delta,
+                n_samples=n_samples, figures=figures, cases=cases)
+
+
+# -- the methods ---------------------------------------------------------------------------------
+def _z(p: IsolatorParams, u) -> np.ndarray:
+    """z(u) = [Fs_c(Ω), Fs_s(Ω)] of the exact periodic orbit for the 2Ω input u = [u2c, u2s]."""
+    return periodic_steady_state(p, harmonic_input(u[0], u[1], p.omega)).z
+
+
+def tmatrix_input(p: IsolatorParams, delta: float, limit: float | None):
+    """The seed's open-loop controller: identify T by perturbation (Eq. 9.12), u = T̄ z0 (Eq. 9.7)
+    with W1 = I, W2 = 0, then scale down to |u| ≤ limit (Eq. 9.10).  Returns (u, info)."""
+    from ..control.tmatrix import identify_by_perturbation, optimal_input, scale_to_limit
+
+    t0 = time.perf_counter()
+    ident = identify_by_perturbation(lambda u: _z(p, u), np.zeros(2), delta)
+    u = optimal_input(ident.T, ident.z0, np.eye(2), np.zeros((2, 2)))
+    info = dict(T=ident.T, z0=ident.z0, unscaled=u.copy(), response_solves=ident.n_evaluations)
+    if limit is not None:
+        u = scale_to_limit(u, lambda c: float(np.hypot(c[0], c[1])), limit)
+    info["wall_time_s"] = time.perf_counter() - t0
+    return u, info
+
+
+def _amplitudes_from_coef(c: np.ndarray, F0: float) -> dict:
+    # coef layout of harmonics 0..n: [a0, a1, b1, a2, b2, ...]
+    return {str(n): float(np.hypot(c[2 * n - 1], c[2 * n]) / F0) for n in REPORT_HARMONICS}
+
+
+def _sample_record(t, u, x, Fs) -> dict:
+    return dict(t=np.asarray(t).tolist(), u=np.asarray(u).tolist(), x=np.asarray(x).tolist(),
+                Fs=np.asarray(Fs).tolist())
+
+
+def _steady_record(p: IsolatorParams, u_of_t, n_samples: int, breakpoints=()) -> tuple[dict, object]:
+    ss = periodic_steady_state(p, u_of_t, breakpoints=breakpoints, n_samples=max(n_samples, 1024))
+    amps = {str(n): a for n, a in ss.support_amplitudes(REPORT_HARMONICS).items()}
+    step = max(1, ss.t.size // n_samples)
+    rec = dict(support_amplitude=amps, support_rms=ss.rms_force / p.F0,
+               floquet_multipliers_abs=np.abs(ss.floquet_multipliers).tolist(),
+               **_sample_record(ss.t[::step], ss.u[::step], ss.x[::step], ss.Fs[::step]))
+    return rec, ss
+
+
+def run_ocp(case: dict, p: IsolatorParams, grid: CollocationGrid, solver: IpoptOptions,
+            n_samples: int, seed_u=None) -> dict:
+    """Solve one OCP case and verify it by exact re-simulation of its own u(t)."""
+    lim = case["limit"]
+    lo, hi = (-lim, lim) if lim is not None else (-np.inf, np.inf)
+    if case["method"] == "ocp_harmonic":
+        ctrl = HarmonicControl("u", case["harmonics"], lo, hi, coef_bound=50.0)
+        if seed_u is not None and 2 in case["harmonics"]:
+            i = 2 * case["harmonics"].index(2)
+            ctrl.initial[i:i + 2] = seed_u
+    else:
+        init = 0.0
+        if seed_u is not None:
+            init = np.clip(harmonic_input(seed_u[0], seed_u[1], p.omega)(grid.t_start), lo, hi)
+        ctrl = FreeControl("u", lo, hi, degree=case["free_degree"], initial=init)
+    ocp = build_isolator_ocp(p, grid, ctrl, case["objective"], n_report=max(REPORT_HARMONICS))
+    t0 = time.perf_counter()
+    sol = ocp.solve(options=solver)
+    wall = time.perf_counter() - t0
+    c = sol.coef["Fs"][0]
+    rec = dict(support_amplitude=_amplitudes_from_coef(c, p.F0),
+               support_rms=float(np.sqrt(max(sol.coef["power"][0, 0] - c[0] ** 2, 0.0))) / p.F0,
+               objective_value=sol.objective, solver=sol.stats.to_dict(), wall_time_s=wall)
+    if case["method"] == "ocp_harmonic":
+        coefs = sol.controls["u"]
+        rec["coefficients"] = {f"u{n}{'c' if k == 'c' else 's'}": float(v)
+                               for (n, k), v in zip(ctrl.labels, coefs)}
+        if 2 in case["harmonics"]:
+            i = 2 * case["harmonics"].index(2)
+            rec["u2c"], rec["u2s"] = float(coefs[i]), float(coefs[i + 1])
+        u_of_t, bps = (lambda t: float(ctrl.evaluate(coefs, [t], p.period)[0])), ()
+    else:
+        knots = sol.controls["u"]
+        u_of_t, bps = (lambda t: float(ctrl.evaluate(knots, [t], p.period)[0])), grid.t_start
+    # independent verification: exact periodic orbit of the OCP's own u(t)
+    ver, _ = _steady_record(p, u_of_t, n_samples, bps)
+    ts = p.period * np.arange(n_samples) / n_samples
+    Y = sol.y(ts)
+    rec.update(_sample_record(ts, sol.u(ts)[0], sol.x(ts)[0], Y[0]))
+    dense = p.period * np.arange(20000) / 20000
+    keys = [str(n) for n in REPORT_HARMONICS]
+    claimed = np.array([rec["support_amplitude"][k] for k in keys])
+    simulated = np.array([ver["support_amplitude"][k] for k in keys])
+    rec["verification"] = dict(
+        method="monodromy shot of the OCP's u(t) (scipy DOP853, rtol 1e-12)",
+        support_amplitude=ver["support_amplitude"], support_rms=ver["support_rms"],
+        # largest harmonic-amplitude difference relative to the largest simulated harmonic
+        rel_diff_harmonics=float(np.max(np.abs(claimed - simulated)) / np.max(simulated)),
+        rel_diff_rms=abs(rec["support_rms"] - ver["support_rms"]) / ver["support_rms"],
+        max_abs_u_dense=float(np.max(np.abs(ctrl.evaluate(sol.controls["u"], dense, p.period)))),
+        floquet_multipliers_abs=ver["floquet_multipliers_abs"])
+    return rec
+
+
+def run_case(case: dict, cfg: dict, cache: dict) -> dict:
+    p = cfg["system"].with_device(case["device"])
+    rec = dict(device=case["device"], method=case["method"], limit=case["limit"])
+    t0 = time.perf_counter()
+    if case["method"] == "passive":
+        steady, _ = _steady_record(p, lambda t: 0.0, cfg["n_samples"])
+        rec.update(steady, closed_form_transmissibility=passive_transmissibility(p),
+                   solver=dict(status="exact (monodromy)"))
+    elif case["method"] in ("tmatrix", "tmatrix_scaled"):
+        lim = case["limit"] if case["method"] == "tmatrix_scaled" else None
+        u, info = tmatrix_input(p, cfg["delta"], lim)
+        steady, _ = _steady_record(p, harmonic_input(u[0], u[1], p.omega), cfg["n_samples"])
+        rec.update(steady, u2c=float(u[0]), u2s=float(u[1]), input_amplitude=float(np.hypot(*u)),
+                   unscaled_u2c=float(info["unscaled"][0]), unscaled_u2s=float(info["unscaled"][1]),
+                   T=info["T"].tolist(), response_solves=info["response_solves"],
+                   solver=dict(status="exact (monodromy)"))
+        cache.setdefault(case["device"], u if lim is not None else u / max(1.0, np.hypot(*u)))
+    else:
+        seed_u = cache.get(case["device"])
+        if seed_u is None:
+            seed_u, _ = tmatrix_input(p, cfg["delta"], case["limit"] or 1.0)
+        rec["objective"] = case["objective"]
+        rec.update(run_ocp(case, p, cfg["grid"], cfg["solver"], cfg["n_samples"], seed_u))
+    rec["wall_time_s"] = time.perf_counter() - t0
+    return rec
+
+
+def compare(cases: dict) -> dict:
+    """OCP against the scaled T-matrix of the same device and limit: % lower |Fs(Ω)| and RMS."""
+    out = {}
+    for name, rec in cases.items():
+        if not rec["method"].startswith("ocp") or rec["limit"] is None:
+            continue
+        ref = next((r for r in cases.values() if r["method"] == "tmatrix_scaled"
+                    and r["device"] == rec["device"] and r["limit"] == rec["limit"]), None)
+        if ref is None:
+            continue
+        a, b = rec["support_amplitude"]["1"], ref["support_amplitude"]["1"]
+        out[name] = dict(against="tmatrix_scaled", first_harmonic_reduction_percent=100 * (1 - a / b),
+                         rms_reduction_percent=100 * (1 - rec["support_rms"] / ref["support_rms"]),
+                         wall_time_ratio=rec["wall_time_s"] / max(ref["wall_time_s"], 1e-9))
+    return out
+
+
+def run(problem: Table, out: Path, log) -> dict:
+    cfg = read_problem(problem)
+    out.mkdir(parents=True, exist_ok=True)
+    cases, cache = {}, {}
+    # T-matrix cases first: they seed the OCPs of the same device
+    order = sorted(cfg["cases"], key=lambda c: METHODS.index(c["method"]))
+    for i, case in enumerate(order, 1):
+        rec = run_case(case, cfg, cache)
+        cases[case["name"]] = rec
+        extra = f" objective={rec['objective']}" if "objective" in rec else ""
+        log(f"[{i}/{len(order)}] {case['name']}: {case['device']} {case['method']}{extra}: "
+            f"|Fs(Ω)| = {rec['support_amplitude']['1']:.4f} Fo, |Fs(3Ω)| = "
+            f"{rec['support_amplitude']['3']:.4f} Fo ({rec['wall_time_s']:.2f} s)")
+    cases = {c["name"]: cases[c["name"]] for c in cfg["cases"]}  # file order
+    summary = dict(title=cfg["title"], system=vars(cfg["system"]) | {"period_s": cfg["system"].period},
+                   grid=dict(n_elements=cfg["grid"].n_elements, degree=cfg["grid"].degree,
+                             scheme=cfg["grid"].scheme),
+                   cases=cases, comparison=compare(cases))
+    if cfg["figures"]:
+        from .isolator_plots import plot_cases
+
+        summary["figures"] = plot_cases(cases, cfg["system"], out)
+    return summary
