@@ -1,0 +1,383 @@
+"""T-matrix (transfer-matrix) controller: identification, optimal gain and input scaling.
+
+Rotor-agnostic: a plant is any callable ``z_of_u(u) -> z`` mapping a frequency-domain input vector
+(cos/sin coefficients of the device harmonics, DESIGN.md ordering) to the output harmonics it
+produces in steady state.  The linear model of seed 000, Eq. 3.3 / 9.6, is
+
+    z = z0 + T (u - u0),                                                    (Eq. 3.3, 9.6)
+
+with ``z0 = z(u0)`` (``u0 = 0``: the uncontrolled baseline).  For the objective (Eq. 3.4, 9.5)
+
+    J = zᵀ W1 z + uᵀ W2 u                                                   (Eq. 9.5)
+
+the stationary point ``∂J/∂u = 0`` is (Eq. 9.7, 3.5)
+
+    T̄ = −(Tᵀ W1 T + W2)⁻¹ Tᵀ W1,                                           (Eq. 9.7b)
+    u* = T̄ (z0 − T u0)        (= T̄ z0 for u0 = 0, Eq. 9.7a).
+
+Reading of the garbled source: ``W2`` penalises the *total* input ``u`` (Eq. 9.5 weights ``uc``, Eq.
+3.4 weights ``ΔU``, the deviation from the passive property), not the step ``u − u0``.
+
+Semi-active limit, "scaling down" (Eq. 9.10): if the peak of the time-domain input ``max_t |u(t)|``
+exceeds the limit, the whole coefficient vector is multiplied by ``limit / peak``.  Because the peak
+is positively homogeneous of degree one, the scaled input touches the limit exactly.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.linalg import LinAlgError, cho_factor, cho_solve
+from scipy.optimize import minimize_scalar
+
+from ..core.fourier import harmonic_basis, n_coefficients
+
+__all__ = [
+    "Identification",
+    "TMatrixResult",
+    "identify_by_perturbation",
+    "optimal_gain",
+    "optimal_input",
+    "objective",
+    "scale_to_limit",
+    "single_harmonic_peak",
+    "grid_peak",
+    "tmatrix_control",
+]
+
+
+# -- validation helpers ---------------------------------------------------------------------------
+def _as_vector(x, name: str) -> np.ndarray:
+    v = np.asarray(x, dtype=float)
+    if v.ndim == 0:
+        v = v.reshape(1)
+    if v.ndim != 1 or v.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D vector, got shape {np.shape(x)}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} contains non-finite values: {v}")
+    return v
+
+
+def _as_matrix(T) -> np.ndarray:
+    M = np.asarray(T, dtype=float)
+    if M.ndim != 2 or 0 in M.shape:
+        raise ValueError(f"T must be a 2-D (n_z, n_u) matrix, got shape {np.shape(T)}")
+    if not np.all(np.isfinite(M)):
+        raise ValueError("T contains non-finite values")
+    return M
+
+
+def _weight(W, n: int, name: str, allow_zero: bool) -> np.ndarray:
+    """Scalar (× I), 1-D (diagonal) or 2-D symmetric positive semi-definite weight of size n."""
+    A = np.asarray(W, dtype=float)
+    if A.ndim == 0:
+        A = float(A) * np.eye(n)
+    elif A.ndim == 1:
+        if A.size != n:
+            raise ValueError(f"{name} diagonal must have length {n}, got {A.size}")
+        A = np.diag(A)
+    elif A.shape != (n, n):
+        raise ValueError(f"{name} must be scalar, length-{n} diagonal or {n}x{n}, got shape {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise ValueError(f"{name} contains non-finite values")
+    if not np.allclose(A, A.T, rtol=1e-12, atol=1e-14 * max(1.0, np.abs(A).max())):
+        raise ValueError(f"{name} must be symmetric")
+    eig = np.linalg.eigvalsh(A)
+    scale = max(1.0, np.abs(eig).max())
+    if eig.min() < -1e-12 * scale:
+        raise ValueError(f"{name} must be positive semi-definite (smallest eigenvalue {eig.min():.3g})")
+    if not allow_zero and eig.max() <= 0:
+        raise ValueError(f"{name} must not be zero: no output would be weighted")
+    return A
+
+
+# -- identification (Eq. 9.12 / 3.3) --------------------------------------------------------------
+@dataclass
+class Identification:
+    """Off-line T-matrix identified by one-at-a-time perturbation (Eq. 9.12).
+
+    Attributes
+    ----------
+    T : (n_z, n_u) ndarray
+        Transfer matrix, column j = (z(u0 + δ_j e_j) − z0) / δ_j (forward) or the central difference.
+    z0 : (n_z,) ndarray
+        Output at the reference input, ``z(u0)``.
+    u0 : (n_u,) ndarray
+        Reference input (0 for the uncontrolled baseline).
+    delta : (n_u,) ndarray
+        Perturbation of each input.
+    n_evaluations : int
+        Number of plant evaluations ``z_of_u`` used (n_u + 1 forward, 2 n_u + 1 central).
+    wall_time : float
+        Seconds spent, plant evaluations included.
+    """
+
+    T: np.ndarray
+    z0: np.ndarray
+    u0: np.ndarray
+    delta: np.ndarray
+    n_evaluations: int
+    wall_time: float
+
+
+def identify_by_perturbation(z_of_u: Callable, u0, delta, *, central: bool = False) -> Identification:
+    """Identify T by perturbing one input at a time about ``u0`` (Eq. 9.12, Eq. 3.3).
+
+    Parameters
+    ----------
+    z_of_u : callable
+        ``z_of_u(u) -> z`` steady-state output harmonics for input coefficients ``u``.
+    u0 : array_like, (n_u,)
+        Reference input.
+    delta : float or array_like (n_u,)
+        Non-zero perturbation, one per input (a scalar is used for all).  The seed's Eq. 9.12 is the
+        forward difference; ``central=True`` gives the symmetric one (one more evaluation per input;
+        removes the even-order part of the bilinear curvature).
+
+    Returns
+    -------
+    Identification
+    """
+    t0 = time.perf_counter()
+    u0 = _as_vector(u0, "u0")
+    d = np.asarray(delta, dtype=float)
+    d = np.full(u0.size, float(d)) if d.ndim == 0 else d
+    if d.shape != u0.shape:
+        raise ValueError(f"delta must be a scalar or have shape {u0.shape}, got {d.shape}")
+    if not np.all(np.isfinite(d)) or np.any(d == 0):
+        raise ValueError(f"every perturbation must be finite and non-zero, got {d}")
+
+    def evaluate(u):
+        z = np.asarray(z_of_u(u), dtype=float)
+        if z.ndim != 1 or not np.all(np.isfinite(z)):
+            raise ValueError(f"z_of_u must return a finite 1-D vector, got {z!r}")
+        return z
+
+    z0 = evaluate(u0.copy())
+    n_eval = 1
+    cols = []
+    for j in range(u0.size):
+        e = np.zeros_like(u0)
+        e[j] = d[j]
+        zp = evaluate(u0 + e)
+        if zp.shape != z0.shape:
+            raise ValueError("z_of_u returned outputs of varying length")
+        n_eval += 1
+        if central:
+            zm = evaluate(u0 - e)
+            n_eval += 1
+            cols.append((zp - zm) / (2 * d[j]))
+        else:
+            cols.append((zp - z0) / d[j])
+    return Identification(T=np.column_stack(cols), z0=z0, u0=u0, delta=d, n_evaluations=n_eval,
+                          wall_time=time.perf_counter() - t0)
+
+
+# -- gain and optimal input (Eq. 9.7 / 3.5) -------------------------------------------------------
+def _hessian_factor(T, W1, W2):
+    T = _as_matrix(T)
+    nz, nu = T.shape
+    W1 = _weight(W1, nz, "W1", allow_zero=False)
+    W2 = _weight(W2, nu, "W2", allow_zero=True)
+    H = T.T @ W1 @ T + W2
+    try:
+        c = cho_factor(H)
+    except LinAlgError:
+        raise ValueError("Tᵀ W1 T + W2 is singular: T is rank-deficient in the weighted outputs and "
+                         "W2 does not regularise it (increase W2 or add outputs)") from None
+    # Cholesky succeeds on numerically indefinite matrices that are nearly singular; guard.
+    if np.linalg.cond(H) > 1e14:
+        raise ValueError(f"Tᵀ W1 T + W2 is ill-conditioned (cond = {np.linalg.cond(H):.2e})")
+    return T, W1, W2, c
+
+
+def optimal_gain(T, W1=1.0, W2=0.0) -> np.ndarray:
+    """Controller gain T̄ = −(Tᵀ W1 T + W2)⁻¹ Tᵀ W1 (Eq. 9.7b, Eq. 3.5).
+
+    Parameters
+    ----------
+    T : (n_z, n_u) array_like
+    W1 : scalar, (n_z,) or (n_z, n_z)
+        Output weight, symmetric positive semi-definite, not zero.  Scalar means ``W1 · I``.
+    W2 : scalar, (n_u,) or (n_u, n_u)
+        Input weight, symmetric positive semi-definite.
+
+    Returns
+    -------
+    (n_u, n_z) ndarray
+    """
+    T, W1, _, c = _hessian_factor(T, W1, W2)
+    return -cho_solve(c, T.T @ W1)
+
+
+def optimal_input(T, z0, W1=1.0, W2=0.0, u0=None) -> np.ndarray:
+    """Minimiser of J = zᵀW1z + uᵀW2u with z = z0 + T (u − u0) (Eq. 9.7a, Eq. 3.5).
+
+    ``u* = T̄ (z0 − T u0)``; with ``u0 = None`` (zero) this is Eq. 9.7a, ``u* = T̄ z0``.
+    """
+    T = _as_matrix(T)
+    z0 = _as_vector(z0, "z0")
+    if z0.size != T.shape[0]:
+        raise ValueError(f"z0 has length {z0.size}, T has {T.shape[0]} rows")
+    u0 = np.zeros(T.shape[1]) if u0 is None else _as_vector(u0, "u0")
+    if u0.size != T.shape[1]:
+        raise ValueError(f"u0 has length {u0.size}, T has {T.shape[1]} columns")
+    return optimal_gain(T, W1, W2) @ (z0 - T @ u0)
+
+
+def objective(u, T, z0, W1=1.0, W2=0.0, u0=None) -> float:
+    """J(u) = zᵀW1z + uᵀW2u of the linear model z = z0 + T (u − u0) (Eq. 9.5)."""
+    T = _as_matrix(T)
+    u = _as_vector(u, "u")
+    u0 = np.zeros_like(u) if u0 is None else _as_vector(u0, "u0")
+    W1 = _weight(W1, T.shape[0], "W1", allow_zero=False)
+    W2 = _weight(W2, T.shape[1], "W2", allow_zero=True)
+    z = np.asarray(z0, float) + T @ (u - u0)
+    return float(z @ W1 @ z + u @ W2 @ u)
+
+
+# -- scaling down (Eq. 9.10) ----------------------------------------------------------------------
+def single_harmonic_peak(u) -> float:
+    """max_t |u_c cos nΩt + u_s sin nΩt| = √(u_c² + u_s²) for one harmonic (the seed's |u_2Ω|)."""
+    u = _as_vector(u, "u")
+    if u.size != 2:
+        raise ValueError(f"a single harmonic has 2 coefficients, got {u.size}")
+    return float(np.hypot(u[0], u[1]))
+
+
+def grid_peak(harmonics, n_inputs: int = 1, n_grid: int | None = None, refine: bool = True) -> Callable:
+    """Callable giving max over inputs of max_t |u_i(t)| for multi-harmonic inputs.
+
+    ``u`` is the concatenation of ``n_inputs`` coefficient blocks, each ordered as in
+    :mod:`periodic_ocp.core.fourier` for ``harmonics``.  The maximum is taken on a uniform grid of
+    ``n_grid`` points per period (default 64 × highest harmonic) and, with ``refine``, polished by a
+    bounded scalar search around the best grid point, so it is exact to ~1e-10 rather than to the
+    grid's O((π n / n_grid)²).
+    """
+    harmonics = list(harmonics)
+    nc = n_coefficients(harmonics)
+    if n_inputs < 1:
+        raise ValueError("n_inputs must be >= 1")
+    nmax = max(max(harmonics), 1)
+    n_grid = int(n_grid or 64 * nmax)
+    if n_grid < 4 * nmax:
+        raise ValueError(f"n_grid = {n_grid} is too coarse for harmonic {nmax}")
+    t = 2 * np.pi * np.arange(n_grid) / n_grid
+    E = harmonic_basis(harmonics, t)
+    h = 2 * np.pi / n_grid
+
+    def peak(u) -> float:
+        u = _as_vector(u, "u")
+        if u.size != nc * n_inputs:
+            raise ValueError(f"u must have {nc * n_inputs} coefficients, got {u.size}")
+        best = 0.0
+        for c in u.reshape(n_inputs, nc):
+            vals = np.abs(E @ c)
+            i = int(np.argmax(vals))
+            m = float(vals[i])
+            if refine and m > 0:
+                r = minimize_scalar(lambda s: -abs(float(harmonic_basis(harmonics, [s])[0] @ c)),
+                                    bounds=(t[i] - h, t[i] + h), method="bounded",
+                                    options={"xatol": 1e-12})
+                m = max(m, -float(r.fun))
+            best = max(best, m)
+        return best
+
+    return peak
+
+
+def scale_to_limit(u, peak: Callable = single_harmonic_peak, limit: float = 1.0) -> np.ndarray:
+    """"Scaling down" of the frequency-domain input to the device limit (Eq. 9.10).
+
+    Returns ``u · limit / peak(u)`` when ``peak(u) > limit``, else ``u`` unchanged (a copy).
+
+    Parameters
+    ----------
+    u : (n_u,) array_like
+    peak : callable
+        ``peak(u) -> max_t |u(t)|`` (see :func:`single_harmonic_peak`, :func:`grid_peak`).
+    limit : float
+        Positive bound on |u(t)| (1 in the seed, Eq. 9.9).
+    """
+    u = _as_vector(u, "u")
+    if not (np.isfinite(limit) and limit > 0):
+        raise ValueError(f"limit must be positive and finite, got {limit}")
+    pk = float(peak(u))
+    if not (np.isfinite(pk) and pk >= 0):
+        raise ValueError(f"peak(u) must be finite and non-negative, got {pk}")
+    return u * (limit / pk) if pk > limit else u.copy()
+
+
+# -- the complete open-loop controller -------------------------------------------------------------
+@dataclass
+class TMatrixResult:
+    """Open-loop T-matrix controller (Fig. 9.3): identification, Eq. 9.7 input, scaling (Eq. 9.10).
+
+    Attributes
+    ----------
+    u : ndarray
+        Applied input (scaled if a limit was given).
+    u_unscaled : ndarray
+        Eq. 9.7a input before scaling.
+    scale : float
+        Factor applied, ``u = scale · u_unscaled`` (1 when within the limit).
+    gain : ndarray
+        T̄ of Eq. 9.7b.
+    identification : Identification
+    z_predicted : ndarray
+        Linear-model prediction ``z0 + T (u − u0)``.
+    z_achieved : ndarray or None
+        ``z_of_u(u)`` when ``verify=True`` (one more plant evaluation).
+    n_evaluations : int
+        Plant evaluations in total.
+    wall_time : float
+        Seconds, identification included.
+    """
+
+    u: np.ndarray
+    u_unscaled: np.ndarray
+    scale: float
+    gain: np.ndarray
+    identification: Identification
+    z_predicted: np.ndarray
+    z_achieved: np.ndarray | None = None
+    n_evaluations: int = 0
+    wall_time: float = 0.0
+    info: dict = field(default_factory=dict)
+
+    @property
+    def T(self) -> np.ndarray:
+        return self.identification.T
+
+    @property
+    def z0(self) -> np.ndarray:
+        return self.identification.z0
+
+
+def tmatrix_control(z_of_u: Callable, u0, delta, W1=1.0, W2=0.0, *, peak: Callable | None = None,
+                    limit: float | None = None, central: bool = False,
+                    verify: bool = True) -> TMatrixResult:
+    """Off-line T-matrix controller: identify (Eq. 9.12), solve Eq. 9.7, scale (Eq. 9.10).
+
+    ``peak`` and ``limit`` go together: without them the input is not scaled.
+    """
+    t0 = time.perf_counter()
+    if (peak is None) != (limit is None):
+        raise ValueError("give both peak and limit to scale, or neither")
+    ident = identify_by_perturbation(z_of_u, u0, delta, central=central)
+    gain = optimal_gain(ident.T, W1, W2)
+    u_raw = gain @ (ident.z0 - ident.T @ ident.u0)
+    u = u_raw.copy() if limit is None else scale_to_limit(u_raw, peak, limit)
+    nrm = np.linalg.norm(u_raw)
+    scale = float(np.linalg.norm(u) / nrm) if nrm > 0 else 1.0
+    z_pred = ident.z0 + ident.T @ (u - ident.u0)
+    n_eval = ident.n_evaluations
+    z_ach = None
+    if verify:
+        z_ach = np.asarray(z_of_u(u), dtype=float)
+        n_eval += 1
+    return TMatrixResult(u=u, u_unscaled=u_raw, scale=scale, gain=gain, identification=ident,
+                         z_predicted=z_pred, z_achieved=z_ach, n_evaluations=n_eval,
+                         wall_time=time.perf_counter() - t0)
