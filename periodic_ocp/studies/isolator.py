@@ -2,13 +2,16 @@
 
 Each case of the problem file gives a device (stiffness or damper) and a method:
 
-* ``passive`` — u = 0 (Fig. 9.6);
+* ``passive`` — u = 0 (Fig. 9.6), or a constant ``u_constant`` (a softer/stiffer passive device
+  within the same limits — the reference a free-form input must also beat);
 * ``tmatrix`` — the seed's open-loop T-matrix input (Eq. 9.7, 9.12) on the 2Ω harmonics, W1 = I,
   W2 = 0, without limits (Fig. 9.7, §9.4.2.2);
 * ``tmatrix_scaled`` — the same, "scaled down" to |u| ≤ limit (Eq. 9.10, Fig. 9.8, 9.10);
 * ``ocp_harmonic`` — u(t) restricted to chosen harmonics (default 2Ω), optimised directly with
   |u(t)| ≤ limit as a path constraint;
-* ``ocp_free`` — u(t) a free piecewise-linear periodic signal under the same limit.
+* ``ocp_free`` — u(t) a free piecewise-linear periodic signal under the same limit; with
+  ``zero_mean = true`` its mean is held at zero (the baseline device property, like the seed's
+  2Ω input), otherwise the optimiser may also shift the mean property.
 
 OCP objectives: ``first_harmonic`` (|Fs(Ω)|², the seed's z) or ``total_force`` (mean square of the
 oscillating support force, all harmonics).  Passive and T-matrix steady states come from the exact
@@ -18,8 +21,10 @@ is reported (``verification``).
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
 from ..config import ConfigError, Table
@@ -81,6 +86,10 @@ def read_case(name: str, t: Table) -> dict:
         case["harmonics"] = t.ints("harmonics", [2], min_length=1, ge=1, le=20, unique=True)
     if method == "ocp_free":
         case["free_degree"] = t.int("free_degree", 1, ge=0, le=1)
+        case["zero_mean"] = t.bool("zero_mean", False)
+    if method == "passive":
+        lim = case["limit"] if case["limit"] is not None else np.inf
+        case["u_constant"] = t.float("u_constant", 0.0, ge=-lim, le=lim)
     t.done()
     return case
 
@@ -163,6 +172,9 @@ def run_ocp(case: dict, p: IsolatorParams, grid: CollocationGrid, solver: IpoptO
             init = np.clip(harmonic_input(seed_u[0], seed_u[1], p.omega)(grid.t_start), lo, hi)
         ctrl = FreeControl("u", lo, hi, degree=case["free_degree"], initial=init)
     ocp = build_isolator_ocp(p, grid, ctrl, case["objective"], n_report=max(REPORT_HARMONICS))
+    if case.get("zero_mean"):
+        # same mean stiffness/damping as the passive device: only the modulation is free
+        ocp.add_constraint("zero_mean", lambda s: ca.sum1(s.c["u"]) / grid.n_elements, 0.0, 0.0)
     t0 = time.perf_counter()
     sol = ocp.solve(options=solver)
     wall = time.perf_counter() - t0
@@ -206,9 +218,11 @@ def run_case(case: dict, cfg: dict, cache: dict) -> dict:
     rec = dict(device=case["device"], method=case["method"], limit=case["limit"])
     t0 = time.perf_counter()
     if case["method"] == "passive":
-        steady, _ = _steady_record(p, lambda t: 0.0, cfg["n_samples"])
-        rec.update(steady, closed_form_transmissibility=passive_transmissibility(p),
-                   solver=dict(status="exact (monodromy)"))
+        uc = case["u_constant"]
+        steady, _ = _steady_record(p, lambda t: uc, cfg["n_samples"])
+        rec.update(steady, u_constant=uc, solver=dict(status="exact (monodromy)"),
+                   closed_form_transmissibility=passive_transmissibility(
+                       replace(p, K0=float(p.stiffness(uc)), C0=float(p.damping(uc)))))
     elif case["method"] in ("tmatrix", "tmatrix_scaled"):
         lim = case["limit"] if case["method"] == "tmatrix_scaled" else None
         u, info = tmatrix_input(p, cfg["delta"], lim)

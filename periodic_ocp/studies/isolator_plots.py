@@ -16,8 +16,7 @@ def _pyplot():
 
 
 def _label(name: str, rec: dict) -> str:
-    obj = f", {rec['objective'].replace('_', ' ')}" if "objective" in rec else ""
-    return f"{rec['method']}{obj}"
+    return name
 
 
 def plot_cases(cases: dict, system, out: Path) -> list[str]:
