@@ -230,23 +230,48 @@ class Table:
             raise self.error(k, "unknown key" + (f" (also unknown: {', '.join(unknown[1:])})" if len(unknown) > 1 else ""))
 
 
-def load_problem(path: str | Path) -> Table:
-    """Read a TOML problem file into a top-level :class:`Table`.
+def _deep_merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
 
-    Missing files and TOML syntax errors raise :class:`ConfigError`.
-    """
-    path = Path(path)
+
+def _read_toml(path: Path, chain: tuple = ()) -> dict:
+    """A TOML file with its ``include = [...]`` files merged underneath (paths relative to it)."""
     if not path.exists():
-        raise ConfigError(f"{path}: file not found")
+        where = f" (included from {chain[-1]})" if chain else ""
+        raise ConfigError(f"{path}: file not found{where}")
     if path.is_dir():
         raise ConfigError(f"{path}: is a directory, expected a TOML problem file")
+    if path.resolve() in chain:
+        raise ConfigError(f"{path}: include: circular include")
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: invalid TOML: {exc}".replace("\n", " ")) from None
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not a UTF-8 text file") from None
-    table = Table(data, "", str(path))
+    inc = data.pop("include", [])
+    if isinstance(inc, str):
+        inc = [inc]
+    if not isinstance(inc, list) or not all(isinstance(i, str) for i in inc):
+        raise ConfigError(f"{path}: include: expected a file name or a list of file names")
+    merged: dict = {}
+    for name in inc:
+        merged = _deep_merge(merged, _read_toml(path.parent / name, chain + (path.resolve(),)))
+    return _deep_merge(merged, data)
+
+
+def load_problem(path: str | Path) -> Table:
+    """Read a TOML problem file into a top-level :class:`Table`.
+
+    A top-level ``include = ["data/rotor.toml", ...]`` merges shared data files (paths relative to
+    the including file) underneath the file's own keys, which override them table by table.
+    Missing files and TOML syntax errors raise :class:`ConfigError`.
+    """
+    path = Path(path)
+    table = Table(_read_toml(path), "", str(path))
     table.base_dir = path.parent
     return table
 

@@ -116,3 +116,17 @@ def test_bad_problem_files_give_one_line_and_exit_2(tmp_path, capsys, text, key)
 def test_missing_file(tmp_path, capsys):
     assert main(["run", str(tmp_path / "nope.toml")]) == 2
     assert "file not found" in capsys.readouterr().err
+
+
+def test_include_merges_shared_data_and_file_overrides(tmp_path):
+    from periodic_ocp.config import ConfigError, load_problem
+
+    (tmp_path / "data").mkdir()
+    (tmp_path / "data" / "sys.toml").write_text("[system]\nm = 2.0\nC0 = 0.5\n")
+    (tmp_path / "p.toml").write_text('include = ["data/sys.toml"]\nkind = "isolator"\n[system]\nC0 = 0.3\n')
+    t = load_problem(tmp_path / "p.toml")
+    s = t.table("system")
+    assert s.float("m") == 2.0 and s.float("C0") == 0.3
+    (tmp_path / "q.toml").write_text('include = "data/none.toml"\n')
+    with pytest.raises(ConfigError, match="none.toml: file not found"):
+        load_problem(tmp_path / "q.toml")
