@@ -29,6 +29,15 @@ Our reading of the seed where it is ambiguous:
 * Off-line T (open and closed loop): perturbation of the exact periodic steady state
   (``delta`` = 1e-4, i.e. the Jacobian at u = 0).  See ``scripts/ch9_isolator_figures.py`` for why
   the seed's T is ≈ 4° off this one.
+* The F/T unit of Fig. 9.2 shows 1/(s+1) blocks; we read them as smoothing of the coefficient steps
+  and do not model them (they change the transition after an update, not any steady state).
+* Adaptive loop: one time step of ``update_cycles`` = 4 cycles carries both the RLS update (with
+  the input applied during the step and z measured at its end) and the control update; the
+  identified model is the incremental Δz = T Δu.  In a −90…90° sweep (15° steps) it settled
+  everywhere within 28.0–28.5 % of Fo, against 28.0 % before the change.  The intercept form
+  z = z0 + T u reached 29.2 % and had not settled by the end of the run at 75° and 90°.  The small
+  excess at ±15–30° is the closed-loop fixed point with a frozen secant T: scaling on |u| = 1 is
+  optimal only when T is a rotation-scaling, which the estimate is only approximately.
 """
 from __future__ import annotations
 
@@ -161,13 +170,15 @@ class LoopResult:
     t, u, F, Fs : ndarray
         Time [s], input u(t) [-], disturbance F(t) and support force Fs(t) [units of force].
     t_k : (n,) ndarray
-        Update times [s].
+        Update times [s] (closed loop: row 0 is the initial input at t = 0; adaptive: the first rows
+        are the ends of the batch steps).
     z_k : (n, 2) ndarray
-        Measured z(k) = [Fs_c(Ω), Fs_s(Ω)] at each update (before the update).
+        Measured z(k) = [Fs_c(Ω), Fs_s(Ω)] at each update, before it (NaN where nothing was
+        measured: the initial row of the closed loop).
     u_k : (n, 2) ndarray
         Input [u_2c, u_2s] applied from t_k on.
     T_k : (n, 2, 2) ndarray
-        T used for the update at t_k.
+        T used for the update at t_k (NaN for the batch steps before the batch estimate exists).
     forgetting : (n,) ndarray or None
         RLS forgetting factor λ(k) (adaptive only; NaN at the batch step).
     steady_amplitude : float
