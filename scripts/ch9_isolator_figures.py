@@ -228,10 +228,12 @@ def closed_loop_cases(out, rep):
                                 n_evaluations=0, wall_time=0.0)
     rot = np.degrees(np.angle(complex(seedT[0, 0], -seedT[1, 0]) / complex(ident.T[0, 0], -ident.T[1, 0])))
     gain = np.linalg.norm(seedT[:, 0]) / np.linalg.norm(ident.T[:, 0])
+    dist = []
     for deg, fig_no in ((45, "9.12"), (90, "9.13")):
         ph = np.radians(deg)
         cl, ol = closed_loop(STIFF, ph, ident=ident), open_loop(STIFF, ph, ident=ident)
         cs = closed_loop(STIFF, ph, ident=ident_seed)
+        dist.append(float(np.linalg.norm(cs.u_final - SEED_CLOSED[deg])))
         if deg == 45:
             fig, ax = plt.subplots(figsize=(9, 4))
             ax.plot(cl.t, cl.F, lw=0.8, label="F")
@@ -261,7 +263,9 @@ def closed_loop_cases(out, rep):
         f"- **Seed-consistent T.** The exact Jacobian T at u = 0 is a rotation-scaling matrix. The "
         f"rotation-scaling T that reproduces the seed's unscaled input is rotated {rot:.2f}° from it and "
         f"{100 * (gain - 1):.1f} % larger. With that T our closed loop reproduces the seed's "
-        f"post-change inputs to about 0.005 (table). So the seed's closed-loop numbers follow from its "
+        f"post-change inputs to {max(dist):.4f} (table), against "
+        f"{max(np.linalg.norm(closed_loop(STIFF, np.radians(d), ident=ident).u_final - SEED_CLOSED[d]) for d in (45, 90)):.3f} "
+        f"with the exact T. So the seed's closed-loop numbers follow from its "
         f"off-line T, which is {rot:.1f}° off the exact Jacobian.")
 
 
@@ -394,15 +398,24 @@ def tmatrix_study(rep):
                      f"gives {fmt(res[0][3])} (distance {res[0][0]:.3f}). The exact Jacobian is "
                      f"{np.linalg.norm(optimal_input(offline_tmatrix(p).T, offline_tmatrix(p).z0) - SEED_U[p.device]):.3f} away.")
     same = best["stiffness"][1:3] == best["damper"][1:3]
+    wins = ", ".join(f"{dev}: cycles {b[1] - b[2] + 1}–{b[1]}" for dev, b in best.items())
     lines.append("  - Conclusion: transient-polluted time-domain measurements move the identified input by "
-                 "the right amount. A window that averages over a 6-cycle step from rest lands within "
-                 "about 0.02 of the seed's numbers for both devices, "
+                 f"the right amount. An average over the cycles after the first ({wins}) lands within "
+                 f"{max(b[0] for b in best.values()):.3f} of the seed's numbers for both devices, "
                  + ("with the same window for both." if same else "but not with the same window for "
-                    "both devices, so the seed's exact procedure cannot be pinned down.")
-                 + " The seed's 9 %/26 % (Fig. 9.7) lie 1–2 points below "
-                 "what its own input gives on the exact plant (10.0 %/27.6 %). A DFT of the last cycle "
-                 "5–7 cycles after start-up with that input gives 9.0–9.7 %/24–27 %, so the same "
-                 "not-yet-steady measurement would explain this too.")
+                    "both devices, so the seed's exact procedure cannot be pinned down."))
+    u = SEED_U["stiffness"]
+    Fs = simulate(STIFF, 12 * STIFF.period, harmonic_input(u[0], u[1], STIFF.omega), n_out_per_period=M,
+                  rtol=1e-10, atol=1e-12)[5]
+    amp = {N: [np.hypot(*harmonics_from_samples(Fs[(N - 1) * M:N * M], [n])) for n in (1, 3)]
+           for N in range(5, 11)}
+    ss = steady(STIFF, u).support_amplitudes()
+    lines.append("  - The seed's 9 %/26 % (Fig. 9.7) lie below what its own input gives on the exact plant "
+                 f"({pct(ss[1])}/{pct(ss[3])}). The last-cycle DFT N cycles after start-up with that input: "
+                 + ", ".join(f"N = {N}: {pct(a[0])}/{pct(a[1])}" for N, a in amp.items())
+                 + f". Within 1 point of the seed's values at N = "
+                 + (", ".join(str(N) for N, a in amp.items() if abs(a[0] - 0.09) < 0.01 and abs(a[1] - 0.26) < 0.01) or "none")
+                 + ": a not-yet-steady measurement can give them, but need not.")
     rep.notes.extend(lines)
 
 
