@@ -201,9 +201,9 @@ def amplitude_vs_input(out, rep, res):
         ax.plot(nw, a_w[:, 1], "C1s", mfc="none", label="Fs at 3Ω, increasing W2")
         ax.axvspan(1.0, umax, color="0.9", zorder=0)
         ax.text(1.05, 0.43, "“active” (|u| > 1)")
-        if p.device == "stiffness":
-            ax.axvline(1 / p.K1_ratio, color="0.5", ls=":")
-            ax.text(1 / p.K1_ratio + 0.03, 0.02, "K < 0 beyond |u| = 1/0.7", fontsize=8)
+        ratio, sym = (p.K1_ratio, "K") if p.device == "stiffness" else (p.C1_ratio, "C")
+        ax.axvline(1 / ratio, color="0.5", ls=":")
+        ax.text(1 / ratio + 0.03, 0.02, f"{sym} < 0 beyond |u| = 1/{ratio:g}", fontsize=8)
         ax.set_xlabel("input amplitude |u_2Ω| = √(u_2c² + u_2s²) [-]")
         ax.set_ylabel("|Fs| / Fo [-]")
         ax.set_ylim(0, 0.47)
