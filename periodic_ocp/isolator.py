@@ -243,7 +243,8 @@ def simulate(p: IsolatorParams, t_end: float, u_of_t: Callable, *, phase_of_t: C
         u = u_of_t(t)
         return [y[1], (p.disturbance(t, phase_of_t(t)) - p.damping(u) * y[1] - p.stiffness(u) * y[0]) / p.m]
 
-    n = int(np.ceil((t_end - t_start) / p.period * n_out_per_period)) + 1
+    periods = (t_end - t_start) / p.period * n_out_per_period
+    n = int(round(periods) if abs(periods - round(periods)) < 1e-9 else np.ceil(periods)) + 1
     t_eval = np.linspace(t_start, t_end, n)
     s = solve_ivp(f, (t_start, t_end), list(y0), method="DOP853", rtol=rtol, atol=atol, t_eval=t_eval,
                   max_step=max_step or p.period / 16)

@@ -419,6 +419,34 @@ def tmatrix_study(rep):
     rep.notes.extend(lines)
 
 
+def ocp_cases(out, rep):
+    """The periodic OCP of problems/ch9_isolator.toml beside the scaled T-matrix (same |u| ≤ 1)."""
+    from periodic_ocp.config import load_problem
+    from periodic_ocp.studies.isolator import run as run_study
+
+    problem = Path(__file__).resolve().parent.parent / "problems" / "ch9_isolator.toml"
+    summary = run_study(load_problem(problem), out / "ocp", lambda msg: print("      " + msg, flush=True))
+    cases = summary["cases"]
+    for name, c in cases.items():
+        if not c["method"].startswith("ocp"):
+            continue
+        ref = cases.get(f"{c['device']}_tmatrix_scaled")
+        lim = "no limit" if c["limit"] is None else f"|u| ≤ {c['limit']:g}"
+        kind = "2Ω harmonics" if c["method"] == "ocp_harmonic" else (
+            "free-form, zero mean" if "zero_mean" in name else "free-form")
+        seed = (f"scaled T-matrix: Ω {pct(ref['support_amplitude']['1'])}, RMS {ref['support_rms']:.4f} Fo"
+                if ref and c["limit"] is not None else "—")
+        note = ""
+        if name in summary["comparison"]:
+            cmp_ = summary["comparison"][name]
+            note = (f"{cmp_['first_harmonic_reduction_percent']:.1f} % lower |Fs(Ω)|, "
+                    f"{cmp_['rms_reduction_percent']:.1f} % lower RMS than the scaled T-matrix; "
+                    f"verified by re-simulation to {100 * c['verification']['rel_diff_harmonics']:.2g} %")
+        rep.add(f"OCP {c['device']}, {kind}, objective {c['objective']}, {lim}", "ours (no seed figure)",
+                seed, f"Ω {pct(c['support_amplitude']['1'])}, 3Ω {pct(c['support_amplitude']['3'])}, "
+                f"RMS {c['support_rms']:.4f} Fo", note)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", type=Path, default=Path("results/ch9"), help="output directory")
@@ -431,7 +459,8 @@ def main(argv=None):
     t0 = time.perf_counter()
     sections = ["baseline (Fig. 9.6)", "open-loop inputs (Figs. 9.7, 9.8)", "amplitude vs input (Figs. 9.9, 9.10)",
                 "closed loop φ = 45°, 90° (Figs. 9.11–9.13)", "adaptive φ = 45°, 90° (Figs. 9.16, 9.17)",
-                f"phase sweeps, step {a.step:g}° (Figs. 9.14, 9.15, 9.18)", "T-matrix identification study"]
+                f"phase sweeps, step {a.step:g}° (Figs. 9.14, 9.15, 9.18)", "T-matrix identification study",
+                "periodic optimal control (problems/ch9_isolator.toml)"]
     try:
         state = {}
         for i, name in enumerate(sections):
@@ -449,8 +478,10 @@ def main(argv=None):
                 adaptive_cases(a.out, rep)
             elif i == 5:
                 sweeps(a.out, rep, a.step, state["passive"])
-            else:
+            elif i == 6:
                 tmatrix_study(rep)
+            else:
+                ocp_cases(a.out, rep)
             rep.write(f"partial, {i + 1} of {len(sections)} sections done")
             print(f"      done in {time.perf_counter() - ts:.1f} s", flush=True)
     except KeyboardInterrupt:

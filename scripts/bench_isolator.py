@@ -1,0 +1,72 @@
+"""Benchmark: periodic OCP against the seed's T-matrix controller on the Ch. 9 isolator (Table 9.1).
+
+Times, on the same case (stiffness device, |u| ≤ 1, objective |Fs(Ω)|):
+  * the T-matrix controller — off-line identification by perturbation (Eq. 9.12, exact periodic
+    orbits by monodromy), gain (Eq. 9.7) and scaling (Eq. 9.10);
+  * the OCP restricted to the 2Ω harmonics, and the free-form OCP (build + IPOPT solve).
+Prints the median of ``--repeat`` runs and the resulting |Fs(Ω)|; writes results/bench/isolator.md.
+Usage: python scripts/bench_isolator.py [--repeat 5] [--out results/bench]
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from periodic_ocp.core import CollocationGrid, FreeControl, HarmonicControl, IpoptOptions
+from periodic_ocp.isolator import TABLE_9_1, build_isolator_ocp, harmonic_input, periodic_steady_state
+from periodic_ocp.studies.isolator import tmatrix_input
+
+
+def time_it(fn, repeat):
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--out", type=Path, default=Path("results/bench"))
+    a = ap.parse_args(argv)
+    p = TABLE_9_1
+    grid = CollocationGrid(60, 3, "legendre", p.period)
+    opts = IpoptOptions(tol=1e-10)
+    rows = []
+
+    def tmatrix():
+        u, info = tmatrix_input(p, 1e-4, 1.0)
+        return periodic_steady_state(p, harmonic_input(u[0], u[1], p.omega)).support_amplitudes([1])[1], info
+
+    t, (amp, info) = time_it(tmatrix, a.repeat)
+    rows.append(("T-matrix (identify + gain + scale)", t, amp, f"{info['response_solves']} response solves"))
+
+    for label, make in (("OCP, 2Ω harmonics (build + solve)", lambda: HarmonicControl("u", [2], -1, 1)),
+                        ("OCP, free-form (build + solve)", lambda: FreeControl("u", -1, 1, degree=1))):
+        def ocp(make=make):
+            sol = build_isolator_ocp(p, grid, make(), "first_harmonic").solve(options=opts)
+            c = sol.coef["Fs"][0]
+            return float(np.hypot(c[1], c[2])), sol
+        t, (amp, sol) = time_it(ocp, a.repeat)
+        rows.append((label, t, amp, f"{sol.stats.iterations} IPOPT iterations, "
+                     f"solve {sol.stats.wall_time_s:.3f} s, build {sol.stats.build_time_s:.3f} s"))
+
+    lines = ["# Isolator benchmark (Table 9.1, stiffness device, |u| ≤ 1)", "",
+             f"median of {a.repeat} runs; one process, OMP_NUM_THREADS as set in the environment", "",
+             "| method | wall time [s] | |Fs(Ω)|/Fo | note |", "|---|---|---|---|"]
+    for label, t, amp, note in rows:
+        lines.append(f"| {label} | {t:.3f} | {amp:.4f} | {note} |")
+        print(f"{label:40s} {t:8.3f} s   |Fs(Ω)| = {amp:.4f} Fo   {note}")
+    a.out.mkdir(parents=True, exist_ok=True)
+    (a.out / "isolator.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {a.out / 'isolator.md'}")
+
+
+if __name__ == "__main__":
+    main()
