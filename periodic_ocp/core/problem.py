@@ -220,11 +220,12 @@ class PeriodicOCP:
                 woff += nc * d
                 Yh = ca.vertcat(*[Y[i, :] for i in h.outputs])  # (n_out, d)
                 contrib.append(ca.vec(ca.mtimes(Yh, Wk.T)))
-        return ca.Function(
-            "element", [tk, z, U, p, W],
-            [ca.vertcat(*res), xend, ca.vertcat(*contrib) if contrib else ca.SX(0, 1),
-             ca.vertcat(*paths) if paths else ca.SX(0, 1)],
-            ["tk", "z", "U", "p", "W"], ["res", "xend", "contrib", "path"])
+        outs = [ca.vertcat(*res), xend, ca.vertcat(*contrib) if contrib else ca.SX(0, 1),
+                ca.vertcat(*paths) if paths else ca.SX(0, 1)]
+        # residual and outputs are separate calls inlined here: share their common subexpressions
+        outs = ca.cse(outs)
+        return ca.Function("element", [tk, z, U, p, W], outs, ["tk", "z", "U", "p", "W"],
+                           ["res", "xend", "contrib", "path"])
 
     def _weights_per_element(self) -> np.ndarray:
         """Projection weights of all harmonic sets, one column per element, (nW, N).

@@ -40,6 +40,12 @@ class IpoptOptions:
         Retry a failed solve once with the other of MUMPS/SPRAL.
     hsllib : str or None
         Path of a licensed ``libcoinhsl.so``; default from ``$PERIODIC_OCP_HSLLIB``.
+    expand : bool
+        Expand the NLP into one SX graph (fast evaluation, but the symbolic Jacobian and Hessian of
+        the whole graph are built up front).  Measured on the 6-mode rotor response (108 nodes):
+        build 35 s expanded against 1.5 s not expanded (the mapped per-element SX function keeps
+        its own derivatives), at 0.35 s against 0.18 s per IPOPT iteration; so small problems
+        expand and the rotor does not.
     extra : dict
         Raw ``ipopt.*`` options (keys without the ``ipopt.`` prefix).
     """
@@ -50,6 +56,7 @@ class IpoptOptions:
     print_level: int = 0
     accept_acceptable: bool = False
     fallback: bool = True
+    expand: bool = True
     hsllib: str | None = field(default_factory=lambda: os.environ.get("PERIODIC_OCP_HSLLIB"))
     extra: dict = field(default_factory=dict)
 
@@ -62,7 +69,7 @@ class IpoptOptions:
 
     def nlpsol_options(self, linear_solver: str | None = None) -> dict:
         opts = {
-            "expand": True,
+            "expand": self.expand,
             "print_time": False,
             "ipopt.linear_solver": linear_solver or self.linear_solver,
             "ipopt.tol": self.tol,
