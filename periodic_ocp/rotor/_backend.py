@@ -48,6 +48,10 @@ def _ca_mat(rows):
     return ca.vertcat(*[ca.horzcat(*row) for row in rows])
 
 
+def _ca_cross(a, b):
+    return ca.vertcat(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
 def _np_matvec(A, v):
     return np.einsum("ij...,j...->i...", np.asarray(A), np.asarray(v))
 
@@ -57,7 +61,7 @@ _NUMPY = SimpleNamespace(name="numpy", sin=np.sin, cos=np.cos, tan=np.tan, sqrt=
                          matvec=_np_matvec, cross=lambda a, b: np.cross(a, b, axis=0))
 _CASADI = SimpleNamespace(name="casadi", sin=ca.sin, cos=ca.cos, tan=ca.tan, sqrt=ca.sqrt,
                           atan=ca.atan, atan2=ca.atan2, fabs=ca.fabs, vec=_ca_vec, mat=_ca_mat,
-                          matvec=ca.mtimes, cross=ca.cross)
+                          matvec=ca.mtimes, cross=_ca_cross)
 
 
 def backend(*args) -> SimpleNamespace:
