@@ -94,6 +94,8 @@ def _momentum_scalar(C_T: float, mu: float, alpha_s: float, xtol: float) -> floa
     mu_x, lam_inf = mu * math.cos(alpha_s), mu * math.sin(alpha_s)
     if C_T == 0.0:
         return lam_inf
+    if mu_x == 0.0 and lam_inf >= 0.0:  # axial climb or hover: λ_i(λ_∞ + λ_i) = C_T/2 in closed form
+        return lam_inf + (-0.5 * lam_inf + math.sqrt(0.25 * lam_inf * lam_inf + 0.5 * C_T))
     # f is negative at λ = λ_∞ and non-negative at the upper end (proof in the docstring).
     upper = []
     if mu_x > 0:
@@ -119,7 +121,8 @@ def momentum_inflow(C_T, mu, alpha_s=0.0, *, xtol: float = 1e-15):
     Solves ``λ = μ sin α_s + C_T/(2√((μ cos α_s)² + λ²))`` for λ (positive down).  The root is
     bracketed by ``[λ_∞, λ_∞ + min(C_T/(2μ_x), √(C_T/2))]`` (the second bound only when λ_∞ ≥ 0): the
     residual is negative at λ_∞ and non-negative at either bound, so a bracketing solver
-    (scipy ``brentq``) cannot miss it, unlike a bare Newton iteration from a poor start.
+    (scipy ``brentq``) cannot miss it, unlike a bare Newton iteration from a poor start.  Hover and
+    axial climb (μ cos α_s = 0) use the closed form λ_i = −λ_∞/2 + √(λ_∞²/4 + C_T/2).
 
     Parameters
     ----------
