@@ -92,6 +92,8 @@ def drees_coefficients(mu_x, lam):
 
 def _momentum_scalar(C_T: float, mu: float, alpha_s: float, xtol: float) -> float:
     mu_x, lam_inf = mu * math.cos(alpha_s), mu * math.sin(alpha_s)
+    if abs(mu_x) <= 1e-12 * mu:  # axial flight to rounding (cos(±π/2) is not exactly 0)
+        mu_x = 0.0
     if C_T == 0.0:
         return lam_inf
     if mu_x == 0.0 and lam_inf >= 0.0:  # axial climb or hover: λ_i(λ_∞ + λ_i) = C_T/2 in closed form
