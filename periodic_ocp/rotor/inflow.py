@@ -31,7 +31,8 @@ The second form of k_x (identical, rotor_anchors §3.2/§4.5) has no 1/sin χ an
 
 Pluggable interface: an :class:`InflowModel` adds ``n_states`` unknowns ``z`` to the NLP, gives their
 ``initial_guess``, the ``residuals`` that close them (one equation per unknown) and the ``local_inflow``
-λ(x, ψ) as an expression.  All methods accept NumPy numbers or CasADi symbols.  A model that needs
+λ(x, ψ) as an expression.  ``residuals`` and ``local_inflow`` accept NumPy numbers or CasADi symbols
+(``initial_guess`` is NumPy).  A model that needs
 more forcing than the thrust (Pitt–Peters: the aerodynamic roll/pitch moments; a free wake: the
 circulation) adds keyword arguments with neutral defaults.
 """
@@ -124,7 +125,9 @@ def momentum_inflow(C_T, mu, alpha_s=0.0, *, xtol: float = 1e-15):
     bracketed by ``[λ_∞, λ_∞ + min(C_T/(2μ_x), √(C_T/2))]`` (the second bound only when λ_∞ ≥ 0): the
     residual is negative at λ_∞ and non-negative at either bound, so a bracketing solver
     (scipy ``brentq``) cannot miss it, unlike a bare Newton iteration from a poor start.  Hover and
-    axial climb (μ cos α_s = 0) use the closed form λ_i = −λ_∞/2 + √(λ_∞²/4 + C_T/2).
+    axial climb (μ cos α_s = 0) use the closed form λ_i = −λ_∞/2 + √(λ_∞²/4 + C_T/2).  For an aft
+    tilt (λ_∞ < 0) at low μ momentum theory may have several roots (descent, vortex ring); the one in
+    the bracket is returned, and exact axial descent is refused.
 
     Parameters
     ----------
