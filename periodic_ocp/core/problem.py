@@ -187,85 +187,105 @@ class PeriodicOCP:
         self._built = None
 
     # -- transcription ---------------------------------------------------------------------
-    def _element_function(self) -> ca.Function:
-        g, nx, nu, npar = self.grid, self.nx, self.nu, self.np
-        d = g.degree
-        tk = ca.SX.sym("tk")
-        z = ca.SX.sym("z", nx * (d + 1))
-        U = ca.SX.sym("U", nu * d)
-        p = ca.SX.sym("p", npar)
-        nW = sum(h.projection.n_coef * d for h in self._harm)
-        W = ca.SX.sym("W", nW)
-        Z = ca.reshape(z, nx, d + 1)
-        Um = ca.reshape(U, nu, d) if nu else ca.SX(0, d)
-        res, ys, paths = [], [], []
-        for j in range(d):
-            t = tk + g.h * g.tau[j]
-            x = Z[:, j + 1]
-            xdot = ca.mtimes(Z, ca.DM(g.C[:, j])) / g.h
-            u = Um[:, j]
-            res.append(self.residual(t, x, xdot, u, p))
-            if self.outputs is not None:
-                ys.append(self.outputs(t, x, xdot, u, p))
-            for pc in self._path:
-                paths.append(pc.fn(t, x, xdot, u, p))
-        xend = ca.mtimes(Z, ca.DM(g.D))
-        contrib = []
-        woff = 0
-        if self._harm:
-            Y = ca.horzcat(*ys)  # (ny, d)
-            for h in self._harm:
-                nc = h.projection.n_coef
-                Wk = ca.reshape(W[woff:woff + nc * d], nc, d)
-                woff += nc * d
-                Yh = ca.vertcat(*[Y[i, :] for i in h.outputs])  # (n_out, d)
-                contrib.append(ca.vec(ca.mtimes(Yh, Wk.T)))
-        outs = [ca.vertcat(*res), xend, ca.vertcat(*contrib) if contrib else ca.SX(0, 1),
-                ca.vertcat(*paths) if paths else ca.SX(0, 1)]
-        # residual and outputs are separate calls inlined here: share their common subexpressions
-        outs = ca.cse(outs)
-        return ca.Function("element", [tk, z, U, p, W], outs, ["tk", "z", "U", "p", "W"],
-                           ["res", "xend", "contrib", "path"])
+    def _harmonic_outputs(self) -> list[int]:
+        """Output rows that some harmonic set needs (lifted as node variables)."""
+        rows = sorted({i for h in self._harm for i in h.outputs})
+        return rows
 
-    def _weights_per_element(self) -> np.ndarray:
-        """Projection weights of all harmonic sets, one column per element, (nW, N).
+    def _node_function(self) -> ca.Function:
+        """Per collocation point: residual, the lifted outputs, path constraints (one SX Function)."""
+        nx, nu, npar = self.nx, self.nu, self.np
+        t, x, xd = ca.SX.sym("t"), ca.SX.sym("x", nx), ca.SX.sym("xd", nx)
+        u, p = ca.SX.sym("u", nu), ca.SX.sym("p", npar)
+        outs = [self.residual(t, x, xd, u, p)]
+        rows = self._harmonic_outputs()
+        if rows:
+            y = self.outputs(t, x, xd, u, p)
+            outs.append(ca.vertcat(*[y[i] for i in rows]))
+        else:
+            outs.append(ca.SX(0, 1))
+        outs.append(ca.vertcat(*[pc.fn(t, x, xd, u, p) for pc in self._path]) if self._path else ca.SX(0, 1))
+        outs = ca.cse(outs)  # residual and outputs are separate calls: share their common subexpressions
+        return ca.Function("node", [t, x, xd, u, p], outs, ["t", "x", "xd", "u", "p"], ["res", "y", "path"])
 
-        Each set's (n_coef, d) block is flattened column-major, as the element function reshapes it.
-        """
+    def _fourier_matrix(self, rows: list[int]) -> np.ndarray:
+        """Sparse map L with vec(contrib) = L vec(Y): per element k, the block of every harmonic set
+        (column-major (n_out, n_coef)) is Σ_j W_k[c, j] Y[out, k d + j] (exact node projection)."""
+        from scipy.sparse import coo_matrix
+
         g = self.grid
-        if not self._harm:
-            return np.zeros((0, g.n_elements))
-        cols = [np.concatenate([h.projection.element_node_weights()[k].ravel(order="F") for h in self._harm])
-                for k in range(g.n_elements)]
-        return np.stack(cols, axis=1)
+        N, d = g.n_elements, g.degree
+        nA = sum(h.size for h in self._harm)
+        ny = len(rows)
+        r_idx, c_idx, vals = [], [], []
+        for h in self._harm:
+            W = h.projection.element_node_weights()  # (N, nc, d)
+            n_out = len(h.outputs)
+            for a, out in enumerate(h.outputs):
+                ry = rows.index(out)
+                for c in range(h.projection.n_coef):
+                    for k in range(N):
+                        for j in range(d):
+                            r_idx.append(k * nA + h.offset + a + c * n_out)
+                            c_idx.append((k * d + j) * ny + ry)
+                            vals.append(W[k, c, j])
+        return coo_matrix((vals, (r_idx, c_idx)), shape=(nA * N, ny * N * d)).tocsc()
 
     def build(self) -> None:
-        """Transcribe to an NLP (done automatically by :meth:`solve`)."""
+        """Transcribe to an NLP (done automatically by :meth:`solve`).
+
+        Every nonlinear constraint is local to one collocation point: the state derivatives, the
+        controls and the outputs of the harmonic sets are lifted as node variables tied to the
+        states and control coefficients by linear equations.  The Jacobian's nonlinear rows then
+        couple only one node's variables and the Lagrangian Hessian is block-diagonal over the
+        nodes, which keeps CasADi's derivative colourings small.
+        """
         t0 = time.perf_counter()
         g, nx, nu = self.grid, self.nx, self.nu
         N, d = g.n_elements, g.degree
+        nn = N * d
+        rows = self._harmonic_outputs()
+        ny = len(rows)
         X0 = ca.MX.sym("X0", nx, N)
-        Xc = ca.MX.sym("Xc", nx, N * d)
+        Xc = ca.MX.sym("Xc", nx, nn)
+        XD = ca.MX.sym("XD", nx, nn)
+        Yn = ca.MX.sym("Y", ny, nn)
+        Un = ca.MX.sym("U", nu, nn)
         nA = sum(h.size for h in self._harm)
         A = ca.MX.sym("A", nA, N)
         P = [ca.MX.sym(p.name, p.size) for p in self.params]
         Cv = [ca.MX.sym(c.name, c.n_params) for c in self.controls]
         pvec = ca.vertcat(*P) if P else ca.MX(0, 1)
 
-        # controls at the nodes, linear in their variables
-        Urows = [ca.mtimes(ca.DM(c.node_matrix(g)), cv).T for c, cv in zip(self.controls, Cv)]
-        Unodes = ca.vertcat(*Urows) if Urows else ca.MX(0, N * d)
+        # linear maps of the collocation polynomial (sparse constants)
+        from scipy.sparse import coo_matrix, kron, eye
 
-        elem = self._element_function().map(N)
-        Zall = ca.vertcat(X0, ca.reshape(Xc, nx * d, N))
-        Uall = ca.reshape(Unodes, nu * d, N) if nu else ca.MX(0, N)
-        Wall = ca.DM(self._weights_per_element())
-        res, xend, contrib, path = elem(ca.DM(g.t_start).T, Zall, Uall, pvec, Wall)
+        C, D = g.C, g.D
+        E0 = kron(eye(N), C[0:1, :]) / g.h                  # (N, nn): X0 part of the derivative
+        Ec = kron(eye(N), C[1:, :]) / g.h                   # (nn, nn)
+        shift = coo_matrix((np.ones(N), (np.arange(N), (np.arange(N) + 1) % N)), shape=(N, N))
+        F0 = shift * D[0]                                    # (N, N): X0_k -> column k+1
+        Fc = kron(eye(N), D[1:, None]) @ shift               # (nn, N)
+
+        def sp(M):
+            M = M.tocsc() if hasattr(M, "tocsc") else coo_matrix(M).tocsc()
+            M.sort_indices()
+            return ca.DM(ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist()), M.data.tolist())
+
+        node = self._node_function().map(nn)
+        res, yfun, path = node(ca.DM(g.t_nodes).T, Xc, XD, Un, pvec)
 
         groups = []  # (name, expr, lb, ub)
         groups.append(("collocation", ca.vec(res), 0.0, 0.0))
-        groups.append(("continuity", ca.vec(xend - ca.horzcat(X0[:, 1:], X0[:, 0])), 0.0, 0.0))
+        groups.append(("derivative", ca.vec(XD - ca.mtimes(X0, sp(E0)) - ca.mtimes(Xc, sp(Ec))), 0.0, 0.0))
+        groups.append(("continuity", ca.vec(ca.mtimes(X0, sp(F0)) + ca.mtimes(Xc, sp(Fc)) - X0), 0.0, 0.0))
+        if ny:
+            groups.append(("outputs", ca.vec(Yn - yfun), 0.0, 0.0))
+        if nu:
+            Urows = [ca.mtimes(ca.DM(c.node_matrix(g)), cv).T for c, cv in zip(self.controls, Cv)]
+            groups.append(("controls", ca.vec(Un - ca.vertcat(*Urows)), 0.0, 0.0))
         if nA:
+            contrib = ca.reshape(ca.mtimes(sp(self._fourier_matrix(rows)), ca.vec(Yn)), nA, N)
             Aprev = ca.horzcat(ca.MX.zeros(nA, 1), A[:, :-1])
             groups.append(("fourier", ca.vec(A - Aprev - contrib), 0.0, 0.0))
         for c, cv in zip(self.controls, Cv):
@@ -274,9 +294,8 @@ class PeriodicOCP:
                 G, lb, ub = pc
                 groups.append((f"path:{c.name}", ca.mtimes(ca.DM(G), cv), lb, ub))
         if self._path:
-            npc = sum(pc.fn.size1_out(0) for pc in self._path)
-            lb = np.tile(np.concatenate([pc.lower for pc in self._path]), N * d)
-            ub = np.tile(np.concatenate([pc.upper for pc in self._path]), N * d)
+            lb = np.tile(np.concatenate([pc.lower for pc in self._path]), nn)
+            ub = np.tile(np.concatenate([pc.upper for pc in self._path]), nn)
             groups.append(("path", ca.vec(path), lb, ub))
 
         sym = Symbols()
@@ -293,7 +312,9 @@ class PeriodicOCP:
                            as_column(con.upper, con.size, con.name)))
 
         f = self._objective(sym) if self._objective is not None else ca.MX(0)
-        w_parts = [ca.vec(X0), ca.vec(Xc), ca.vec(A)] + P + Cv
+        names = ["X0", "Xc", "XD", "Y", "U", "A"] + [f"p:{p.name}" for p in self.params] \
+            + [f"c:{c.name}" for c in self.controls]
+        w_parts = [ca.vec(X0), ca.vec(Xc), ca.vec(XD), ca.vec(Yn), ca.vec(Un), ca.vec(A)] + P + Cv
         w = ca.vertcat(*w_parts)
         gexpr = ca.vertcat(*[e for _, e, _, _ in groups])
         slices, off = {}, 0
@@ -304,10 +325,8 @@ class PeriodicOCP:
             lbg.append(as_column(lb, n, nm))
             ubg.append(as_column(ub, n, nm))
             off += n
-        # variable layout
         wsl, off = {}, 0
-        for nm, part in zip(["X0", "Xc", "A"] + [f"p:{p.name}" for p in self.params]
-                            + [f"c:{c.name}" for c in self.controls], w_parts):
+        for nm, part in zip(names, w_parts):
             n = part.numel()
             wsl[nm] = slice(off, off + n)
             off += n
@@ -323,7 +342,7 @@ class PeriodicOCP:
         self._built = dict(
             solver=None, nlp={"x": w, "f": f, "g": gexpr}, lbx=lbx, ubx=ubx,
             lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), gsl=slices, wsl=wsl, nA=nA,
-            transcription_time_s=time.perf_counter() - t0)
+            out_rows=rows, node=node, transcription_time_s=time.perf_counter() - t0)
 
     # -- solving ---------------------------------------------------------------------------
     def _initial_w(self, initial) -> np.ndarray:
@@ -355,7 +374,31 @@ class PeriodicOCP:
             raise TypeError("initial must be None, a Solution or a callable t -> x")
         w[b["wsl"]["X0"]] = X0.ravel(order="F")
         w[b["wsl"]["Xc"]] = Xc.ravel(order="F")
+        self._fill_lifted(w)
         return w
+
+    def _fill_lifted(self, w: np.ndarray) -> None:
+        """Set the lifted node variables (derivatives, controls, outputs) and the Fourier
+        accumulators consistently with the states, parameters and control coefficients in ``w``."""
+        b = self._built
+        g, nx, N = self.grid, self.nx, self.grid.n_elements
+        X0 = w[b["wsl"]["X0"]].reshape(nx, N, order="F")
+        Xc = w[b["wsl"]["Xc"]].reshape(nx, N * g.degree, order="F")
+        Z = np.concatenate([X0[:, :, None], Xc.reshape(nx, N, g.degree)], axis=2)  # (nx, N, d+1)
+        XD = np.einsum("xkr,rj->xkj", Z, g.C).reshape(nx, -1) / g.h
+        w[b["wsl"]["XD"]] = XD.ravel(order="F")
+        U = np.zeros((self.nu, g.n_nodes))
+        for i, c in enumerate(self.controls):
+            U[i] = c.node_matrix(g) @ w[b["wsl"][f"c:{c.name}"]]
+        w[b["wsl"]["U"]] = U.ravel(order="F")
+        pvec = np.concatenate([w[b["wsl"][f"p:{p.name}"]] for p in self.params]) if self.params else np.zeros(0)
+        if b["out_rows"]:
+            _, Y, _ = b["node"](g.t_nodes[None, :], Xc, XD, U, pvec)
+            Y = np.array(Y)
+            w[b["wsl"]["Y"]] = Y.ravel(order="F")
+            L = self._fourier_matrix(b["out_rows"])
+            contrib = (L @ Y.ravel(order="F")).reshape(b["nA"], N, order="F")
+            w[b["wsl"]["A"]] = np.cumsum(contrib, axis=1).ravel(order="F")
 
     def solve(self, *, initial=None, fix_params: dict | None = None, fix_controls: dict | None = None,
               disable: tuple = (), options: IpoptOptions | None = None, warm_multipliers: bool = False,
@@ -404,6 +447,8 @@ class PeriodicOCP:
                 raise KeyError(f"unknown control {name!r}")
             v = as_column(val, sl.stop - sl.start, name)
             lbx[sl] = ubx[sl] = w0[sl] = v
+        if fix_params or fix_controls:
+            self._fill_lifted(w0)
         for name in disable:
             sl = b["gsl"].get(f"user:{name}")
             if sl is None:
@@ -455,10 +500,11 @@ class PeriodicOCP:
                     return idx(wsl[key])
             raise KeyError(f"unknown control or parameter {name!r}")
 
-        dep = np.concatenate([idx(wsl["X0"]), idx(wsl["Xc"]), idx(wsl["A"])]
+        dep = np.concatenate([idx(wsl[k]) for k in ("X0", "Xc", "XD", "Y", "U", "A")]
                              + [idx(wsl[f"p:{p}"]) for p in implicit_params])
         ind = np.concatenate([var(n) for n in wrt])
-        rows = np.concatenate([idx(gsl[k]) for k in ("collocation", "continuity", "fourier") if k in gsl]
+        rows = np.concatenate([idx(gsl[k]) for k in ("collocation", "derivative", "continuity", "outputs",
+                                                     "controls", "fourier") if k in gsl]
                               + [idx(gsl[f"user:{k}"]) for k in constraints])
         if rows.size != dep.size:
             raise ValueError(f"sensitivity system is not square: {rows.size} equations, {dep.size} unknowns")

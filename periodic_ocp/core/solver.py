@@ -77,6 +77,10 @@ class IpoptOptions:
             "ipopt.print_level": self.print_level,
             "ipopt.sb": "yes",
         }
+        if (linear_solver or self.linear_solver) == "mumps":
+            # AMD ordering: the default (METIS/auto) took 8x longer on the node-lifted Legendre KKT
+            # systems (rotor, 10 modes, 144 nodes: 1.34 s against 0.17 s over 4 iterations)
+            opts["ipopt.mumps_pivot_order"] = 0
         if self.hsllib:
             opts["ipopt.hsllib"] = self.hsllib
         opts.update({f"ipopt.{k}": v for k, v in self.extra.items()})
