@@ -56,6 +56,9 @@ class SectionAero:
     reverse_flow_width : ε of the smooth reverse-flow switch (assumption)
     mach_cap : smooth cap of the Mach number in Prandtl–Glauert (assumption)
     compressibility, non_circulatory : switches
+    pitch_rate : keep the (c/2)θ̇ term of the 3/4-chord normal velocity (the classical closed-form
+        rigid flapping solutions omit it; at 5 % of the cyclic-pitch forcing it shifts the lateral
+        flapping by about 3°)
     """
 
     lock_number: float = 6.34
@@ -70,6 +73,7 @@ class SectionAero:
     mach_cap: float = 0.9
     compressibility: bool = True
     non_circulatory: bool = True
+    pitch_rate: bool = True
 
     def __post_init__(self):
         for name in ("lock_number", "lift_slope", "chord", "reverse_flow_width", "mach_cap"):
@@ -103,7 +107,7 @@ def section_loads(aero: SectionAero, UT, UP, theta, theta_dot=0.0, theta_ddot=0.
     U2 = UT**2 + UP**2
     U = sqrt(U2 + 1e-12)
     st, ct = sin(theta), cos(theta)
-    vn = UT * st - UP * ct + 0.5 * c * theta_dot
+    vn = UT * st - UP * ct + (0.5 * c * theta_dot if aero.pitch_rate else 0.0)
     a = aero.lift_slope
     if aero.compressibility:
         M2 = aero.tip_mach**2 * U2
