@@ -1,0 +1,65 @@
+"""Benchmark: the trimmed baseline solve (10 modes) and a periodic response solve with the trim fixed.
+
+The response solve starts from the trimmed solution with the collective raised by 0.5° (as a
+T-matrix perturbation would).  Case: the Ch. 8 blade with dampers (4F/4L/2T, 48 Legendre elements of degree 3, Drees inflow,
+mu = 0.35) and the Ch. 4 blade (2F/2L/2T, 36 elements, mu = 0.30).  Reports build, solve and total
+wall times and IPOPT iterations (median of --repeat runs) and writes results/bench/rotor.md.
+Usage: python scripts/bench_rotor.py [--repeat 3] [--out results/bench]
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from periodic_ocp.config import load_problem  # noqa: E402
+from periodic_ocp.studies.rotor import build_rotor, read_problem  # noqa: E402
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out", type=Path, default=Path("results/bench"))
+    a = ap.parse_args(argv)
+    lines = ["# Rotor benchmark: trimmed baseline and periodic response (trim fixed)", "",
+             f"median of {a.repeat} runs on this machine", "",
+             "| case | solve | modes | nodes | setup [s] | NLP build [s] | IPOPT [s] | total [s] | iterations |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for name in ("ch8_baseline", "ch4_baseline"):
+        cfg = read_problem(load_problem(ROOT / "problems" / f"{name}.toml"))
+        mu = next(iter(cfg["cases"].values()))["mu"]
+        runs = {"trimmed baseline": [], "response, trim fixed": []}
+        for _ in range(a.repeat):
+            t0 = time.perf_counter()
+            cr = build_rotor(cfg, mu)
+            setup = time.perf_counter() - t0
+            res = cr.solve_trim()
+            total = time.perf_counter() - t0
+            st = res.solution.stats
+            runs["trimmed baseline"].append((setup, st.build_time_s, st.wall_time_s, total,
+                                             f"{res.extra.get('response_iterations')} + {st.iterations}"))
+            t1 = time.perf_counter()
+            trim = res.solution.params["trim"].copy()
+            trim[0] += 0.5 * 3.141592653589793 / 180  # a perturbation like the T-matrix controller's
+            resp = cr.solve_response(trim, res.solution.params["inflow"], retrim_inflow=False,
+                                     initial=res.solution)
+            st2 = resp.solution.stats
+            runs["response, trim fixed"].append((0.0, 0.0, st2.wall_time_s, time.perf_counter() - t1, str(st2.iterations)))
+        for label, rs in runs.items():
+            med = [statistics.median(r[i] for r in rs) for i in range(4)]
+            row = (f"| {name} | {label} | {cr.basis.n_modes} | {cr.grid.n_nodes} | {med[0]:.2f} | {med[1]:.2f} | "
+                   f"{med[2]:.2f} | {med[3]:.2f} | {rs[-1][4]} |")
+            lines.append(row)
+            print(row, flush=True)
+    a.out.mkdir(parents=True, exist_ok=True)
+    (a.out / "rotor.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {a.out / 'rotor.md'}")
+
+
+if __name__ == "__main__":
+    main()
