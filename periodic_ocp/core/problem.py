@@ -429,9 +429,10 @@ class PeriodicOCP:
         b = self._built
         options = options or IpoptOptions()
         key = repr(options)
-        if b["solver"] is None or b.get("solver_key") != key:
-            b["solver"] = NlpSolver(b["nlp"], options, self.name)
-            b["solver_key"] = key
+        solvers = b.setdefault("solvers", {})
+        if key not in solvers:
+            solvers[key] = NlpSolver(b["nlp"], options, self.name)
+        b["solver"] = solvers[key]
         lbx, ubx = b["lbx"].copy(), b["ubx"].copy()
         lbg, ubg = b["lbg"].copy(), b["ubg"].copy()
         w0 = self._initial_w(initial)

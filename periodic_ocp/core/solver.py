@@ -78,9 +78,11 @@ class IpoptOptions:
             "ipopt.sb": "yes",
         }
         if (linear_solver or self.linear_solver) == "mumps":
-            # AMD ordering: the default (METIS/auto) took 8x longer on the node-lifted Legendre KKT
-            # systems (rotor, 10 modes, 144 nodes: 1.34 s against 0.17 s over 4 iterations)
-            opts["ipopt.mumps_pivot_order"] = 0
+            # METIS ordering.  Measured on the node-lifted Legendre KKT systems of the rotor
+            # (10 modes, 144 nodes): the default (auto) took 1.34 s for a 4-iteration response solve
+            # (AMD 0.17 s, METIS 0.24 s) and 8.6 s for a 3-iteration coupled trim (AMD 7.1 s,
+            # METIS 1.7 s, SPRAL 3.1 s)
+            opts["ipopt.mumps_pivot_order"] = 5
         if self.hsllib:
             opts["ipopt.hsllib"] = self.hsllib
         opts.update({f"ipopt.{k}": v for k, v in self.extra.items()})

@@ -79,6 +79,12 @@ class RotorResult:
         return {k: float(100 * a[i] / (self.Fz0 if i < 3 else self.Mz0)) for i, k in enumerate(HUB_COMPONENTS)}
 
 
+def _response_options(opts: IpoptOptions) -> IpoptOptions:
+    from dataclasses import replace
+
+    return replace(opts, extra={**opts.extra, "hessian_approximation": "limited-memory"})
+
+
 class CoupledRotor:
     """The coupled trim/response problem of an N-bladed rotor in steady level flight.
 
@@ -111,6 +117,9 @@ class CoupledRotor:
         self.N = rotor.n_blades
         self.K = max(harmonics_report, self.N + 1)
         self.options = options or IpoptOptions(expand=False)
+        # square response solves (zero objective): the Lagrangian Hessian is Σλ∇²g with λ → 0, so a
+        # quasi-Newton Hessian keeps IPOPT's Newton steps on the constraints and skips its cost
+        self.response_options = _response_options(self.options)
         self.psi_offset = float(psi_offset)
         if self.psi_offset and self.controls:
             raise ValueError("psi_offset is for the uncontrolled rotor (controls are given in the reference blade's azimuth)")
@@ -197,7 +206,7 @@ class CoupledRotor:
             info["rigid_trim"] = rigid
             resp = self.ocp.solve(fix_params={"trim": trim, "inflow": z}, disable=("trim", "inflow"),
                                   fix_controls=fix_controls or {c.name: np.zeros(c.n_params) for c in self.controls},
-                                  options=opts)
+                                  options=_response_options(opts))
             info["response_iterations"] = resp.stats.iterations
             initial = resp
         sol = self.ocp.solve(initial=initial, fix_controls=fix_controls, options=opts)
@@ -220,7 +229,7 @@ class CoupledRotor:
             fix["inflow"] = np.asarray(inflow, float)
             disable.append("inflow")
         sol = self.ocp.solve(initial=initial, fix_params=fix, disable=tuple(disable), fix_controls=fix_controls,
-                             options=options or self.options)
+                             options=_response_options(options or self.options))
         return self.result(sol, time.perf_counter() - t0, {})
 
     # -- post-processing -------------------------------------------------------------------------
