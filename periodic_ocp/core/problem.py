@@ -311,7 +311,10 @@ class PeriodicOCP:
             groups.append((f"user:{con.name}", expr, as_column(con.lower, con.size, con.name),
                            as_column(con.upper, con.size, con.name)))
 
-        f = self._objective(sym) if self._objective is not None else ca.MX(0)
+        # the objective enters multiplied by an NLP parameter, so that the same NLP also serves as a
+        # pure feasibility (square periodic-response) problem with ``solve(objective_weight=0)``
+        w_obj = ca.MX.sym("objective_weight")
+        f = w_obj * (self._objective(sym) if self._objective is not None else ca.MX(0))
         names = ["X0", "Xc", "XD", "Y", "U", "A"] + [f"p:{p.name}" for p in self.params] \
             + [f"c:{c.name}" for c in self.controls]
         w_parts = [ca.vec(X0), ca.vec(Xc), ca.vec(XD), ca.vec(Yn), ca.vec(Un), ca.vec(A)] + P + Cv
@@ -340,7 +343,7 @@ class PeriodicOCP:
             lbx[wsl[f"c:{c.name}"]] = lo
             ubx[wsl[f"c:{c.name}"]] = hi
         self._built = dict(
-            solver=None, nlp={"x": w, "f": f, "g": gexpr}, lbx=lbx, ubx=ubx,
+            solver=None, nlp={"x": w, "f": f, "g": gexpr, "p": w_obj}, lbx=lbx, ubx=ubx,
             lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), gsl=slices, wsl=wsl, nA=nA,
             out_rows=rows, node=node, transcription_time_s=time.perf_counter() - t0)
 
@@ -402,7 +405,7 @@ class PeriodicOCP:
 
     def solve(self, *, initial=None, fix_params: dict | None = None, fix_controls: dict | None = None,
               disable: tuple = (), options: IpoptOptions | None = None, warm_multipliers: bool = False,
-              path_tol: float = 1e-7) -> "Solution":
+              path_tol: float = 1e-7, objective_weight: float = 1.0) -> "Solution":
         """Solve the NLP and return a :class:`Solution` (or raise :class:`SolveError`).
 
         Parameters
@@ -420,6 +423,9 @@ class PeriodicOCP:
         options : IpoptOptions
         warm_multipliers : bool
             Also reuse the multipliers of ``initial`` (IPOPT warm-start mode).
+        objective_weight : float
+            Multiplies the objective (0: a feasibility solve, e.g. the periodic response with every
+            input fixed, whatever objective the problem carries).
         path_tol : float
             Allowed violation of a control's path bound on a dense check grid (IPOPT itself relaxes
             bounds by ~1e-8, its ``bound_relax_factor``); a worse violation raises SolveError.
@@ -448,6 +454,11 @@ class PeriodicOCP:
                 raise KeyError(f"unknown control {name!r}")
             v = as_column(val, sl.stop - sl.start, name)
             lbx[sl] = ubx[sl] = w0[sl] = v
+            # a given input is evaluated, not constrained: its path rows would only make the
+            # problem infeasible when the input touches its limit
+            gp = b["gsl"].get(f"path:{name}")
+            if gp is not None:
+                lbg[gp], ubg[gp] = -np.inf, np.inf
         if fix_params or fix_controls:
             self._fill_lifted(w0)
         for name in disable:
@@ -460,10 +471,10 @@ class PeriodicOCP:
         if warm_multipliers and isinstance(initial, Solution) and initial._lam_g is not None \
                 and initial._lam_g.size == lbg.size and initial._w.size == w0.size:
             lam_x0, lam_g0 = initial._lam_x, initial._lam_g
-        res, stats = b["solver"].solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0)
-        sol = self._solution(res, stats)
+        res, stats = b["solver"].solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=[objective_weight])
+        sol = self._solution(res, stats, objective_weight)
         worst = max([c.max_violation(sol.controls[c.name], self.grid.period)
-                     for c in self.controls if c.bounded] + [0.0])
+                     for c in self.controls if c.bounded and c.name not in (fix_controls or {})] + [0.0])
         if worst > path_tol:
             bad = SolverStats(**{**stats.to_dict(), "status": f"Path_Bound_Violated({worst:.2e})",
                                  "success": False})
@@ -521,7 +532,7 @@ class PeriodicOCP:
         sel = [pos[a_start + (N - 1) * nA + h.offset + i] for i in range(h.size)]
         return dW[sel].reshape(len(h.outputs), h.projection.n_coef, -1, order="F")
 
-    def _solution(self, res, stats: SolverStats) -> "Solution":
+    def _solution(self, res, stats: SolverStats, objective_weight: float = 1.0) -> "Solution":
         b = self._built
         w = np.array(res["x"]).ravel()
         g, nx, N = self.grid, self.nx, self.grid.n_elements
@@ -533,7 +544,8 @@ class PeriodicOCP:
         params = {p.name: w[b["wsl"][f"p:{p.name}"]].copy() for p in self.params}
         controls = {c.name: w[b["wsl"][f"c:{c.name}"]].copy() for c in self.controls}
         return Solution(problem=self, grid=g, X0=X0, Xc=Xc, params=params, controls=controls,
-                        coef=coef, objective=float(res["f"]), stats=stats, _w=w,
+                        coef=coef, objective=float(res["f"]) / objective_weight if objective_weight else 0.0,
+                        stats=stats, _w=w,
                         _lam_x=np.array(res["lam_x"]).ravel(), _lam_g=np.array(res["lam_g"]).ravel())
 
 

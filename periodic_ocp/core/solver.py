@@ -110,8 +110,9 @@ class SolverStats:
 class SolveError(RuntimeError):
     """IPOPT did not converge; carries the :class:`SolverStats` of the failed attempt(s)."""
 
-    def __init__(self, what: str, stats: SolverStats, attempts: list[SolverStats] | None = None):
+    def __init__(self, what: str, stats: SolverStats, attempts: list[SolverStats] | None = None, x=None):
         self.stats = stats
+        self.x = x  #: the last iterate (diagnostics only; never a result)
         self.attempts = attempts or [stats]
         tries = "; ".join(
             f"{s.linear_solver}: {s.status} after {s.iterations} iterations "
@@ -153,7 +154,7 @@ class NlpSolver:
             self.build_time_s += time.perf_counter() - t0
         return self._solvers[key]
 
-    def solve(self, x0, lbx, ubx, lbg, ubg, lam_x0=None, lam_g0=None) -> tuple[dict, SolverStats]:
+    def solve(self, x0, lbx, ubx, lbg, ubg, lam_x0=None, lam_g0=None, p=None) -> tuple[dict, SolverStats]:
         """Solve; return ``(result, stats)`` or raise :class:`SolveError`."""
         warm = lam_x0 is not None and lam_g0 is not None
         order = [self.options.linear_solver]
@@ -163,6 +164,8 @@ class NlpSolver:
         for ls in order:
             solver = self._solver(ls, warm)
             args = dict(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+            if p is not None:
+                args["p"] = p
             if warm:
                 args.update(lam_x0=lam_x0, lam_g0=lam_g0)
             t0 = time.perf_counter()
@@ -184,7 +187,7 @@ class NlpSolver:
                 return res, stats
             if status in ("Invalid_Option", "Invalid_Problem_Definition"):
                 break
-        raise SolveError(self.name, attempts[-1], attempts)
+        raise SolveError(self.name, attempts[-1], attempts, x=np.array(res["x"]).ravel())
 
 
 def as_column(value, n: int, what: str) -> np.ndarray:

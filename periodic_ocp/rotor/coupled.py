@@ -192,7 +192,7 @@ class CoupledRotor:
 
     # -- solving ---------------------------------------------------------------------------------
     def solve_trim(self, *, initial: Solution | None = None, fix_controls: dict | None = None,
-                   options: IpoptOptions | None = None, objective=None) -> RotorResult:
+                   options: IpoptOptions | None = None, objective_weight: float | None = None) -> RotorResult:
         """Trimmed periodic response (and, with an objective set on ``self.ocp``, the optimum).
 
         Without ``initial``: rigid-blade trim, then the periodic response at that trim (square NLP),
@@ -206,10 +206,14 @@ class CoupledRotor:
             info["rigid_trim"] = rigid
             resp = self.ocp.solve(fix_params={"trim": trim, "inflow": z}, disable=("trim", "inflow"),
                                   fix_controls=fix_controls or {c.name: np.zeros(c.n_params) for c in self.controls},
-                                  options=_response_options(opts))
+                                  options=_response_options(opts), objective_weight=0.0)
             info["response_iterations"] = resp.stats.iterations
             initial = resp
-        sol = self.ocp.solve(initial=initial, fix_controls=fix_controls, options=opts)
+        if objective_weight is None:  # every input fixed: a feasibility problem
+            fixed = fix_controls is not None and set(fix_controls) >= {c.name for c in self.controls}
+            objective_weight = 0.0 if fixed else 1.0
+        sol = self.ocp.solve(initial=initial, fix_controls=fix_controls, options=opts,
+                             objective_weight=objective_weight)
         info["coupled_iterations"] = sol.stats.iterations
         return self.result(sol, time.perf_counter() - t0, info)
 
@@ -229,7 +233,7 @@ class CoupledRotor:
             fix["inflow"] = np.asarray(inflow, float)
             disable.append("inflow")
         sol = self.ocp.solve(initial=initial, fix_params=fix, disable=tuple(disable), fix_controls=fix_controls,
-                             options=_response_options(options or self.options))
+                             options=_response_options(options or self.options), objective_weight=0.0)
         return self.result(sol, time.perf_counter() - t0, {})
 
     # -- post-processing -------------------------------------------------------------------------

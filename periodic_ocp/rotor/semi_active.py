@@ -1,0 +1,345 @@
+"""Optimal periodic semi-active control of the rotor (seed Ch. 2.2–2.4, 3): the joint OCP and its
+baselines on the same model.
+
+Each controlled device d has a modulation m_d(ψ) = Σ_{n∈H_d} (a_n cos nψ + b_n sin nψ) of its
+nominal property (stiffness or damping): P_d(ψ) = P̄_d (1 + m_d(ψ)) (Eq. 2.12, 2.15, 2.30).  The seed
+writes a harmonic as ΔP_n sin(nψ + φ_n), so ``a_n = ΔP_n sin φ_n`` and ``b_n = ΔP_n cos φ_n``
+(:func:`seed_form`).  Device limits are path constraints on m_d(ψ) at every collocation point and
+between them (:class:`~periodic_ocp.core.HarmonicControl`): dampers C(ψ) ∈ [(1 − L) C̄, (1 + L) C̄]
+(±80 % by default), stiffness K(ψ) ≥ floor · K̄.
+
+Objective (DESIGN.md, our reading of the garbled Eq. 3.4):
+
+    J  = Jz + Ju,   Jz = (100/6) Σ_{k∈Fx…Mz} |h_k^{N/rev}|² / |h_k,0^{N/rev}|²,   Ju = 100 uᵀ W_u u
+
+with h_0 the 4/rev hub loads of the trimmed uncontrolled rotor (Jz = 100 there) and u the cos/sin
+coefficients in fractions of the nominal property.  :func:`jz_vector` scales the twelve 4/rev
+cos/sin hub-load components so that Jz = |z|²: the seed's T-matrix controller with W1 = I on this z
+minimises exactly the same Jz.
+
+The OCP solves trim, periodic response and modulation in one IPOPT problem
+(:meth:`SemiActiveRotor.solve_ocp`); the T-matrix controller (:meth:`SemiActiveRotor.tmatrix`) and a
+non-gradient search (:meth:`SemiActiveRotor.nongradient`) call the same model through trimmed
+periodic-response solves with the inputs fixed (:meth:`SemiActiveRotor.evaluate`).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..core import FreeControl, HarmonicControl, IpoptOptions, Solution, SolveError
+from ..core.fourier import coefficient_labels
+from .coupled import CoupledRotor, RotorResult
+from .hub_loads import HUB_COMPONENTS
+
+__all__ = ["DeviceInput", "SemiActiveRotor", "seed_form", "from_seed_form", "ControlResult", "jz_vector"]
+
+
+def seed_form(coefs, harmonics) -> list[dict]:
+    """cos/sin coefficients → the seed's ΔP_n sin(nψ + φ_n): amplitude [% of nominal], phase [deg]."""
+    out = []
+    c = np.asarray(coefs, float).ravel()
+    for i, n in enumerate(harmonics):
+        a, b = c[2 * i], c[2 * i + 1]
+        out.append(dict(harmonic=int(n), amplitude_percent=100.0 * math.hypot(a, b),
+                        phase_deg=math.degrees(math.atan2(a, b))))
+    return out
+
+
+def from_seed_form(amplitudes_percent, phases_deg) -> np.ndarray:
+    """The inverse of :func:`seed_form`: [a_n, b_n, …] from ΔP_n [%] and φ_n [deg]."""
+    out = []
+    for A, ph in zip(amplitudes_percent, phases_deg):
+        A, ph = A / 100.0, math.radians(ph)
+        out.extend([A * math.sin(ph), A * math.cos(ph)])
+    return np.array(out)
+
+
+@dataclass(frozen=True)
+class DeviceInput:
+    """One controlled device: its name, harmonics and path bounds on m(ψ).
+
+    ``lower``/``upper`` bound the modulation m(ψ) (fractions of the nominal property); for a damper
+    with limit L they are −L, +L; for a stiffness device −(1 − floor) and a cap.
+    """
+
+    device: str
+    harmonics: tuple
+    kind: str
+    lower: float
+    upper: float
+
+    @property
+    def n_params(self) -> int:
+        return 2 * len(self.harmonics)
+
+
+def device_inputs(devices, spec: dict, *, damping_limit: float | None = 0.8, stiffness_floor: float = 0.05,
+                  stiffness_cap: float | None = None) -> list[DeviceInput]:
+    """DeviceInputs for ``spec`` = {device name: harmonics}; limits ``None`` means unbounded."""
+    by_name = {d.name: d for d in devices}
+    out = []
+    for name, harmonics in spec.items():
+        if name not in by_name:
+            raise ValueError(f"unknown device {name!r}; the blade has {sorted(by_name)}")
+        kind = by_name[name].kind
+        if kind == "damping":
+            lo, hi = (-np.inf, np.inf) if damping_limit is None else (-damping_limit, damping_limit)
+        else:
+            lo = -np.inf if stiffness_floor is None else stiffness_floor - 1.0
+            hi = np.inf if stiffness_cap is None else stiffness_cap
+        out.append(DeviceInput(name, tuple(int(n) for n in harmonics), kind, lo, hi))
+    return out
+
+
+def jz_vector(hub_np: np.ndarray, baseline_amp: np.ndarray) -> np.ndarray:
+    """z (12,) with |z|² = Jz: the N/rev cos/sin hub loads over their baseline amplitudes, × √(100/6)."""
+    return (np.sqrt(100.0 / 6.0) * hub_np / baseline_amp[:, None]).ravel()
+
+
+@dataclass
+class ControlResult:
+    """A controller's or the optimiser's answer, evaluated on the model."""
+
+    method: str
+    inputs: dict                  # device -> coefficient vector
+    result: RotorResult           # trimmed response with these inputs
+    Jz: float
+    Ju: float
+    response_solves: int
+    wall_time_s: float
+    info: dict = field(default_factory=dict)
+
+    @property
+    def J(self) -> float:
+        return self.Jz + self.Ju
+
+
+class SemiActiveRotor:
+    """The coupled rotor with controlled devices: OCP, T-matrix and non-gradient search.
+
+    Parameters
+    ----------
+    rotor_args : dict
+        Keyword arguments of :class:`~.coupled.CoupledRotor` except ``controls``: fem, devices,
+        rotor, aero, inflow, mu, mode_set, grid, nonlinear, n_gauss, options.
+    inputs : list of DeviceInput
+    Wu : float or array (per coefficient) — the input weighting of Ju
+    free_form : bool
+        Modulations as free piecewise-linear signals (one knot per collocation element) instead of
+        the chosen harmonics (same bounds).
+    """
+
+    def __init__(self, rotor_args: dict, inputs: list[DeviceInput], Wu=0.0, free_form: bool = False):
+        self.inputs = list(inputs)
+        self.free_form = free_form
+        if free_form:
+            controls = [FreeControl(i.device, i.lower, i.upper, degree=1) for i in self.inputs]
+        else:
+            controls = [HarmonicControl(i.device, list(i.harmonics), i.lower, i.upper, coef_bound=5.0)
+                        for i in self.inputs]
+        self.cr = CoupledRotor(controls=controls, **rotor_args)
+        self.n_params = sum(c.n_params for c in self.cr.controls)
+        W = np.asarray(Wu, float).ravel()
+        self.Wu = np.full(self.n_params, W.item()) if W.size == 1 else W
+        if self.Wu.size != self.n_params:
+            raise ValueError(f"Wu: expected 1 or {self.n_params} weights, got {self.Wu.size}")
+        self._baseline: RotorResult | None = None
+        self._objective_set = False
+
+    # -- inputs ---------------------------------------------------------------------------------
+    def split(self, u: np.ndarray) -> dict:
+        """Flat input vector → {device: coefficients}."""
+        out, k = {}, 0
+        for c in self.cr.controls:
+            out[c.name] = np.asarray(u[k:k + c.n_params], float)
+            k += c.n_params
+        return out
+
+    def flat(self, inputs: dict) -> np.ndarray:
+        return np.concatenate([np.asarray(inputs[c.name], float) for c in self.cr.controls])
+
+    def zero(self) -> dict:
+        return {c.name: np.zeros(c.n_params) for c in self.cr.controls}
+
+    def peak_violation(self, inputs: dict, n_dense: int = 20000) -> float:
+        """Largest violation of a device limit on a dense ψ grid (0 if none)."""
+        return max([c.max_violation(inputs[c.name], 2 * np.pi, n_dense) for c in self.cr.controls] + [0.0])
+
+    def scale_to_limits(self, u: np.ndarray) -> tuple[np.ndarray, float]:
+        """The seed's "scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor to the limits."""
+        ins = self.split(u)
+        s = 1.0
+        psi = 2 * np.pi * np.arange(4096) / 4096
+        for c in self.cr.controls:
+            m = c.evaluate(ins[c.name], psi, 2 * np.pi)
+            for bound, vals in ((c.upper, m.max()), (c.lower, m.min())):
+                if np.isfinite(bound) and vals != 0 and (vals > bound if bound > 0 else vals < bound):
+                    s = min(s, bound / vals)
+        return u * s, s
+
+    def inputs_report(self, inputs: dict) -> list[dict]:
+        out = []
+        for c, i in zip(self.cr.controls, self.inputs):
+            if isinstance(c, HarmonicControl):
+                for rec in seed_form(inputs[c.name], c.harmonics):
+                    out.append(dict(device=c.name, **rec))
+            else:
+                out.append(dict(device=c.name, harmonic="free", knots=np.asarray(inputs[c.name]).tolist()))
+        return out
+
+    # -- objective --------------------------------------------------------------------------------
+    def baseline(self) -> RotorResult:
+        """The trimmed uncontrolled rotor (Jz = 100 by definition)."""
+        if self._baseline is None:
+            self._baseline = self.cr.solve_trim(fix_controls=self.zero())
+        return self._baseline
+
+    @property
+    def baseline_amp(self) -> np.ndarray:
+        return self.baseline().hub_np_amplitude()
+
+    def Jz(self, res: RotorResult) -> float:
+        return float(np.sum(jz_vector(res.hub_np, self.baseline_amp) ** 2))
+
+    def Ju(self, inputs: dict) -> float:
+        u = self.flat(inputs)
+        return float(100.0 * np.sum(self.Wu * u**2))
+
+    def _set_objective(self):
+        if self._objective_set:
+            return
+        amp2 = self.baseline_amp**2
+        N = self.cr.N
+        names = [c.name for c in self.cr.controls]
+        Wu = ca.DM(self.Wu)
+
+        def J(s):
+            c = s.coef["hub"]
+            jz = (100.0 / 6.0) * N**2 * ca.sum1((c[:, 1] ** 2 + c[:, 2] ** 2) / ca.DM(amp2))
+            u = ca.vertcat(*[s.c[n] for n in names])
+            return jz + 100.0 * ca.dot(Wu, u**2)
+
+        self.cr.ocp.set_objective(J)
+        self._objective_set = True
+
+    # -- evaluation on the model ----------------------------------------------------------------
+    def evaluate(self, inputs: dict, initial: Solution | None = None, retrim: bool = True) -> RotorResult:
+        """Trimmed periodic response with the inputs fixed (or the response at the baseline trim)."""
+        b = self.baseline()
+        if retrim:
+            return self.cr.solve_trim(initial=initial or b.solution, fix_controls=inputs,
+                                      options=self.cr.response_options)
+        return self.cr.solve_response(b.solution.params["trim"], fix_controls=inputs,
+                                      initial=initial or b.solution)
+
+    def control_result(self, method: str, inputs: dict, res: RotorResult, solves: int, wall: float, **info):
+        return ControlResult(method, inputs, res, self.Jz(res), self.Ju(inputs), solves, wall, info)
+
+    # -- the joint OCP --------------------------------------------------------------------------
+    def solve_ocp(self, seed: dict | None = None, options: IpoptOptions | None = None) -> ControlResult:
+        """Trim, response and modulation in one IPOPT solve, warm-started from the baseline (and the
+        coefficients of ``seed``, e.g. the scaled T-matrix answer, clipped into the limits)."""
+        t0 = time.perf_counter()
+        self._set_objective()
+        b = self.baseline()
+        init = b.solution
+        if seed is not None:
+            u0, _ = self.scale_to_limits(self.flat(seed))
+            init = self.evaluate(self.split(u0 * 0.999)).solution
+        # J ≈ 100 at the baseline: scale it to O(1) for IPOPT's tolerances (DESIGN/ocp_anchors §4.2)
+        sol = self.cr.ocp.solve(initial=init, options=options or self.cr.options, objective_weight=0.01)
+        res = self.cr.result(sol, time.perf_counter() - t0, {})
+        inputs = {c.name: sol.controls[c.name].copy() for c in self.cr.controls}
+        out = self.control_result("ocp_free" if self.free_form else "ocp", inputs, res, 0,
+                                  time.perf_counter() - t0, iterations=sol.stats.iterations,
+                                  status=sol.stats.status)
+        out.info["objective"] = sol.objective
+        return out
+
+    # -- the T-matrix controller (Eq. 3.3–3.5) ------------------------------------------------
+    def tmatrix(self, *, delta: float = 0.05, iterations: int = 1, scaled: bool = True,
+                relinearise: bool = True) -> ControlResult:
+        """The seed's T-matrix controller on the same model.
+
+        T is identified by perturbing each input by ``delta`` about the current inputs (Eq. 3.3),
+        trim re-solved each time; the input u = T̄ z (Eq. 3.5, W1 = I on the Jz-scaled z, W2 = 100 Wu)
+        is applied, optionally iterated (``iterations`` > 1: identify again about the new inputs if
+        ``relinearise``), and scaled down to the device limits (§9.2.2) when ``scaled``.
+        """
+        from ..control.tmatrix import identify_by_perturbation, optimal_input
+
+        t0 = time.perf_counter()
+        b = self.baseline()
+        solves = [0]
+        cache = {}
+
+        def z_of(u):
+            solves[0] += 1
+            key = tuple(np.round(u, 14))
+            if key not in cache:
+                cache[key] = self.evaluate(self.split(u))
+            return jz_vector(cache[key].hub_np, self.baseline_amp)
+
+        u = np.zeros(self.n_params)
+        ident = None
+        history = []
+        for k in range(iterations):
+            if ident is None or relinearise:
+                ident = identify_by_perturbation(z_of, u, delta)
+            z_now = z_of(u) if k else ident.z0
+            u = optimal_input(ident.T, z_now, np.eye(z_now.size), 100.0 * np.diag(self.Wu), u0=u)
+            history.append(u.copy())
+        u_unscaled = u.copy()
+        scale = 1.0
+        if scaled:
+            u, scale = self.scale_to_limits(u)
+        res = self.evaluate(self.split(u))
+        solves[0] += 1
+        method = "tmatrix_scaled" if scaled else "tmatrix"
+        return self.control_result(method, self.split(u), res, solves[0], time.perf_counter() - t0,
+                                   T=ident.T, scale=scale, unscaled=self.split(u_unscaled),
+                                   history=[h.tolist() for h in history])
+
+    # -- non-gradient search (§3.1.2) -----------------------------------------------------------
+    def nongradient(self, *, population: int = 20, generations: int = 50, seed: int = 0,
+                    bound: float | None = None, progress=None) -> ControlResult:
+        """Differential evolution (scipy; the seed's genetic algorithm of §3.1.2 with population 20)
+        on J(u) = Jz + Ju through trimmed response solves; candidates outside the device limits are
+        scaled down to them (as the seed scales its inputs)."""
+        from scipy.optimize import differential_evolution
+
+        t0 = time.perf_counter()
+        self.baseline()
+        lim = bound if bound is not None else max(
+            [abs(v) for i in self.inputs for v in (i.lower, i.upper) if np.isfinite(v)] + [1.0])
+        count = [0]
+        best = [np.inf, None]
+
+        def J(u):
+            u, _ = self.scale_to_limits(np.asarray(u))
+            try:
+                res = self.evaluate(self.split(u))
+            except SolveError:
+                return 1e6
+            count[0] += 1
+            val = self.Jz(res) + self.Ju(self.split(u))
+            if val < best[0]:
+                best[0], best[1] = val, u.copy()
+            return val
+
+        def cb(xk, convergence=None):
+            if progress:
+                progress(f"generation: best J = {best[0]:.3f} after {count[0]} response solves")
+
+        popsize = max(1, math.ceil(population / self.n_params))
+        r = differential_evolution(J, [(-lim, lim)] * self.n_params, popsize=popsize, maxiter=generations,
+                                   seed=seed, polish=False, tol=1e-6, callback=cb, init="latinhypercube")
+        u = best[1] if best[1] is not None else self.scale_to_limits(r.x)[0]
+        res = self.evaluate(self.split(u))
+        return self.control_result("ga", self.split(u), res, count[0] + 1, time.perf_counter() - t0,
+                                   generations=int(r.nit), population=popsize * self.n_params)
