@@ -19,6 +19,7 @@ STUDIES = {
     "isolator": "periodic_ocp.studies.isolator:run",
     "modes": "periodic_ocp.studies.modes:run",
     "rotor": "periodic_ocp.studies.rotor:run",
+    "semi_active": "periodic_ocp.studies.semi_active:run",
 }
 
 

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..core import FreeControl, HarmonicControl, IpoptOptions, Solution, SolveError
+from ..core import HarmonicControl, IpoptOptions, Solution, SolveError
 from ..core.fourier import coefficient_labels
 from .coupled import CoupledRotor, RotorResult
 from .hub_loads import HUB_COMPONENTS
@@ -130,15 +130,22 @@ class SemiActiveRotor:
     inputs : list of DeviceInput
     Wu : float or array (per coefficient) — the input weighting of Ju
     free_form : bool
-        Modulations as free piecewise-linear signals (one knot per collocation element) instead of
-        the chosen harmonics (same bounds).
+        Modulations not restricted to the chosen harmonics: every harmonic 1…``free_harmonics`` of
+        each device (same bounds, zero mean).  A piecewise-linear signal with one knot per element
+        was tried first and rejected: the optimiser used its grid-scale content to exploit the
+        collocation error (Jz = 1.7 on the Ch. 8 damper case, which time marching of the same
+        input put 16 times higher); band-limiting to harmonics the grid resolves keeps the answer
+        verifiable.
+    free_harmonics : int
     """
 
-    def __init__(self, rotor_args: dict, inputs: list[DeviceInput], Wu=0.0, free_form: bool = False):
+    def __init__(self, rotor_args: dict, inputs: list[DeviceInput], Wu=0.0, free_form: bool = False,
+                 free_harmonics: int = 8):
         self.inputs = list(inputs)
         self.free_form = free_form
         if free_form:
-            controls = [FreeControl(i.device, i.lower, i.upper, degree=1) for i in self.inputs]
+            controls = [HarmonicControl(i.device, list(range(1, free_harmonics + 1)), i.lower, i.upper,
+                                        coef_bound=5.0) for i in self.inputs]
         else:
             controls = [HarmonicControl(i.device, list(i.harmonics), i.lower, i.upper, coef_bound=5.0)
                         for i in self.inputs]
@@ -185,11 +192,8 @@ class SemiActiveRotor:
     def inputs_report(self, inputs: dict) -> list[dict]:
         out = []
         for c, i in zip(self.cr.controls, self.inputs):
-            if isinstance(c, HarmonicControl):
-                for rec in seed_form(inputs[c.name], c.harmonics):
-                    out.append(dict(device=c.name, **rec))
-            else:
-                out.append(dict(device=c.name, harmonic="free", knots=np.asarray(inputs[c.name]).tolist()))
+            for rec in seed_form(inputs[c.name], c.harmonics):
+                out.append(dict(device=c.name, **rec))
         return out
 
     # -- objective --------------------------------------------------------------------------------

@@ -1,0 +1,216 @@
+"""``kind = "semi_active"``: optimal cyclic stiffness/damping variation of the rotor devices, with the
+seed's controllers as baselines on the same model (seed Ch. 3–8).
+
+Problem file (with ``include`` of ``data/rotor_table_h1.toml`` and a blade data file):
+
+``[blade]``, ``[devices.*]``, ``[rotor]`` …, ``[aero]``, ``[model]``, ``[grid]``, ``[solver]`` as for
+``kind = "rotor"``;
+``[flight]``   ``mu``
+``[limits]``   ``damping`` (± fraction of nominal, default 0.8: C(ψ) ∈ [0.2 C̄, 1.8 C̄]),
+               ``stiffness_floor`` (K(ψ) ≥ floor·K̄, default 0.05), ``stiffness_cap`` (m ≤ cap, none)
+``[cases.NAME]``
+    ``method``        "ocp" | "ocp_free" | "tmatrix" | "tmatrix_scaled" | "ga" | "fixed"
+    ``inputs``        {device = [harmonics]}, e.g. {flap_damper = [2, 3], lag_damper = [2, 3]}
+    ``Wu``            input weight (Ju = 100 Wu uᵀu, default 0)
+    ``limit``         ± damping limit of this case (overrides [limits]); ``unconstrained = true``
+                      drops every device limit (T-matrix "unscaled" and the unconstrained optimum)
+    ``delta``, ``iterations``   T-matrix perturbation (0.05) and iterations (1)
+    ``population``, ``generations``, ``seed``   the non-gradient search (20, 50, 0)
+    ``seed_with``     "tmatrix_scaled": start the OCP from the scaled T-matrix inputs (default: baseline)
+    ``free_harmonics`` for ``ocp_free``: the modulation may use every harmonic 1…n (default 8)
+    ``amplitudes_percent``, ``phases_deg``   for ``fixed``: ΔP_n sin(nψ + φ_n) per harmonic
+                      (one device; the Ch. 4 sensitivity points)
+    ``verify``        re-solve with the inputs fixed and shoot in time (default true for OCP cases)
+
+Summary ``cases``: ``method``, ``Jz``, ``Ju``, ``J``, ``hub_4p_percent``, ``inputs`` (list of {device,
+harmonic, amplitude_percent, phase_deg}, the seed's ΔX sin(nψ + φ) form), ``limit``, ``solver``
+(status, iterations), ``wall_time_s``, ``response_solves`` (controllers), ``verification``.
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Table
+from ..core.fourier import harmonics_from_samples
+from ..core.shooting import periodic_orbit
+from ..rotor.semi_active import (ControlResult, SemiActiveRotor, device_inputs, from_seed_form)
+from ..rotor.blade_config import read_blade_and_devices
+from ..rotor.rotor_config import read_aero, read_grid, read_model, read_solver
+from ..rotor.rotor_data import read_rotor_data
+
+METHODS = ("ocp", "ocp_free", "tmatrix", "tmatrix_scaled", "ga", "fixed")
+
+
+def read_case(name: str, t: Table, devices, limits: dict) -> dict:
+    method = t.str("method", choices=METHODS)
+    names = [d.name for d in devices]
+    inp = t.table("inputs")
+    spec = {}
+    for dev in inp.keys():
+        if dev not in names:
+            raise inp.error(dev, f"unknown device; the blade has {', '.join(names) or 'none'}")
+        spec[dev] = inp.ints(dev, min_length=1, ge=1, le=12, unique=True)
+    inp.done()
+    if not spec:
+        raise t.error("inputs", "at least one device input is needed")
+    unconstrained = t.bool("unconstrained", False)
+    if unconstrained and method in ("tmatrix_scaled", "ga", "ocp_free"):
+        raise t.error("unconstrained", f"method {method!r} needs device limits")
+    limit = t.float("limit", limits["damping"], gt=0.0, le=1.0)
+    case = dict(name=name, method=method, spec=spec, Wu=t.float("Wu", 0.0, ge=0.0),
+                limit=None if unconstrained else limit, unconstrained=unconstrained,
+                delta=t.float("delta", 0.05, gt=0.0, le=0.5), iterations=t.int("iterations", 1, ge=1, le=20),
+                population=t.int("population", 20, ge=4, le=200), generations=t.int("generations", 50, ge=1, le=500),
+                seed=t.int("seed", 0, ge=0), seed_with=t.str("seed_with", "baseline", choices=("baseline", "tmatrix_scaled")),
+                free_harmonics=t.int("free_harmonics", 8, ge=1, le=16),
+                verify=t.bool("verify", method.startswith("ocp")))
+    if method == "fixed":
+        if len(spec) != 1:
+            raise t.error("inputs", "method 'fixed' takes one device")
+        n = len(next(iter(spec.values())))
+        case["amplitudes"] = t.floats("amplitudes_percent", length=n, ge=0.0, le=300.0)
+        case["phases"] = t.floats("phases_deg", length=n)
+    t.done()
+    return case
+
+
+def read_problem(problem: Table) -> dict:
+    problem.str("kind", choices=("semi_active",))
+    title = problem.str("title", "semi-active control")
+    blade, devices = read_blade_and_devices(problem)
+    rotor = read_rotor_data(problem)
+    aero = read_aero(problem.table("aero", {}), rotor, blade.props.hub_offset)
+    model = read_model(problem.table("model", {}))
+    grid = read_grid(problem.table("grid", {}))
+    solver = read_solver(problem.table("solver", {}))
+    fl = problem.table("flight")
+    mu = fl.float("mu", ge=0.0, lt=0.5)
+    fl.done()
+    lt = problem.table("limits", {})
+    limits = dict(damping=lt.float("damping", 0.8, gt=0.0, le=1.0),
+                  stiffness_floor=lt.float("stiffness_floor", 0.05, ge=0.0, lt=1.0),
+                  stiffness_cap=lt.float("stiffness_cap", None, gt=0.0))
+    lt.done()
+    cases = [read_case(n, t, devices, limits) for n, t in problem.named_tables("cases").items()]
+    if not cases:
+        raise problem.error("cases", "at least one case is needed")
+    problem.done()
+    return dict(title=title, blade=blade, devices=devices, rotor=rotor, aero=aero, model=model, grid=grid,
+                solver=solver, mu=mu, limits=limits, cases=cases)
+
+
+def rotor_args(cfg: dict) -> dict:
+    m = cfg["model"]
+    return dict(fem=cfg["blade"].fem, devices=cfg["devices"], rotor=cfg["rotor"], aero=cfg["aero"],
+                inflow=m["inflow"], mu=cfg["mu"], mode_set=m["mode_set"], grid=cfg["grid"],
+                nonlinear=m["nonlinear"], n_gauss=m["n_gauss"], options=cfg["solver"])
+
+
+def make_rotor(cfg: dict, case: dict) -> SemiActiveRotor:
+    lim = cfg["limits"]
+    ins = device_inputs(cfg["devices"], case["spec"],
+                        damping_limit=None if case["unconstrained"] else case["limit"],
+                        stiffness_floor=None if case["unconstrained"] else lim["stiffness_floor"],
+                        stiffness_cap=None if case["unconstrained"] else lim["stiffness_cap"])
+    return SemiActiveRotor(rotor_args(cfg), ins, Wu=case["Wu"], free_form=case["method"] == "ocp_free",
+                           free_harmonics=case["free_harmonics"])
+
+
+def verify(sa: SemiActiveRotor, cr_res: ControlResult) -> dict:
+    """Independent checks of an answer: re-solve with the inputs fixed (trim re-solved), Newton
+    shooting by scipy time marching, and the device limits on a dense azimuth grid."""
+    res = cr_res.result
+    again = sa.evaluate(cr_res.inputs)
+    a0, a1 = res.hub_np_amplitude(), again.hub_np_amplitude()
+    out = dict(resolve_rel_diff=float(np.max(np.abs(a1 - a0)) / np.max(a0)),
+               max_limit_violation=sa.peak_violation(cr_res.inputs))
+    cr = sa.cr
+    sol = res.solution
+    p = sol.p
+    ctrl = cr.controls
+
+    def u_of_t(t):
+        return [float(c.evaluate(sol.controls[c.name], [t], 2 * np.pi)[0]) for c in ctrl]
+
+    try:
+        orb = periodic_orbit(cr.residual, 2 * np.pi, sol.x([0.0])[:, 0], u_of_t=u_of_t, p=p, n_samples=256,
+                             rtol=1e-9, atol=1e-11)
+        U = np.array([u_of_t(t) for t in orb.t]).T.reshape(len(ctrl), -1)
+        Y = np.array(cr.outputs.map(orb.t.size)(orb.t[None, :], orb.x, orb.xdot, U, np.tile(p[:, None], orb.t.size)))
+        H = cr.N * harmonics_from_samples(Y[:6], [cr.N])
+        shoot = np.hypot(H[:, 0], H[:, 1])
+        out.update(shooting_rel_diff=float(np.max(np.abs(shoot - a0)) / np.max(a0)),
+                   floquet_max_abs=float(np.max(np.abs(orb.floquet_multipliers))),
+                   shooting_newton_iterations=orb.newton_iterations)
+    except RuntimeError as exc:
+        out["shooting_error"] = str(exc)
+    out["verified"] = bool(out["resolve_rel_diff"] < 0.01 and out.get("shooting_rel_diff", 1.0) < 0.01
+                           and out["max_limit_violation"] <= 1e-6)
+    return out
+
+
+def run_case(sa: SemiActiveRotor, case: dict, log) -> ControlResult:
+    m = case["method"]
+    if m in ("ocp", "ocp_free"):
+        seed = None
+        if case["seed_with"] == "tmatrix_scaled" and not sa.free_form:
+            seed = sa.tmatrix(delta=case["delta"], scaled=True).inputs
+        return sa.solve_ocp(seed=seed)
+    if m in ("tmatrix", "tmatrix_scaled"):
+        return sa.tmatrix(delta=case["delta"], iterations=case["iterations"], scaled=m == "tmatrix_scaled")
+    if m == "ga":
+        return sa.nongradient(population=case["population"], generations=case["generations"], seed=case["seed"],
+                              progress=lambda msg: log("      " + msg))
+    # fixed inputs (sensitivity)
+    t0 = time.perf_counter()
+    dev = next(iter(case["spec"]))
+    inputs = {dev: from_seed_form(case["amplitudes"], case["phases"])}
+    res = sa.evaluate(inputs)
+    return sa.control_result("fixed", inputs, res, 1, time.perf_counter() - t0)
+
+
+def case_record(sa: SemiActiveRotor, case: dict, r: ControlResult) -> dict:
+    res = r.result
+    rec = dict(method=r.method, Jz=r.Jz, Ju=r.Ju, J=r.J, hub_4p_percent=res.hub_np_percent(),
+               inputs=sa.inputs_report(r.inputs), limit=case["limit"], Wu=case["Wu"],
+               coefficients={k: np.asarray(v).tolist() for k, v in r.inputs.items()},
+               solver=dict(status=res.solution.stats.status, iterations=r.info.get("iterations", res.extra.get("iterations"))),
+               wall_time_s=r.wall_time_s, response_solves=r.response_solves,
+               trim={k: v for k, v in res.trim.items() if k.endswith("_deg")},
+               baseline_hub_4p_percent=sa.baseline().hub_np_percent())
+    if "scale" in r.info:
+        rec["scale"] = r.info["scale"]
+        rec["unscaled_inputs"] = sa.inputs_report(r.info["unscaled"])
+    return rec
+
+
+def run(problem: Table, out: Path, log) -> dict:
+    cfg = read_problem(problem)
+    out.mkdir(parents=True, exist_ok=True)
+    rotors: dict = {}
+    cases = {}
+    for i, case in enumerate(cfg["cases"], 1):
+        key = (tuple((k, tuple(v)) for k, v in case["spec"].items()), case["limit"], case["Wu"],
+               case["method"] == "ocp_free", case["free_harmonics"])
+        if key not in rotors:
+            rotors[key] = make_rotor(cfg, case)
+        sa = rotors[key]
+        r = run_case(sa, case, log)
+        rec = case_record(sa, case, r)
+        if case["verify"]:
+            rec["verification"] = verify(sa, r)
+            if not rec["verification"]["verified"]:
+                log(f"    WARNING: {case['name']} failed its independent verification: {rec['verification']}")
+        cases[case["name"]] = rec
+        lim = "none" if case["limit"] is None else f"±{100 * case['limit']:.0f} %"
+        log(f"[{i}/{len(cfg['cases'])}] {case['name']}: {r.method}, limit {lim}: Jz = {r.Jz:.2f}, Ju = {r.Ju:.2f} "
+            f"({r.wall_time_s:.1f} s, {r.response_solves} response solves)")
+    summary = dict(title=cfg["title"], mu=cfg["mu"], limits=cfg["limits"], cases=cases,
+                   model=dict(mode_set=cfg["model"]["mode_set"], inflow=cfg["model"]["inflow"].name,
+                              grid=dict(n_elements=cfg["grid"].n_elements, degree=cfg["grid"].degree)),
+                   inflow_note="Drees inflow (the seed's Ch. 7-8 results use free-wake inflow)")
+    return summary
