@@ -1,0 +1,32 @@
+"""Sweeps: resumable CSV, errors recorded, process-pool execution."""
+import math
+
+from periodic_ocp.studies.sweep import read_rows, run_sweep
+
+
+def square(p):
+    if p["x"] == 3:
+        raise ValueError("bad point")
+    return {"y": p["x"] ** 2, "s": math.sin(p["x"])}
+
+
+def test_sweep_resumes_and_records_errors(tmp_path):
+    f = tmp_path / "s.csv"
+    pts = [{"x": float(i)} for i in range(5)]
+    run_sweep(pts[:2], square, f, log=lambda m: None)
+    calls = []
+
+    def counting(p):
+        calls.append(p["x"])
+        return square(p)
+
+    rows = run_sweep(pts, counting, f, log=lambda m: None)
+    assert calls == [2.0, 3.0, 4.0]          # the first two were read back, not recomputed
+    assert [r["y"] for r in rows if r.get("error", "") == ""] == [0.0, 1.0, 4.0, 16.0]
+    assert "bad point" in rows[3]["error"]
+    assert len(read_rows(f)) == 5
+
+
+def test_sweep_in_a_process_pool(tmp_path):
+    rows = run_sweep([{"x": float(i)} for i in (4, 5, 6)], square, tmp_path / "p.csv", workers=2, log=lambda m: None)
+    assert [r["y"] for r in rows] == [16.0, 25.0, 36.0]
