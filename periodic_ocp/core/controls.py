@@ -29,6 +29,13 @@ from .fourier import coefficient_labels, harmonic_basis, n_coefficients
 __all__ = ["HarmonicControl", "FreeControl"]
 
 
+def _max_violation(control, p, period: float, n_dense: int) -> float:
+    """Largest excess of a control over its path bounds on a uniform dense grid (0 if none)."""
+    t = period * np.arange(n_dense) / n_dense
+    u = control.evaluate(p, t, period)
+    return float(max(np.max(u - control.upper), np.max(control.lower - u), 0.0))
+
+
 @dataclass
 class HarmonicControl:
     """A control made of chosen harmonics of the base frequency 2π/T.
@@ -117,9 +124,7 @@ class HarmonicControl:
         return self.basis(t, period) @ np.asarray(p, float).ravel()
 
     def max_violation(self, p, period: float, n_dense: int = 8192) -> float:
-        t = period * np.arange(n_dense) / n_dense
-        u = self.evaluate(p, t, period)
-        return float(max(np.max(u - self.upper), np.max(self.lower - u), 0.0))
+        return _max_violation(self, p, period, n_dense)
 
 
 @dataclass
@@ -207,6 +212,4 @@ class FreeControl:
         return self.basis(t, period) @ np.asarray(p, float).ravel()
 
     def max_violation(self, p, period: float, n_dense: int = 8192) -> float:
-        t = period * np.arange(n_dense) / n_dense
-        u = self.evaluate(p, t, period)
-        return float(max(np.max(u - self.upper), np.max(self.lower - u), 0.0))
+        return _max_violation(self, p, period, n_dense)

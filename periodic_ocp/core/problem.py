@@ -442,18 +442,14 @@ class PeriodicOCP:
         lbx, ubx = b["lbx"].copy(), b["ubx"].copy()
         lbg, ubg = b["lbg"].copy(), b["ubg"].copy()
         w0 = self._initial_w(initial)
-        for name, val in (fix_params or {}).items():
-            sl = b["wsl"].get(f"p:{name}")
+        fixed = [("p", "parameter", k, v) for k, v in (fix_params or {}).items()] + \
+                [("c", "control", k, v) for k, v in (fix_controls or {}).items()]
+        for prefix, what, name, val in fixed:
+            sl = b["wsl"].get(f"{prefix}:{name}")
             if sl is None:
-                raise KeyError(f"unknown parameter {name!r}")
-            v = as_column(val, sl.stop - sl.start, name)
-            lbx[sl] = ubx[sl] = w0[sl] = v
-        for name, val in (fix_controls or {}).items():
-            sl = b["wsl"].get(f"c:{name}")
-            if sl is None:
-                raise KeyError(f"unknown control {name!r}")
-            v = as_column(val, sl.stop - sl.start, name)
-            lbx[sl] = ubx[sl] = w0[sl] = v
+                raise KeyError(f"unknown {what} {name!r}")
+            lbx[sl] = ubx[sl] = w0[sl] = as_column(val, sl.stop - sl.start, name)
+        for name in fix_controls or {}:
             # a given input is evaluated, not constrained: its path rows would only make the
             # problem infeasible when the input touches its limit
             gp = b["gsl"].get(f"path:{name}")

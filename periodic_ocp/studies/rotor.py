@@ -66,15 +66,20 @@ def read_reference(t: Table) -> dict:
     return ref
 
 
+def read_rotor_model(problem: Table) -> dict:
+    """The tables every rotor study shares: blade and devices, rotor data, aero, model, grid, solver."""
+    blade, devices = read_blade_and_devices(problem)
+    rotor = read_rotor_data(problem)
+    return dict(blade=blade, devices=devices, rotor=rotor,
+                aero=read_aero(problem.table("aero", {}), rotor, blade.props.hub_offset),
+                model=read_model(problem.table("model", {})), grid=read_grid(problem.table("grid", {})),
+                solver=read_solver(problem.table("solver", {})))
+
+
 def read_problem(problem: Table) -> dict:
     problem.str("kind", choices=("rotor",))
     title = problem.str("title", "trimmed rotor")
-    blade, devices = read_blade_and_devices(problem)
-    rotor = read_rotor_data(problem)
-    aero = read_aero(problem.table("aero", {}), rotor, blade.props.hub_offset)
-    model = read_model(problem.table("model", {}))
-    grid = read_grid(problem.table("grid", {}))
-    solver = read_solver(problem.table("solver", {}))
+    model_cfg = read_rotor_model(problem)
     out = problem.table("output", {})
     figures, n_samples = out.bool("figures", True), out.int("n_samples", 360, ge=36, le=10000)
     out.done()
@@ -87,8 +92,7 @@ def read_problem(problem: Table) -> dict:
     if not cases:
         raise problem.error("cases", "at least one flight condition [cases.NAME] with mu is needed")
     problem.done()
-    return dict(title=title, blade=blade, devices=devices, rotor=rotor, aero=aero, model=model, grid=grid,
-                solver=solver, figures=figures, n_samples=n_samples, cases=cases)
+    return dict(title=title, figures=figures, n_samples=n_samples, cases=cases, **model_cfg)
 
 
 def case_record(cfg: dict, cr: CoupledRotor, res: RotorResult, mu: float) -> dict:

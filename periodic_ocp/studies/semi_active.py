@@ -38,9 +38,7 @@ from ..config import Table
 from ..core.fourier import harmonics_from_samples
 from ..core.shooting import periodic_orbit
 from ..rotor.semi_active import (ControlResult, SemiActiveRotor, device_inputs, from_seed_form)
-from ..rotor.blade_config import read_blade_and_devices
-from ..rotor.rotor_config import read_aero, read_grid, read_model, read_solver
-from ..rotor.rotor_data import read_rotor_data
+from .rotor import read_rotor_model
 
 METHODS = ("ocp", "ocp_free", "tmatrix", "tmatrix_scaled", "ga", "fixed")
 
@@ -81,12 +79,8 @@ def read_case(name: str, t: Table, devices, limits: dict) -> dict:
 def read_problem(problem: Table) -> dict:
     problem.str("kind", choices=("semi_active",))
     title = problem.str("title", "semi-active control")
-    blade, devices = read_blade_and_devices(problem)
-    rotor = read_rotor_data(problem)
-    aero = read_aero(problem.table("aero", {}), rotor, blade.props.hub_offset)
-    model = read_model(problem.table("model", {}))
-    grid = read_grid(problem.table("grid", {}))
-    solver = read_solver(problem.table("solver", {}))
+    model_cfg = read_rotor_model(problem)
+    devices = model_cfg["devices"]
     fl = problem.table("flight")
     mu = fl.float("mu", ge=0.0, lt=0.5)
     fl.done()
@@ -99,8 +93,7 @@ def read_problem(problem: Table) -> dict:
     if not cases:
         raise problem.error("cases", "at least one case is needed")
     problem.done()
-    return dict(title=title, blade=blade, devices=devices, rotor=rotor, aero=aero, model=model, grid=grid,
-                solver=solver, mu=mu, limits=limits, cases=cases)
+    return dict(title=title, mu=mu, limits=limits, cases=cases, **model_cfg)
 
 
 def rotor_args(cfg: dict) -> dict:
