@@ -79,14 +79,16 @@ class Symbols:
     """Symbolic quantities available to objectives and constraints.
 
     ``coef[name]`` is a (n_outputs, n_coef) matrix of Fourier coefficients of a registered harmonic
-    set; ``p[name]`` a parameter; ``c[name]`` the decision variables of a control; ``X0``/``Xc`` the
-    element-start and collocation states.
+    set; ``p[name]`` a parameter; ``c[name]`` the decision variables of a control; ``q[name]`` a
+    problem datum fixed per solve (:meth:`PeriodicOCP.add_data`); ``X0``/``Xc`` the element-start
+    and collocation states.
     """
 
     def __init__(self):
         self.coef: dict[str, ca.MX] = {}
         self.p: dict[str, ca.MX] = {}
         self.c: dict[str, ca.MX] = {}
+        self.q: dict[str, ca.MX] = {}
         self.X0 = None
         self.Xc = None
 
@@ -134,6 +136,7 @@ class PeriodicOCP:
         self._constraints: list[_Constraint] = []
         self._path: list[_PathConstraint] = []
         self._objective: Callable | None = None
+        self._data: dict[str, tuple] = {}
         self._built = None
         self._check_signature()
 
@@ -168,6 +171,12 @@ class PeriodicOCP:
         offset = sum(h.size for h in self._harm)
         proj = FourierProjection(self.grid, harmonics, exact=exact)
         self._harm.append(_Harmonics(name, idx, list(harmonics), proj, offset))
+        self._built = None
+
+    def add_data(self, name: str, size: int, default) -> None:
+        """A datum of the objective/constraints given at each solve (``solve(data={name: value})``),
+        e.g. normalising weights, so changing it needs no new NLP."""
+        self._data[name] = (int(size), as_column(default, int(size), name))
         self._built = None
 
     def set_objective(self, fn: Callable[[Symbols], ca.MX]) -> None:
@@ -305,6 +314,7 @@ class PeriodicOCP:
             sym.coef[h.name] = ca.reshape(block, len(h.outputs), h.projection.n_coef)
         sym.p = {p.name: s for p, s in zip(self.params, P)}
         sym.c = {c.name: s for c, s in zip(self.controls, Cv)}
+        sym.q = {name: ca.MX.sym(name, size) for name, (size, _) in self._data.items()}
         for con in self._constraints:
             expr = ca.vec(con.fn(sym))
             con.size = expr.size1()
@@ -315,6 +325,7 @@ class PeriodicOCP:
         # pure feasibility (square periodic-response) problem with ``solve(objective_weight=0)``
         w_obj = ca.MX.sym("objective_weight")
         f = w_obj * (self._objective(sym) if self._objective is not None else ca.MX(0))
+        pnlp = ca.vertcat(w_obj, *sym.q.values())
         names = ["X0", "Xc", "XD", "Y", "U", "A"] + [f"p:{p.name}" for p in self.params] \
             + [f"c:{c.name}" for c in self.controls]
         w_parts = [ca.vec(X0), ca.vec(Xc), ca.vec(XD), ca.vec(Yn), ca.vec(Un), ca.vec(A)] + P + Cv
@@ -343,7 +354,7 @@ class PeriodicOCP:
             lbx[wsl[f"c:{c.name}"]] = lo
             ubx[wsl[f"c:{c.name}"]] = hi
         self._built = dict(
-            solver=None, nlp={"x": w, "f": f, "g": gexpr, "p": w_obj}, lbx=lbx, ubx=ubx,
+            solver=None, nlp={"x": w, "f": f, "g": gexpr, "p": pnlp}, lbx=lbx, ubx=ubx,
             lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), gsl=slices, wsl=wsl, nA=nA,
             out_rows=rows, node=node, transcription_time_s=time.perf_counter() - t0)
 
@@ -405,7 +416,7 @@ class PeriodicOCP:
 
     def solve(self, *, initial=None, fix_params: dict | None = None, fix_controls: dict | None = None,
               disable: tuple = (), options: IpoptOptions | None = None, warm_multipliers: bool = False,
-              path_tol: float = 1e-7, objective_weight: float = 1.0) -> "Solution":
+              path_tol: float = 1e-7, objective_weight: float = 1.0, data: dict | None = None) -> "Solution":
         """Solve the NLP and return a :class:`Solution` (or raise :class:`SolveError`).
 
         Parameters
@@ -423,6 +434,8 @@ class PeriodicOCP:
         options : IpoptOptions
         warm_multipliers : bool
             Also reuse the multipliers of ``initial`` (IPOPT warm-start mode).
+        data : dict
+            Values of the problem data declared with :meth:`add_data` (default: their defaults).
         objective_weight : float
             Multiplies the objective (0: a feasibility solve, e.g. the periodic response with every
             input fixed, whatever objective the problem carries).
@@ -467,7 +480,13 @@ class PeriodicOCP:
         if warm_multipliers and isinstance(initial, Solution) and initial._lam_g is not None \
                 and initial._lam_g.size == lbg.size and initial._w.size == w0.size:
             lam_x0, lam_g0 = initial._lam_x, initial._lam_g
-        res, stats = b["solver"].solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=[objective_weight])
+        data = data or {}
+        unknown = set(data) - set(self._data)
+        if unknown:
+            raise KeyError(f"unknown problem data {sorted(unknown)}")
+        pvals = [objective_weight] + [v for name, (n, d) in self._data.items()
+                                      for v in (as_column(data[name], n, name) if name in data else d)]
+        res, stats = b["solver"].solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=pvals)
         sol = self._solution(res, stats, objective_weight)
         worst = max([c.max_violation(sol.controls[c.name], self.grid.period)
                      for c in self.controls if c.bounded and c.name not in (fix_controls or {})] + [0.0])

@@ -156,7 +156,7 @@ class SemiActiveRotor:
         if self.Wu.size != self.n_params:
             raise ValueError(f"Wu: expected 1 or {self.n_params} weights, got {self.Wu.size}")
         self._baseline: RotorResult | None = None
-        self._objective_set = False
+        self._declare_objective()
 
     # -- inputs ---------------------------------------------------------------------------------
     def split(self, u: np.ndarray) -> dict:
@@ -214,22 +214,26 @@ class SemiActiveRotor:
         u = self.flat(inputs)
         return float(100.0 * np.sum(self.Wu * u**2))
 
-    def _set_objective(self):
-        if self._objective_set:
-            return
-        amp2 = self.baseline_amp**2
+    def _declare_objective(self):
+        """J = Jz + Ju on the NLP, with the baseline normalisation as problem data (so the baseline
+        solve and the OCP share one NLP and one IPOPT instance)."""
         N = self.cr.N
         names = [c.name for c in self.cr.controls]
-        Wu = ca.DM(self.Wu)
+        ocp = self.cr.ocp
+        ocp.add_data("jz_weight", 6, 1.0)   # (100/6) N² / |h0|² per component
+        ocp.add_data("wu", self.n_params, self.Wu)
 
         def J(s):
             c = s.coef["hub"]
-            jz = (100.0 / 6.0) * N**2 * ca.sum1((c[:, 1] ** 2 + c[:, 2] ** 2) / ca.DM(amp2))
+            jz = ca.dot(s.q["jz_weight"], c[:, 1] ** 2 + c[:, 2] ** 2)
             u = ca.vertcat(*[s.c[n] for n in names])
-            return jz + 100.0 * ca.dot(Wu, u**2)
+            return jz + 100.0 * ca.dot(s.q["wu"], u**2)
 
-        self.cr.ocp.set_objective(J)
-        self._objective_set = True
+        ocp.set_objective(J)
+
+    @property
+    def objective_data(self) -> dict:
+        return {"jz_weight": (100.0 / 6.0) * self.cr.N**2 / self.baseline_amp**2, "wu": self.Wu}
 
     # -- evaluation on the model ----------------------------------------------------------------
     def evaluate(self, inputs: dict, initial: Solution | None = None, retrim: bool = True) -> RotorResult:
@@ -249,14 +253,14 @@ class SemiActiveRotor:
         """Trim, response and modulation in one IPOPT solve, warm-started from the baseline (and the
         coefficients of ``seed``, e.g. the scaled T-matrix answer, clipped into the limits)."""
         t0 = time.perf_counter()
-        self._set_objective()
         b = self.baseline()
         init = b.solution
         if seed is not None:
             u0, _ = self.scale_to_limits(self.flat(seed))
             init = self.evaluate(self.split(u0 * 0.999)).solution
         # J ≈ 100 at the baseline: scale it to O(1) for IPOPT's tolerances (DESIGN/ocp_anchors §4.2)
-        sol = self.cr.ocp.solve(initial=init, options=options or self.cr.options, objective_weight=0.01)
+        sol = self.cr.ocp.solve(initial=init, options=options or self.cr.options, objective_weight=0.01,
+                                data=self.objective_data)
         res = self.cr.result(sol, time.perf_counter() - t0, {})
         inputs = {c.name: sol.controls[c.name].copy() for c in self.cr.controls}
         out = self.control_result("ocp_free" if self.free_form else "ocp", inputs, res, 0,
