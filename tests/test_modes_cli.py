@@ -12,7 +12,6 @@ ALL = ["blade_uniform.toml", "blade_dual_spring.toml", "blade_single_spring.toml
 
 
 def cli():
-    pytest.importorskip("periodic_ocp.core.solver")     # cli.main imports SolveError from core
     from periodic_ocp.cli import main
 
     return main
