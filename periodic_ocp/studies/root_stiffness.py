@@ -1,0 +1,238 @@
+"""Root-element stiffness studies of seed 000 (Ch. 4 sensitivity, Ch. 5 optimal control): the
+pieces the sweep scripts share.
+
+The blade is the uniform blade of Table H.1 with the root element's flap, lag and torsion stiffness
+varied as EI(ψ) = EI_root [1 + Σn ΔEI_n sin(nψ + φn)] (Eq. 2.12–2.13;
+``problems/data/blade_uniform_root_element.toml``).  A point of a sweep is a trimmed periodic
+response with the modulation fixed (:meth:`~periodic_ocp.rotor.semi_active.SemiActiveRotor.evaluate`);
+its record holds the 4/rev hub loads in % of the baseline (the seed's Figs. 4.1–4.9 axis: 100 =
+uncontrolled), in % of Fz0/Mz0 (Table 4.1a units), Jz, and the 1…5/rev amplitudes of the six root
+loads (Tables 4.1b, 4.3–4.5; nondimensional, m0Ω²R² and m0Ω²R³).
+
+Models are built once per process (:func:`fixed_input_rotor`, :func:`optimal_control_rotor` are
+cached), so the top-level point functions can run in a :func:`~.sweep.run_sweep` process pool.
+
+Phase convention (DESIGN.md, Eq. 2.12): a harmonic ΔP sin(nψ + φ) has cos/sin coefficients
+(ΔP sin φ, ΔP cos φ) (:func:`~periodic_ocp.rotor.semi_active.from_seed_form`).
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..config import load_problem
+from ..core import CollocationGrid
+from ..rotor.fem import assemble
+from ..rotor.hub_loads import HUB_COMPONENTS
+from ..rotor.semi_active import SemiActiveRotor, device_inputs, from_seed_form
+from .semi_active import read_problem, rotor_args
+
+__all__ = ["ROOT_LOADS", "FAMILY_DEVICE", "SENSITIVITY_HARMONICS", "load_config", "scaled_blade",
+           "ReferencedRotor", "fixed_input_rotor", "single_harmonic_inputs", "root_amplitudes",
+           "response_record", "sensitivity_point", "contour_point", "optimal_control_rotor",
+           "frequencies", "control_sweep_point"]
+
+#: rotating root loads in the order of RotorResult.root_harmonics (Table 4.1b rows)
+ROOT_LOADS = ("Sr", "Sx", "Sz", "Mphi", "Mbeta", "Mzeta")
+#: device names of data/blade_uniform_root_element.toml by stiffness family (Eq. 2.12)
+FAMILY_DEVICE = {"flap": "flap_root", "lag": "lag_root", "torsion": "torsion_root"}
+FAMILY_PROPERTY = {"flap": "EIy", "lag": "EIz", "torsion": "GJ"}
+#: harmonics of the Ch. 4 sensitivity study (§4.1: 1/rev … 5/rev)
+SENSITIVITY_HARMONICS = (1, 2, 3, 4, 5)
+
+
+# -- configuration ------------------------------------------------------------------------------
+def load_config(problem: str | Path, n_elements: int | None = None, mu: float | None = None) -> dict:
+    """:func:`~.semi_active.read_problem` of a problem file, optionally with another number of grid
+    elements (development runs) or advance ratio."""
+    cfg = read_problem(load_problem(problem))
+    if n_elements is not None:
+        g = cfg["grid"]
+        cfg["grid"] = CollocationGrid(int(n_elements), g.degree, g.scheme)
+    if mu is not None:
+        cfg["mu"] = float(mu)
+    return cfg
+
+
+def scaled_blade(cfg: dict, family: str, factor: float) -> dict:
+    """``cfg`` with the whole blade's flap (EIy), lag (EIz) or torsion (GJ) stiffness × ``factor``
+    (the baseline-stiffness sweeps of §5.4, Figs. 5.6–5.8).  The root-element devices take their unit
+    matrices from the blade, so ΔEI stays a fraction of the scaled baseline."""
+    if factor == 1.0:
+        return cfg
+    blade = cfg["blade"]
+    props = blade.props.with_fractions(**{FAMILY_PROPERTY[family]: float(factor)})
+    return dict(cfg, blade=dataclasses.replace(blade, props=props, fem=assemble(props)))
+
+
+class ReferencedRotor(SemiActiveRotor):
+    """A :class:`SemiActiveRotor` whose Jz (and the OCP/T-matrix objective) is normalised by given
+    reference 4/rev amplitudes instead of its own baseline's.
+
+    The seed's off-nominal sweeps (Figs. 5.6–5.9) report Jz of every configuration on the nominal
+    rotor's scale ("the vibration index (without cyclic stiffness variation) initially increases by
+    30 %"), so the uncontrolled Jz differs from 100 off nominal.  ``reference_amp`` (6,) are the
+    nominal rotor's 4/rev amplitudes |h_k,0| (nondimensional).
+    """
+
+    def __init__(self, rotor_args: dict, inputs, Wu=0.0, reference_amp=None, **kw):
+        super().__init__(rotor_args, inputs, Wu=Wu, **kw)
+        self.reference_amp = None if reference_amp is None else np.asarray(reference_amp, float)
+
+    @property
+    def baseline_amp(self) -> np.ndarray:
+        if self.reference_amp is None:
+            return super().baseline_amp
+        return self.reference_amp
+
+
+# -- fixed-input points (Ch. 4, Fig. 5.1) ---------------------------------------------------------
+@lru_cache(maxsize=4)
+def fixed_input_rotor(problem: str, n_elements: int | None = None, mu: float | None = None) -> SemiActiveRotor:
+    """The rotor of ``problem`` with every root-element device controllable at 1…5/rev, for
+    evaluations with the inputs fixed (no limits: fixed inputs are evaluated, not constrained).
+    Cached per process; the baseline is solved on construction."""
+    cfg = load_config(problem, n_elements, mu)
+    spec = {d.name: list(SENSITIVITY_HARMONICS) for d in cfg["devices"]}
+    ins = device_inputs(cfg["devices"], spec, damping_limit=None, stiffness_floor=None)
+    sa = SemiActiveRotor(rotor_args(cfg), ins)
+    sa.baseline()
+    return sa
+
+
+def single_harmonic_inputs(sa: SemiActiveRotor, device: str, harmonic: int, amplitude_percent: float,
+                           phase_deg: float) -> dict:
+    """Inputs of ``sa`` with one harmonic ΔP sin(nψ + φ) on ``device`` (Eq. 2.12), all else zero."""
+    inputs = sa.zero()
+    control = {c.name: c for c in sa.cr.controls}[device]
+    k = control.harmonics.index(int(harmonic))
+    inputs[device][2 * k:2 * k + 2] = from_seed_form([amplitude_percent], [phase_deg])
+    return inputs
+
+
+def root_amplitudes(res) -> np.ndarray:
+    """(6, 5) amplitudes of the 1…5/rev harmonics of the root loads Sr, Sx, Sz, Mφ, Mβ, Mζ."""
+    H = np.asarray(res.root_harmonics)
+    n = np.arange(1, 6)
+    return np.hypot(H[:, 2 * n - 1], H[:, 2 * n])
+
+
+def response_record(sa: SemiActiveRotor, res) -> dict:
+    """Flat record of a response: ``{k}`` 4/rev hub load k in % of its baseline (Figs. 4.1–4.9),
+    ``{k}_pF0`` in % of Fz0 / Mz0 (Table 4.1a), ``Jz``, ``{load}_{n}`` root-load amplitudes."""
+    base = sa.baseline()
+    amp, amp0 = res.hub_np_amplitude(), base.hub_np_amplitude()
+    rec = {k: float(100.0 * amp[i] / amp0[i]) for i, k in enumerate(HUB_COMPONENTS)}
+    rec.update({f"{k}_pF0": v for k, v in res.hub_np_percent().items()})
+    rec["Jz"] = sa.Jz(res)
+    R = root_amplitudes(res)
+    for i, name in enumerate(ROOT_LOADS):
+        for n in range(5):
+            rec[f"{name}_{n + 1}"] = float(R[i, n])
+    rec["status"] = res.solution.stats.status
+    return rec
+
+
+def sensitivity_point(point: dict) -> dict:
+    """A Ch. 4 sweep point: ``problem``, ``n_elements`` (0 = the file's), ``mu``, ``family`` (flap |
+    lag | torsion), ``harmonic``, ``amplitude`` [% of baseline stiffness], ``phase`` [deg]."""
+    sa = fixed_input_rotor(str(point["problem"]), int(point["n_elements"]) or None, float(point["mu"]))
+    dev = FAMILY_DEVICE[point["family"]]
+    inputs = single_harmonic_inputs(sa, dev, int(point["harmonic"]), float(point["amplitude"]),
+                                    float(point["phase"]))
+    return response_record(sa, sa.evaluate(inputs))
+
+
+def contour_point(point: dict) -> dict:
+    """A point of the Fig. 5.1 grid: ``problem``, ``n_elements``, ``mu``, ``family``, ``harmonic`` and
+    the modulation's cos/sin coefficients ``cos``, ``sin`` (fractions of the baseline stiffness)."""
+    sa = fixed_input_rotor(str(point["problem"]), int(point["n_elements"]) or None, float(point["mu"]))
+    dev = FAMILY_DEVICE[point["family"]]
+    inputs = sa.zero()
+    c = {c.name: c for c in sa.cr.controls}[dev]
+    k = c.harmonics.index(int(point["harmonic"]))
+    inputs[dev][2 * k:2 * k + 2] = [float(point["cos"]), float(point["sin"])]
+    rec = response_record(sa, sa.evaluate(inputs))
+    return {k: rec[k] for k in ("Jz",) + tuple(HUB_COMPONENTS) + ("status",)}
+
+
+# -- optimal control at off-nominal configurations (Figs. 5.6–5.9) --------------------------------
+@lru_cache(maxsize=2)
+def _nominal_reference(problem: str, n_elements: int | None) -> tuple:
+    """4/rev amplitudes of the nominal rotor at the problem's advance ratio (Jz = 100 there)."""
+    return tuple(fixed_input_rotor(problem, n_elements, None).baseline_amp.tolist())
+
+
+def optimal_control_rotor(problem: str, n_elements: int | None, spec: dict, Wu: float, family: str | None = None,
+                          factor: float = 1.0, mu: float | None = None) -> ReferencedRotor:
+    """The rotor of ``problem`` (limits of its ``[limits]``) with the blade's ``family`` stiffness ×
+    ``factor`` at advance ratio ``mu``, inputs ``spec`` ({device: harmonics}) and weight Wu, Jz on the
+    nominal rotor's scale (:class:`ReferencedRotor`)."""
+    cfg = load_config(problem, n_elements, mu)
+    if family is not None:
+        cfg = scaled_blade(cfg, family, factor)
+    lim = cfg["limits"]
+    ins = device_inputs(cfg["devices"], spec, damping_limit=lim["damping"], stiffness_floor=lim["stiffness_floor"],
+                        stiffness_cap=lim["stiffness_cap"])
+    ref = np.array(_nominal_reference(problem, n_elements))
+    return ReferencedRotor(rotor_args(cfg), ins, Wu=Wu, reference_amp=ref)
+
+
+def frequencies(sa: SemiActiveRotor) -> dict:
+    """First rotating natural frequency [/rev] of each family of the rotor's modal basis."""
+    b = sa.cr.basis
+    return {f"nu_{fam}": float(b.frequencies[b.modes.indices(fam)[0]]) for fam in ("flap", "lag", "torsion")}
+
+
+def control_sweep_point(point: dict) -> dict:
+    """A point of the Figs. 5.6–5.9 sweeps: the uncontrolled Jz, the scaled one-step T-matrix and the
+    OCP (started from the baseline and from the T-matrix answer; the better is kept) for inputs
+    ``spec`` (a string "dev:2,3;dev:2,3") with weight ``Wu``, at ``family`` stiffness × ``factor``
+    and advance ratio ``mu``; all Jz on the nominal rotor's scale."""
+    spec = {}
+    for part in str(point["spec"]).split(";"):
+        dev, h = part.split(":")
+        spec[dev] = [int(n) for n in h.split(",")]
+    fam = point["family"] if point["family"] in FAMILY_DEVICE else None
+    sa = optimal_control_rotor(str(point["problem"]), int(point["n_elements"]) or None, spec, float(point["Wu"]),
+                               fam, float(point["factor"]), float(point["mu"]))
+    t0 = time.perf_counter()
+    base = sa.baseline()
+    rec = dict(frequencies(sa), Jz_uncontrolled=sa.Jz(base))
+    rec.update({f"{k}_pF0_uncontrolled": v for k, v in base.hub_np_percent().items()})
+    tm = sa.tmatrix(delta=0.05, scaled=True)
+    rec.update(Jz_tmatrix=tm.Jz, Ju_tmatrix=tm.Ju, tmatrix_solves=tm.response_solves, tmatrix_s=tm.wall_time_s)
+    starts = [sa.solve_ocp()]
+    try:
+        starts.append(sa.solve_ocp(seed=tm.inputs))
+    except Exception:  # the baseline start stands; recorded as a one-start spread
+        pass
+    best = min(starts, key=lambda r: r.J)
+    again = sa.evaluate(best.inputs)
+    a0, a1 = best.result.hub_np_amplitude(), again.hub_np_amplitude()
+    rec.update(Jz_ocp=best.Jz, Ju_ocp=best.Ju, J_ocp=best.J, ocp_s=sum(r.wall_time_s for r in starts),
+               ocp_starts=len(starts), ocp_J_spread=max(r.J for r in starts) - best.J,
+               ocp_status=best.info.get("status"), resolve_rel_diff=float(np.max(np.abs(a1 - a0)) / np.max(a0)),
+               limit_violation=sa.peak_violation(best.inputs))
+    for r in sa.inputs_report(best.inputs):
+        key = f"{r['device']}_{r['harmonic']}"
+        rec[f"{key}_amp"], rec[f"{key}_phase"] = r["amplitude_percent"], r["phase_deg"]
+    rec["wall_s"] = time.perf_counter() - t0
+    return rec
+
+
+def inputs_table_rows(report: list[dict]) -> dict:
+    """{(device, harmonic): (amplitude %, phase deg)} of an ``inputs_report`` list."""
+    return {(r["device"], int(r["harmonic"])): (r["amplitude_percent"], r["phase_deg"]) for r in report}
+
+
+def wrap_phase(deg: float) -> float:
+    """Phase in [−180°, 180°) (the seed's Ch. 5 tables quote e.g. −111°)."""
+    return float((deg + 180.0) % 360.0 - 180.0)
+
+
+__all__ += ["inputs_table_rows", "wrap_phase"]
