@@ -33,7 +33,7 @@ from .semi_active import read_problem, rotor_args
 
 __all__ = ["ROOT_LOADS", "FAMILY_DEVICE", "SENSITIVITY_HARMONICS", "load_config", "scaled_blade",
            "ReferencedRotor", "fixed_input_rotor", "single_harmonic_inputs", "root_amplitudes",
-           "response_record", "sensitivity_point", "contour_point", "optimal_control_rotor",
+           "response_record", "sensitivity_point", "verified_sensitivity_point", "contour_point", "optimal_control_rotor",
            "frequencies", "control_sweep_point"]
 
 #: rotating root loads in the order of RotorResult.root_harmonics (Table 4.1b rows)
@@ -145,6 +145,25 @@ def sensitivity_point(point: dict) -> dict:
     inputs = single_harmonic_inputs(sa, dev, int(point["harmonic"]), float(point["amplitude"]),
                                     float(point["phase"]))
     return response_record(sa, sa.evaluate(inputs))
+
+
+def verified_sensitivity_point(point: dict) -> dict:
+    """:func:`sensitivity_point` plus the independent checks of :func:`~.semi_active.verify` (re-solve,
+    Newton shooting by time marching): columns ``resolve_rel_diff``, ``shooting_rel_diff``,
+    ``floquet_max_abs``, ``verified``."""
+    from .semi_active import verify
+
+    sa = fixed_input_rotor(str(point["problem"]), int(point["n_elements"]) or None, float(point["mu"]))
+    dev = FAMILY_DEVICE[point["family"]]
+    inputs = single_harmonic_inputs(sa, dev, int(point["harmonic"]), float(point["amplitude"]),
+                                    float(point["phase"]))
+    t0 = time.perf_counter()
+    res = sa.evaluate(inputs)
+    rec = response_record(sa, res)
+    v = verify(sa, sa.control_result("fixed", inputs, res, 1, time.perf_counter() - t0))
+    rec.update({k: v.get(k, float("nan")) for k in ("resolve_rel_diff", "shooting_rel_diff", "floquet_max_abs")})
+    rec["verified"] = bool(v["verified"])
+    return rec
 
 
 def contour_point(point: dict) -> dict:

@@ -1,0 +1,475 @@
+#!/usr/bin/env python
+"""Seed 000, Chapter 5: optimal multi-cyclic root-element stiffness variation — the joint OCP beside the
+seed's gradient-based (T-matrix) and non-gradient (genetic) optimisations, on the same model.
+
+Runs ``problems/ch5_root_stiffness.toml`` (μ = 0.30, 2F/2L/2T, Drees) and writes into ``--out``
+(default ``results/ch5_root_stiffness``):
+
+* ``tables.md`` — the inputs of Table 5.2 and Tables 5.3a–c (seed's amplitude/phase beside ours for
+  each method), the methods compared on the same inputs and limits (Jz, Ju, wall time, response
+  solves, verification), the seed's inputs evaluated on our model, Tables 5.1 and 5.4 (root loads),
+  and the sweeps of Figs. 5.6–5.9; every seed number with its table;
+* ``fig5_1.png`` — contour of Jz over the 3/rev flap cos/sin components with the OCP, T-matrix,
+  non-gradient and seed optima marked; ``fig5_2.png`` … ``fig5_5.png`` — 4/rev hub loads of the
+  optima (% of baseline); ``fig5_6.png`` … ``fig5_9.png`` — Jz (uncontrolled, OCP, T-matrix) and Ju vs
+  flap, lag, torsion frequency and advance ratio (Wu = I, §5.4–5.5);
+* ``cases/NAME.json`` (one per problem-file case, reused on a re-run), ``contour.csv`` and
+  ``sweeps.csv`` (resumable :func:`~periodic_ocp.studies.sweep.run_sweep` files).
+
+Ctrl-C keeps every finished case and sweep point.  Development: ``--elements 24 --generations 5
+--contour-step 0.05``.
+
+Usage: OMP_NUM_THREADS=1 python scripts/ch5_root_stiffness.py [--out DIR] [--elements N]
+       [--generations N] [--contour-step F] [--workers N] [--only cases contour sweeps]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from periodic_ocp.rotor.semi_active import from_seed_form  # noqa: E402
+from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, contour_point, control_sweep_point,  # noqa: E402
+                                                 fixed_input_rotor, load_config, response_record,
+                                                 root_amplitudes, wrap_phase)
+from periodic_ocp.studies.semi_active import case_record, make_rotor, run_case, verify  # noqa: E402
+from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
+
+HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+DEV = {"flap_root": "flap", "lag_root": "lag"}
+METHOD = {"ocp": "OCP", "tmatrix_scaled": "T-matrix", "tmatrix": "T-matrix (unscaled)", "ga": "non-gradient (DE)",
+          "ocp_free": "OCP free-form"}
+
+# -- the seed's optima: {(device, harmonic): (ΔEI [% of baseline], φ [deg])}, Jz --------------------
+SEED = {
+    "f3": dict(source="§5.1 (gradient)", Jz=35.0, note="§5.1: 65 % reduction of Jz",
+               inputs={("flap_root", 3): (10.75, 22.5)}),
+    "f23l3": dict(source="Table 5.2 (gradient)", Jz=8.92,
+                  inputs={("flap_root", 2): (23, -111), ("flap_root", 3): (15, 31), ("lag_root", 3): (8, 42)}),
+    "fl23_G": dict(source="Table 5.3a (gradient)", Jz=7.34,
+                   inputs={("flap_root", 2): (22, -102), ("flap_root", 3): (14, 48), ("lag_root", 2): (31, 45),
+                           ("lag_root", 3): (8, 47)}),
+    "fl23_NG": dict(source="Table 5.3b (non-gradient)", Jz=3.55,
+                    inputs={("flap_root", 2): (23, -125), ("flap_root", 3): (14, 27), ("lag_root", 2): (9, 66),
+                            ("lag_root", 3): (7, 41)}),
+    "fl23w_G": dict(source="Table 5.3c (gradient, Wu = I)", Jz=None, note="Jz not printed (§5.3: \"virtually unchanged\")",
+                    inputs={("flap_root", 2): (18, -108), ("flap_root", 3): (13, 37), ("lag_root", 2): (15, 59),
+                            ("lag_root", 3): (6, 44)}),
+}
+GROUPS = [
+    dict(key="f3", title="§5.1: optimal 3/rev flap stiffness variation, Wu = 0 (Fig. 5.1, 5.2)",
+         cases=["f3_ocp", "f3_tmatrix", "f3_ga"], seeds=["f3"], fig="fig5_2",
+         seed_text="§5.1 / Fig. 5.2: Fx, Fy, Mx, My −40 to −60 %; Fz, Mz −25 to −30 %"),
+    dict(key="f23l3", title="Table 5.2: optimal 2,3/rev flap + 3/rev lag stiffness variation, Wu = 0 (Fig. 5.3)",
+         cases=["f23l3_ocp", "f23l3_ocp_tm", "f23l3_tmatrix", "f23l3_ga"], seeds=["f23l3"], fig="fig5_3",
+         seed_text="§5.2 / Fig. 5.3: Fx, Fy −55 to −65 %; Fz −70 %; Mx, My −75 to −80 %; Mz −90 %"),
+    dict(key="fl23", title="Tables 5.3a, 5.3b: optimal 2,3/rev flap and lag stiffness variation, Wu = 0 (Fig. 5.4)",
+         cases=["fl23_ocp", "fl23_ocp_tm", "fl23_tmatrix", "fl23_tmatrix_it", "fl23_ga", "fl23_ocp_unlimited"],
+         seeds=["fl23_G", "fl23_NG"], fig="fig5_4",
+         seed_text="§5.3: gradient Jz = 7.34 (Table 5.3a), non-gradient Jz = 3.55 (Table 5.3b)"),
+    dict(key="fl23w", title="Table 5.3c: optimal 2,3/rev flap and lag stiffness variation with input penalty Wu = I "
+                            "(Fig. 5.5)",
+         cases=["fl23w_ocp", "fl23w_ocp_tm", "fl23w_tmatrix", "fl23w_ga"], seeds=["fl23w_G"], fig="fig5_5",
+         seed_text="§5.3: the penalty halves the 2/rev lag input (31 → 15 %), Jz virtually unchanged"),
+]
+# Tables 5.1 and 5.4 (seed): change of the 1…5/rev root-load amplitudes [% of baseline]
+ROOT_TABLES = {
+    "f3_ocp": ("Table 5.1 (optimal 3/rev flap)", {
+        "Sr": [-0.03, -3.35, -19.73, 24.45, -38.55], "Sx": [-0.12, -2.13, -62.01, -17.08, -33.41],
+        "Sz": [0.7, -1.94, -61.32, -30.92, 59.58], "Mphi": [0.09, -1.2, -12.75, -27.71, -14.74],
+        "Mbeta": [-0.02, -3.83, -50.76, 11.19, 231.91], "Mzeta": [-0.11, 4.72, -55.01, -26.62, -3.01]}),
+    "fl23w_ocp": ("Table 5.4 (optimal 2,3/rev flap and lag, Wu = I)", {
+        "Sr": [1.62, -11.57, -34.6, -65.57, 160.51], "Sx": [2.04, 0.77, -22.39, -86.37, 194.45],
+        "Sz": [1.75, 5.6, -26.26, -60.63, 77.53], "Mphi": [0.58, -2.06, -50.34, 112.65, 66.93],
+        "Mbeta": [-0.28, 43.44, -83.15, 25.06, 167.71], "Mzeta": [2.12, -18.61, 40.85, -76.33, 254.16]}),
+}
+ROOT_LABEL = {"Sr": "Sr", "Sx": "Sx", "Sz": "Sz", "Mphi": "Mφ", "Mbeta": "Mβ", "Mzeta": "Mζ"}
+# Figs. 5.6–5.9 (§5.4–5.5): blade stiffness factors (uniform over the span) and advance ratios (ours)
+SWEEP_SPEC = "flap_root:2,3;lag_root:2,3"
+SWEEPS = {
+    "flap": ([0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2, 1.5], "fig5_6", "nu_flap", "first flap frequency [/rev]",
+             "Fig. 5.6: uncontrolled Jz +30 % then lower once ν_β1 < 1.125/rev (2nd flap mode through 3/rev); "
+             "controlled Jz < 8 throughout, Ju about constant"),
+    "lag": ([0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9, 1.0, 1.2, 1.5], "fig5_7", "nu_lag", "first lag frequency [/rev]",
+            "Fig. 5.7: sharp uncontrolled peak near ν_ζ1 ≈ 0.7/rev (2nd lag mode through 4/rev); controlled Jz low "
+            "throughout, Ju about uniform"),
+    "torsion": ([0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2], "fig5_8", "nu_torsion", "first torsion frequency [/rev]",
+                "Fig. 5.8: ν_φ1 3–5/rev: uncontrolled Jz about unchanged; controlled > 90 % lower, Ju uniform"),
+    "mu": ([0.25, 0.275, 0.30, 0.325, 0.35], "fig5_9", "mu", "advance ratio μ",
+           "Fig. 5.9: uncontrolled Jz from 30 to 275 (μ = 0.25 → 0.35, 100 at 0.30); controlled well below 20; "
+           "Ju mildly increasing"),
+}
+
+
+def log(msg):
+    print(msg, flush=True)
+
+
+# -- the problem-file cases -----------------------------------------------------------------------
+def rotor_key(case):
+    return (tuple((k, tuple(v)) for k, v in case["spec"].items()), case["limit"], case["unconstrained"], case["Wu"],
+            case["method"] == "ocp_free", case["free_harmonics"])
+
+
+def run_cases(cfg, out: Path, n_elements: int, generations: int | None) -> dict:
+    """Every case of the problem file (cached in ``out/cases/NAME.json`` for this grid/generations)."""
+    (out / "cases").mkdir(parents=True, exist_ok=True)
+    rotors, recs = {}, {}
+    for i, case in enumerate(cfg["cases"], 1):
+        if generations and case["method"] == "ga":
+            case = dict(case, generations=generations)
+        path = out / "cases" / f"{case['name']}.json"
+        stamp = dict(n_elements=cfg["grid"].n_elements, generations=case["generations"] if case["method"] == "ga" else None)
+        if path.exists():
+            rec = json.loads(path.read_text())
+            if rec.get("stamp") == stamp:
+                recs[case["name"]] = rec
+                log(f"[{i}/{len(cfg['cases'])}] {case['name']}: done before (Jz = {rec['Jz']:.2f})")
+                continue
+        key = rotor_key(case)
+        if key not in rotors:
+            rotors[key] = make_rotor(cfg, case)
+        sa = rotors[key]
+        log(f"[{i}/{len(cfg['cases'])}] {case['name']}: {case['method']} {case['spec']} Wu = {case['Wu']} ...")
+        r = run_case(sa, case, log)
+        rec = case_record(sa, case, r)
+        rec["stamp"] = stamp
+        rec["hub_4p_pct_baseline"] = {k: 100.0 * v / rec["baseline_hub_4p_percent"][k]
+                                      for k, v in rec["hub_4p_percent"].items()}
+        rec["root_amplitudes"] = root_amplitudes(r.result).tolist()
+        rec["baseline_root_amplitudes"] = root_amplitudes(sa.baseline()).tolist()
+        rec["stiffness_limits"] = None if case["unconstrained"] else dict(floor=cfg["limits"]["stiffness_floor"],
+                                                                         cap=cfg["limits"]["stiffness_cap"])
+        rec["peak_violation"] = sa.peak_violation(r.inputs) if not case["unconstrained"] else None
+        rec["ocp_iterations"] = r.info.get("iterations")
+        if case["verify"]:
+            rec["verification"] = verify(sa, r)
+        path.write_text(json.dumps(rec, indent=1, default=float))
+        recs[case["name"]] = rec
+        log(f"    Jz = {rec['Jz']:.2f}, Ju = {rec['Ju']:.2f} ({rec['wall_time_s']:.1f} s, "
+            f"{rec['response_solves']} response solves)")
+    return recs
+
+
+def seed_inputs_on_our_model(problem: str, n_elements: int) -> dict:
+    """Jz of the seed's optimal inputs (§5.1, Tables 5.2, 5.3a–c) evaluated on our model."""
+    sa = fixed_input_rotor(problem, n_elements or None, None)
+    out = {}
+    for key, s in SEED.items():
+        inputs = sa.zero()
+        for (dev, n), (amp, ph) in s["inputs"].items():
+            c = {c.name: c for c in sa.cr.controls}[dev]
+            k = c.harmonics.index(n)
+            inputs[dev][2 * k:2 * k + 2] = from_seed_form([amp], [ph])
+        rec = response_record(sa, sa.evaluate(inputs))
+        rec["Ju_Wu1"] = 100.0 * sum((a / 100.0) ** 2 for a, _ in s["inputs"].values())
+        out[key] = rec
+    return out
+
+
+# -- Fig. 5.1 -------------------------------------------------------------------------------------
+def contour(problem: str, n_elements: int, step: float, span: float, out: Path, workers: int) -> list[dict]:
+    v = np.round(np.arange(-span, span + step / 2, step), 10)
+    pts = [dict(problem=problem, n_elements=n_elements, mu=0.30, family="flap", harmonic=3, cos=float(a), sin=float(b))
+           for a in v for b in v]
+    return run_sweep(pts, contour_point, out / "contour.csv", workers=workers, log=log)
+
+
+def fig5_1(rows, recs, out: Path):
+    rows = [r for r in rows if not r.get("error")]
+    if not rows:
+        return
+    a = np.array(sorted({r["cos"] for r in rows}))
+    b = np.array(sorted({r["sin"] for r in rows}))
+    Z = np.full((b.size, a.size), np.nan)
+    for r in rows:
+        Z[np.searchsorted(b, r["sin"]), np.searchsorted(a, r["cos"])] = r["Jz"]
+    fig, ax = plt.subplots(figsize=(6.8, 5.8))
+    levels = [10, 20, 30, 40, 50, 60, 80, 100, 125, 150, 200, 300]
+    cs = ax.contour(100 * a, 100 * b, Z, levels=levels, cmap="viridis")
+    ax.clabel(cs, fmt="%g", fontsize=7)
+    marks = [("f3_ocp", "r*", 14, "OCP"), ("f3_tmatrix", "bs", 7, "T-matrix"), ("f3_ga", "g^", 8, "non-gradient")]
+    for name, style, ms, label in marks:
+        r = recs.get(name)
+        if r:
+            c = r["coefficients"]["flap_root"]
+            ax.plot(100 * c[0], 100 * c[1], style, ms=ms, label=f"{label}: Jz = {r['Jz']:.1f}")
+    sc = from_seed_form([SEED["f3"]["inputs"][("flap_root", 3)][0]], [SEED["f3"]["inputs"][("flap_root", 3)][1]])
+    ax.plot(100 * sc[0], 100 * sc[1], "kx", ms=9, mew=2, label="seed's optimum (§5.1: 10.75 %, 22.5°)")
+    ax.set(xlabel="cos 3ψ component ΔEIβ,3c [% of baseline]", ylabel="sin 3ψ component ΔEIβ,3s [% of baseline]",
+           title="Fig. 5.1 (ours): Jz [% baseline] over the 3/rev flap stiffness variation\n"
+                 "ΔEIβ sin(3ψ + φ) = ΔEIβ,3c cos 3ψ + ΔEIβ,3s sin 3ψ; μ = 0.30")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(out / "fig5_1.png", dpi=110)
+    plt.close(fig)
+
+
+def hub_bars(group, recs, out: Path):
+    names = [n for n in group["cases"] if n in recs and not n.endswith("_tm") and not n.endswith("_it")]
+    if not names:
+        return
+    fig, ax = plt.subplots(figsize=(8, 4.2))
+    w = 0.8 / len(names)
+    x = np.arange(6)
+    for i, n in enumerate(names):
+        r = recs[n]
+        y = [r["hub_4p_pct_baseline"][k] for k in HUB]
+        lab = METHOD.get(r["method"], r["method"]) + (" (no limit)" if "unlimited" in n else "") + \
+            f": Jz = {r['Jz']:.1f}" + (f", Ju = {r['Ju']:.1f}" if r["Ju"] else "")
+        ax.bar(x + (i - (len(names) - 1) / 2) * w, y, w, label=lab)
+    ax.set_xticks(x, [f"{k}4p" for k in HUB])
+    ax.set_ylabel("4/rev hub load [% of baseline]")
+    ax.axhline(100, color="k", lw=0.8)
+    ax.set_title(f"{group['fig'].replace('fig5_', 'Fig. 5.')} (ours): {group['title'].split(':')[0]}\n"
+                 f"seed {group['seed_text']}", fontsize=8)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / f"{group['fig']}.png", dpi=110)
+    plt.close(fig)
+
+
+# -- Figs. 5.6–5.9 --------------------------------------------------------------------------------
+def sweep_points(problem: str, n_elements: int) -> list[dict]:
+    pts, seen = [], set()
+    for fam, (values, *_rest) in SWEEPS.items():
+        for v in values:
+            if fam == "mu":
+                p = dict(family="none", factor=1.0, mu=float(v))
+            else:
+                p = dict(family=fam if v != 1.0 else "none", factor=float(v), mu=0.30)
+            p = dict(problem=problem, n_elements=n_elements, spec=SWEEP_SPEC, Wu=1.0, **p)
+            key = tuple(p.values())
+            if key not in seen:
+                seen.add(key)
+                pts.append(p)
+    return pts
+
+
+def sweep_rows(rows, fam):
+    ok = [r for r in rows if not r.get("error")]
+    if fam == "mu":
+        sel = [r for r in ok if r["family"] == "none"]
+        return sorted(sel, key=lambda r: r["mu"])
+    sel = [r for r in ok if (r["family"] == fam or r["family"] == "none") and abs(r["mu"] - 0.30) < 1e-9]
+    return sorted(sel, key=lambda r: r["factor"])
+
+
+def sweep_figures(rows, out: Path):
+    for fam, (values, fig, xkey, xlabel, statement) in SWEEPS.items():
+        sel = sweep_rows(rows, fam)
+        if not sel:
+            continue
+        x = [r[xkey] for r in sel]
+        fig_, ax = plt.subplots(figsize=(7, 4.4))
+        ax.plot(x, [r["Jz_uncontrolled"] for r in sel], "ko-", label="Jz uncontrolled")
+        ax.plot(x, [r["Jz_ocp"] for r in sel], "ro-", label="Jz, OCP (Wu = I)")
+        ax.plot(x, [r["Ju_ocp"] for r in sel], "r^--", label="Ju, OCP (control effort)")
+        ax.plot(x, [r["Jz_tmatrix"] for r in sel], "bs:", ms=4, label="Jz, T-matrix one step (Wu = I)")
+        ax.set_yscale("log")
+        ax.set(xlabel=xlabel, ylabel="performance index [% of nominal baseline Jz]",
+               title=f"{fig.replace('fig5_', 'Fig. 5.')} (ours), 2,3/rev flap and lag stiffness\nseed {statement}")
+        ax.title.set_fontsize(7)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+        fig_.tight_layout()
+        fig_.savefig(out / f"{fig}.png", dpi=110)
+        plt.close(fig_)
+
+
+# -- tables ---------------------------------------------------------------------------------------
+def label(rec, name):
+    extra = " from T-matrix" if name.endswith("_tm") else " ×5" if name.endswith("_it") else \
+        " no limit" if "unlimited" in name else ""
+    return METHOD.get(rec["method"], rec["method"]) + extra
+
+
+def verified(rec):
+    v = rec.get("verification")
+    if not v:
+        return "—"
+    return ("yes" if v.get("verified") else "NO") + f" ({100 * v.get('shooting_rel_diff', float('nan')):.2f} %)"
+
+
+def group_tables(group, recs, seeds_on_ours):
+    names = [n for n in group["cases"] if n in recs]
+    if not names:
+        return []
+    keys = []
+    for n in names:
+        for i in recs[n]["inputs"]:
+            k = (i["device"], i["harmonic"])
+            if k not in keys:
+                keys.append(k)
+    lines = [f"## {group['title']}", "", "Inputs ΔEI sin(nψ + φ): amplitude [% of baseline] / phase [deg]. "
+             "Seed columns from the table named; ours on the same inputs and limits (EI within ±50 % of "
+             "baseline, except \"no limit\").", "",
+             "| input | " + " | ".join(SEED[s]["source"] for s in group["seeds"]) + " | "
+             + " | ".join(label(recs[n], n) for n in names) + " |",
+             "|---|" + "---|" * (len(group["seeds"]) + len(names))]
+    for dev, h in keys:
+        cells = []
+        for s in group["seeds"]:
+            a, p = SEED[s]["inputs"][(dev, h)]
+            cells.append(f"{a:g} / {p:g}")
+        for n in names:
+            i = next(i for i in recs[n]["inputs"] if (i["device"], i["harmonic"]) == (dev, h))
+            cells.append(f"{i['amplitude_percent']:.1f} / {wrap_phase(i['phase_deg']):.0f}")
+        lines.append(f"| {h}/rev {DEV[dev]} | " + " | ".join(cells) + " |")
+    seedJz = [f"{SEED[s]['Jz']:g}" if SEED[s]["Jz"] is not None else "—" for s in group["seeds"]]
+    lines.append("| **Jz** | " + " | ".join(seedJz) + " | " + " | ".join(f"**{recs[n]['Jz']:.2f}**" for n in names) + " |")
+    lines.append("| Ju | " + " | ".join("—" for _ in group["seeds"]) + " | "
+                 + " | ".join(f"{recs[n]['Ju']:.2f}" for n in names) + " |")
+    lines.append("| seed's inputs on our model: Jz | "
+                 + " | ".join(f"{seeds_on_ours[s]['Jz']:.1f}" if s in seeds_on_ours else "—" for s in group["seeds"])
+                 + " | " + " | ".join("" for _ in names) + " |")
+    lines += ["", "Methods on the same inputs and limits (J = Jz + Ju is what each minimises):", "",
+              "| method | Jz | Ju | J | J / J(OCP) | wall time [s] | wall / OCP | response solves | IPOPT iterations "
+              "| peak limit violation | verified (shooting diff) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    ocp = [recs[n] for n in names if recs[n]["method"] == "ocp" and "unlimited" not in n]
+    best_ocp = min(ocp, key=lambda r: r["J"]) if ocp else None
+    for n in names:
+        r = recs[n]
+        ratio = f"{r['J'] / best_ocp['J']:.2f}" if best_ocp else "—"
+        wr = f"{r['wall_time_s'] / best_ocp['wall_time_s']:.1f}" if best_ocp else "—"
+        it = r.get("ocp_iterations") or (r["solver"].get("iterations") if r["method"] == "ocp" else None)
+        pv = r.get("peak_violation")
+        lines.append(f"| {label(r, n)} | {r['Jz']:.2f} | {r['Ju']:.2f} | {r['J']:.2f} | {ratio} | {r['wall_time_s']:.1f} | "
+                     f"{wr} | {r['response_solves'] if r['method'] != 'ocp' else '— (one NLP)'} | "
+                     f"{it if it is not None else '—'} | {'—' if pv is None else f'{pv:.1e}'} | {verified(r)} |")
+    if best_ocp:
+        others = [recs[n] for n in names if recs[n]["method"] in ("tmatrix_scaled", "ga")]
+        ok = all(best_ocp["J"] <= o["J"] * (1 + 1e-6) for o in others)
+        lines += ["", f"Acceptance (issue 5): best OCP J = {best_ocp['J']:.2f} ≤ every T-matrix and non-gradient J "
+                      f"on these inputs and limits: **{'yes' if ok else 'NO'}**."]
+    scaled = [f"{label(recs[n], n)} scale {recs[n]['scale']:.3f}" for n in names if "scale" in recs[n]]
+    if scaled:
+        lines.append("T-matrix scaling to the limits (1 = within them): " + ", ".join(scaled) + ".")
+    return lines + [""]
+
+
+def root_tables(recs):
+    lines = ["## Tables 5.1 and 5.4: change of the blade root-load harmonics [% of baseline] at the optima", "",
+             "Each cell: seed / ours (our OCP optimum of the same inputs).", ""]
+    for name, (title, seed) in ROOT_TABLES.items():
+        r = recs.get(name)
+        if not r:
+            continue
+        R, R0 = np.array(r["root_amplitudes"]), np.array(r["baseline_root_amplitudes"])
+        lines += [f"### {title}", "", "| load | 1/rev | 2/rev | 3/rev | 4/rev | 5/rev |", "|---|---|---|---|---|---|"]
+        for i, k in enumerate(ROOT_LOADS):
+            cells = [f"{seed[k][n]:+.1f} / {100 * (R[i, n] / R0[i, n] - 1):+.1f}" for n in range(5)]
+            lines.append(f"| {ROOT_LABEL[k]} | " + " | ".join(cells) + " |")
+        lines.append("")
+    return lines
+
+
+def sweep_tables(rows):
+    lines = ["## Figs. 5.6–5.9: 2,3/rev flap and lag stiffness with Wu = I at off-nominal rotors and speeds", "",
+             "Jz of every configuration on the nominal rotor's scale (100 = nominal rotor at μ = 0.30, as the seed's "
+             "figures).  OCP: best of two starts (baseline, T-matrix answer); T-matrix: one step about that "
+             "configuration's baseline, scaled to the limits.", ""]
+    for fam, (values, fig, xkey, xlabel, statement) in SWEEPS.items():
+        sel = sweep_rows(rows, fam)
+        if not sel:
+            continue
+        lines += [f"### {fig.replace('fig5_', 'Fig. 5.')}: {xlabel}", "", f"Seed: {statement}.", "",
+                  f"| {'stiffness ×' if fam != 'mu' else 'μ'} | {xlabel} | Jz uncontrolled | Jz T-matrix | Jz OCP | "
+                  "Ju OCP | OCP start spread (J) | OCP wall [s] | T-matrix wall [s] | re-solve diff |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in sel:
+            lines.append(f"| {r['factor'] if fam != 'mu' else r['mu']:g} | {r[xkey]:.3f} | {r['Jz_uncontrolled']:.1f} | "
+                         f"{r['Jz_tmatrix']:.2f} | {r['Jz_ocp']:.2f} | {r['Ju_ocp']:.2f} | {r['ocp_J_spread']:.2g} | "
+                         f"{r['ocp_s']:.1f} | {r['tmatrix_s']:.1f} | {r['resolve_rel_diff']:.1e} |")
+        lines.append("")
+    errs = [r for r in rows if r.get("error")]
+    if errs:
+        lines += ["Failed points: " + "; ".join(f"{r['family']} ×{r['factor']} μ {r['mu']}: {r['error']}" for r in errs), ""]
+    return lines
+
+
+# -- main -----------------------------------------------------------------------------------------
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "ch5_root_stiffness")
+    ap.add_argument("--problem", type=Path, default=ROOT / "problems" / "ch5_root_stiffness.toml")
+    ap.add_argument("--elements", type=int, default=0, help="collocation elements (0 = the problem file's)")
+    ap.add_argument("--generations", type=int, default=0, help="override the non-gradient generations (0 = file's)")
+    ap.add_argument("--contour-step", type=float, default=0.02, help="Fig. 5.1 grid step (fraction of baseline)")
+    ap.add_argument("--contour-span", type=float, default=0.20, help="Fig. 5.1 grid half-width")
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--only", nargs="*", choices=("cases", "contour", "sweeps"))
+    a = ap.parse_args(argv)
+    a.out.mkdir(parents=True, exist_ok=True)
+    parts = set(a.only or ("cases", "contour", "sweeps"))
+    problem = str(a.problem.resolve())
+    t0 = time.perf_counter()
+    cfg = load_config(problem, a.elements or None)
+    recs = {}
+    if "cases" in parts or "contour" in parts:
+        log("[cases] the problem file's cases (OCP, T-matrix, non-gradient)")
+        recs = run_cases(cfg, a.out, a.elements, a.generations or None) if "cases" in parts else \
+            {p.stem: json.loads(p.read_text()) for p in (a.out / "cases").glob("*.json")}
+    seeds_on_ours = seed_inputs_on_our_model(problem, a.elements) if "cases" in parts else {}
+    crow = []
+    if "contour" in parts:
+        log("[contour] Fig. 5.1 grid")
+        crow = contour(problem, a.elements, a.contour_step, a.contour_span, a.out, a.workers)
+        fig5_1(crow, recs, a.out)
+    srows = []
+    if "sweeps" in parts:
+        log("[sweeps] Figs. 5.6-5.9")
+        srows = run_sweep(sweep_points(problem, a.elements), control_sweep_point, a.out / "sweeps.csv",
+                          workers=a.workers, log=log)
+        sweep_figures(srows, a.out)
+    for g in GROUPS:
+        hub_bars(g, recs, a.out)
+
+    lines = ["# Ch. 5 optimal root-element stiffness variation: ours beside seed 000", "",
+             f"Model: uniform blade (Table H.1), 2F/2L/2T, Drees inflow, propulsive trim, μ = 0.30, "
+             f"{cfg['grid'].n_elements} collocation elements; EI(ψ) = EI_root[1 + Σ ΔEI_n sin(nψ + φn)] (Eq. 2.12). "
+             "Jz = (100/6) Σ |h4p|²/|h4p,0|² (100 = baseline), Ju = 100 Wu uᵀu (DESIGN.md's reading of Eq. 3.4). "
+             "OCP: one IPOPT solve of trim + response + modulation; T-matrix: Eq. 3.3–3.5, identified by 5 % "
+             "perturbations about the baseline (the seed's gradient-based method); non-gradient: differential "
+             "evolution (scipy), population ≈ 20 (§3.1.2), generations as the case says.  All on the same model, "
+             "inputs and limits (EI within ±50 % of baseline: our assumption, the seed gives none).", ""]
+    for g in GROUPS:
+        lines += group_tables(g, recs, seeds_on_ours)
+    if seeds_on_ours:
+        lines += ["## The seed's optimal inputs evaluated on our model", "",
+                  "| seed optimum | seed Jz | our Jz with those inputs | Ju (Wu = I) | " + " | ".join(HUB) + " |",
+                  "|---|---|---|---|" + "---|" * 6]
+        for k, s in SEED.items():
+            r = seeds_on_ours[k]
+            lines.append(f"| {s['source']} | {s['Jz'] if s['Jz'] is not None else '—'} | {r['Jz']:.1f} | "
+                         f"{r['Ju_Wu1']:.2f} | " + " | ".join(f"{r[h]:.0f}" for h in HUB) + " |")
+        lines += ["", "Hub loads in % of our baseline.", ""]
+    if crow:
+        ok = [r for r in crow if not r.get("error")]
+        if ok:
+            m = min(ok, key=lambda r: r["Jz"])
+            lines += [f"Fig. 5.1 grid ({len(ok)} points, step {100 * a.contour_step:g} %): lowest Jz = {m['Jz']:.2f} at "
+                      f"ΔEIβ,3c = {100 * m['cos']:.0f} %, ΔEIβ,3s = {100 * m['sin']:.0f} %.", ""]
+    lines += root_tables(recs)
+    if srows:
+        lines += sweep_tables(srows)
+    (a.out / "tables.md").write_text("\n".join(lines) + "\n")
+    log(f"wrote {a.out / 'tables.md'} and the figures ({time.perf_counter() - t0:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()
