@@ -1,0 +1,162 @@
+"""The damping-limit study (issue 5): scaled T-matrix inputs vs the OCP with the limit as a path
+constraint vs the unconstrained optimum, as the limit L on C(ψ) ∈ [(1 − L) C̄, (1 + L) C̄] goes from
+20 % to 100 % (seed §2.3.1: ±80 % for orifice dampers).  Ch. 8 flap + lag dampers, 2,3/rev, μ = 0.35.
+
+Cases come from ``problems/ch8_damping_limits.toml`` (one per method and limit).  Each OCP answer is
+verified (re-solve with its inputs fixed, scipy time-marching shooting, limit on a dense grid).
+Resumable: rows already in ``limits.csv`` are kept (the grid and mode set are part of each row's key).
+
+Writes ``results/ch8_damping_limits/``: ``limits.csv``, ``limits.md`` (table), ``jz_vs_limit.png``.
+Run (development: ``--elements 24 --modes 2F/2L/2T``)::
+
+    OMP_NUM_THREADS=1 python scripts/ch8_damping_limits.py [--workers 2]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from functools import lru_cache
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+from periodic_ocp.studies.dampers import load_config, md_table  # noqa: E402
+from periodic_ocp.studies.semi_active import make_rotor, run_case, verify  # noqa: E402
+from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
+
+SEED = dict(limit=0.8, Jz=52.87)      # Table 8.8 (free wake; its optimum reaches 64 %/60 %, inside ±80 %)
+_OPTS: dict = {}
+
+
+@lru_cache(maxsize=1)
+def _cfg(problem: str, elements, modes):
+    return load_config(problem, elements, modes)
+
+
+_ROTORS: dict = {}
+
+
+def _rotor(cfg, c):
+    key = (c["limit"], c["method"] == "ocp_free")
+    if key not in _ROTORS:
+        _ROTORS[key] = make_rotor(cfg, c)
+    return _ROTORS[key]
+
+
+def inputs_text(report: list) -> str:
+    """'flap_damper 2/rev 33% 7°; …' from SemiActiveRotor.inputs_report."""
+    return "; ".join(f"{r['device'].replace('_damper', '')} {r['harmonic']}/rev {r['amplitude_percent']:.0f}% "
+                     f"{r['phase_deg']:.0f}°" for r in report)
+
+
+def evaluate(point: dict) -> dict:
+    """Run one case of the problem file and return its row."""
+    cfg = _cfg(_OPTS["problem"], _OPTS["elements"], _OPTS["modes"])
+    c = next(x for x in cfg["cases"] if x["name"] == point["case"])
+    sa = _rotor(cfg, c)
+    sa.baseline()
+    r = run_case(sa, c, print)
+    psi = 2 * np.pi * np.arange(8192) / 8192
+    peak = max(float(np.max(np.abs(ctl.evaluate(r.inputs[ctl.name], psi, 2 * np.pi)))) for ctl in sa.cr.controls)
+    row = dict(Jz=r.Jz, Ju=r.Ju, wall_s=r.wall_time_s, response_solves=r.response_solves,
+               iterations=r.info.get("iterations", ""), peak_modulation=peak,
+               limit_violation=sa.peak_violation(r.inputs), inputs=inputs_text(sa.inputs_report(r.inputs)))
+    # every row has the same keys (the CSV header is the first row's)
+    row.update(resolve_rel_diff=float("nan"), shooting_rel_diff=float("nan"), verified="")
+    if c["verify"]:
+        v = verify(sa, r)
+        row.update(resolve_rel_diff=v["resolve_rel_diff"], shooting_rel_diff=v.get("shooting_rel_diff", float("nan")),
+                   verified=str(v["verified"]))
+    return row
+
+
+def figure(rows: list, path: Path, caption: str):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for method, style, label in (("ocp", "o-", "OCP, limit as a path constraint"),
+                                 ("tmatrix_scaled", "s--", "T-matrix, scaled down to the limit")):
+        pts = sorted([(0.0, 100.0)] + [(r["limit_percent"], r["Jz"]) for r in rows if r["method"] == method
+                                       and r["limit_percent"] > 0 and isinstance(r.get("Jz"), float)])
+        if pts:
+            ax.plot(*zip(*pts), style, label=label)
+    for method, style, label in (("ocp_unconstrained", "-.", "unconstrained optimum"),
+                                 ("tmatrix_raw", ":", "T-matrix, unscaled")):
+        r = next((r for r in rows if r["case"] == method and isinstance(r.get("Jz"), float)), None)
+        if r:
+            ax.axhline(r["Jz"], ls=style, color="k" if method == "ocp_unconstrained" else "grey",
+                       label=f"{label} (Jz {r['Jz']:.1f}, peak |ΔC/C̄| {100 * r['peak_modulation']:.0f} %)")
+    ax.plot([100 * SEED["limit"]], [SEED["Jz"]], "r*", ms=12, label="seed Table 8.8 (±80 %, free wake)")
+    ax.annotate("L = 0: no modulation, Jz = 100", (0, 100), (4, 92), fontsize=7)
+    ax.set_xlabel("damping limit L [% of C̄]:  C(ψ) ∈ [(1−L)C̄, (1+L)C̄]")
+    ax.set_ylabel("vibration index Jz (baseline = 100)")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7.5)
+    ax.set_title(caption, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--problem", default=str(ROOT / "problems" / "ch8_damping_limits.toml"))
+    ap.add_argument("--elements", type=int, default=None, help="collocation elements (default: the file's)")
+    ap.add_argument("--modes", default=None, help="mode set (default: the file's, 4F/4L/2T)")
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--out", default=str(ROOT / "results" / "ch8_damping_limits"))
+    args = ap.parse_args(argv)
+    _OPTS.update(problem=args.problem, elements=args.elements, modes=args.modes)
+    cfg = _cfg(args.problem, args.elements, args.modes)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    grid, modes = cfg["grid"], cfg["model"]["mode_set"]
+    points = [dict(case=c["name"], method=c["method"], limit_percent=-1 if c["limit"] is None else round(100 * c["limit"]),
+                   elements=grid.n_elements, modes=modes) for c in cfg["cases"]]
+    t0 = time.perf_counter()
+    rows = run_sweep(points, evaluate, out / "limits.csv", workers=args.workers)
+    caption = (f"Ch. 8 flap + lag dampers 2,3/rev, μ = {cfg['mu']}, {modes}, {grid.n_elements} elements, "
+               "Drees inflow (seed: free wake), Wu = 0")
+    figure(rows, out / "jz_vs_limit.png", caption)
+    table = []
+    for r in rows:
+        lim = "none" if r["limit_percent"] == -1 else f"±{r['limit_percent']:.0f} %"
+        if "Jz" not in r or not isinstance(r["Jz"], float):
+            table.append([r["case"], r["method"], lim, f"error: {r.get('error', '')}", "", "", "", "", ""])
+            continue
+        ver = "" if r.get("verified", "") in ("", None) else (f"{r['verified']} (re-solve {100 * r['resolve_rel_diff']:.2g} %, "
+                                                      f"shooting {100 * r['shooting_rel_diff']:.2g} %)")
+        solves = f"{r['response_solves']:.0f}" if r["response_solves"] else f"{r['iterations']:.0f} IPOPT it."
+        table.append([r["case"], r["method"], lim, f"{r['Jz']:.2f}", f"{100 * r['peak_modulation']:.0f} %",
+                      f"{r['wall_s']:.1f}", solves, ver, r["inputs"]])
+    ok = []
+    for L in sorted({r["limit_percent"] for r in rows if r["limit_percent"] > 0}):
+        o = next((r for r in rows if r["method"] == "ocp" and r["limit_percent"] == L and isinstance(r.get("Jz"), float)), None)
+        t = next((r for r in rows if r["method"] == "tmatrix_scaled" and r["limit_percent"] == L
+                  and isinstance(r.get("Jz"), float)), None)
+        if o and t:
+            ok.append(f"±{L:.0f} %: OCP {o['Jz']:.2f} vs T-matrix {t['Jz']:.2f} "
+                      f"({'OCP ≤ T-matrix' if o['Jz'] <= t['Jz'] * (1 + 1e-9) else 'OCP WORSE'}), "
+                      f"wall time ratio {o['wall_s'] / t['wall_s']:.2f}")
+    text = [f"# Damping-limit study ({caption})", "",
+            "Jz: 4/rev vibration index (uncontrolled = 100).  Seed Table 8.8: Jz = 52.87 at ±80 % (free wake; "
+            "the seed gives no limit sweep).  Peak |ΔC/C̄|: the largest modulation over ψ on 8192 points.  "
+            "OCP rows verified by re-solving with the inputs fixed and by time-marching shooting (hub loads, "
+            "max relative difference).", "",
+            md_table(["case", "method", "limit", "Jz", "peak |ΔC/C̄|", "wall [s]", "response solves", "verified",
+                      "inputs ΔC sin(nψ+φ)"], table), "", *[f"- {s}" for s in ok], "",
+            f"![Jz vs limit](jz_vs_limit.png)", "", f"Total wall time of this run: {time.perf_counter() - t0:.0f} s."]
+    (out / "limits.md").write_text("\n".join(text) + "\n")
+    print("\n".join(text))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
