@@ -73,9 +73,11 @@ class Report:
         self.sections.append(lines)
         self.write()
 
-    def add_sets(self, sets: list[InputSet], records: dict, figures: dict, fig_dir: Path, caption_suffix: str) -> None:
+    def add_sets(self, sets: list[InputSet], records: dict, figures: dict, fig_dir: Path, caption_suffix: str,
+                 group: str = "") -> None:
         """One section per input set (inputs, methods, hub loads, its bar figure) and its summary row.
-        ``figures``: {set name: (figure file stem, seed figure id)}."""
+        ``figures``: {set name: (figure file stem, seed figure id)}; ``group`` prefixes the set names in
+        the summary (e.g. "App. I")."""
         for s in sets:
             recs = set_records(s, records)
             if not recs:
@@ -95,7 +97,9 @@ class Report:
                       "uncontrolled rotor", ""]
             lines += hub_table(s, recs) + [""]
             self.sections.append(lines)
-            self.rows += summary_rows([s], records)
+            for row in summary_rows([s], records):
+                row["set"] = f"{group}: {row['set']}" if group else row["set"]
+                self.rows.append(row)
         self.write()
 
     def write(self) -> None:

@@ -191,6 +191,12 @@ def summary_table(rows: list[dict]) -> list[str]:
 
 
 # -- figures ----------------------------------------------------------------------------------------
+def _wrap(text: str, width: int = 95) -> str:
+    import textwrap
+
+    return textwrap.fill(text, width)
+
+
 def _pyplot():
     import matplotlib
 
@@ -229,7 +235,7 @@ def bar_figure(path: Path, s: InputSet, recs: dict, caption: str) -> Path:
     ax.axhline(100, color="k", lw=0.8, ls=":")
     ax.set_xticks(x - 0.5 * w, [f"{k}4p" for k in HUB])
     ax.set_ylabel("4/rev hub load [% of uncontrolled]")
-    ax.set_title(caption, fontsize=9)
+    ax.set_title(_wrap(caption), fontsize=8)
     ax.legend(fontsize=7)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
@@ -249,7 +255,7 @@ def sweep_figure(path: Path, xs, curves: dict, xlabel: str, caption: str, seed_m
         ax.plot(mx, my, "x", color="0.3", ms=8, mew=2, label=lab)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("performance index [% of the nominal baseline Jz]")
-    ax.set_title(caption, fontsize=9)
+    ax.set_title(_wrap(caption), fontsize=8)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -276,7 +282,7 @@ def stiffness_figure(path: Path, ours: dict, seed_inputs: list, caption: str) ->
     ax.set_xlabel("azimuth ψ [deg]")
     ax.set_ylabel("device stiffness K(ψ) [% of nominal K̄]")
     ax.set_xlim(0, 360)
-    ax.set_title(caption, fontsize=9)
+    ax.set_title(_wrap(caption), fontsize=8)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     fig.tight_layout()
