@@ -71,8 +71,11 @@ def with_damper(cfg: dict, name: str, *, alpha_deg: float | None = None, offset_
     alpha_deg : mounting angle α [deg] (Fig. 8.7)
     offset_chords : offset e [chords] (Fig. 8.8)
     size : C̄ as a multiple of its nominal value (Fig. 8.10)
-    radius : attachment station L [R] (Fig. 8.9); the FEM node carrying the damper is moved there
-        (the seed's damper loads act at a node, §2.3.2), every other node kept
+    radius : attachment station L [R] (Fig. 8.9).  The seed's damper loads act at a FEM node
+        (§2.3.2); both Table 8.1 dampers sit on the 0.2R node, so a new node is inserted at L (the
+        element containing L split in two, same properties) and only this damper moves to it — the
+        mesh then has one element more than the nominal blade (a small change: the published
+        frequencies are 5-element values, RECONSTRUCTED_DATA.md)
 
     The nominal C̄ (the Table 8.1 sizing) is kept unless ``size`` is given: the same damper mounted
     differently (assumption: the seed does not say whether it re-sized the damper in Figs. 8.7–8.9).
@@ -93,18 +96,33 @@ def with_damper(cfg: dict, name: str, *, alpha_deg: float | None = None, offset_
     out = dict(cfg)
     out["devices"] = [replace(x, **kw) if x.name == name else x for x in cfg["devices"]]
     if radius is not None:
-        blade = cfg["blade"]
-        nodes = np.array(blade.props.nodes, float)
-        if not nodes[d.node - 1] < radius < nodes[d.node + 1]:
-            raise ValueError(f"radius {radius} must lie between the neighbouring nodes "
-                             f"{nodes[d.node - 1]} and {nodes[d.node + 1]}")
-        nodes[d.node] = radius
-        props = replace(blade.props, nodes=nodes)
-        out["blade"] = replace(blade, props=props, fem=assemble(props))
-        others = [x for x in out["devices"] if isinstance(x, Damper) and x.node == d.node and x.name != name]
-        if others:
-            raise ValueError(f"moving the node of {name!r} would move {[x.name for x in others]} too")
+        out = _move_attachment(out, name, float(radius))
     return out
+
+
+def _move_attachment(cfg: dict, name: str, radius: float) -> dict:
+    blade = cfg["blade"]
+    props = blade.props
+    nodes = np.asarray(props.nodes, float)
+    if not nodes[0] < radius < 1.0:
+        raise ValueError(f"radius {radius} must lie inside the blade ({nodes[0]}, 1)")
+    hit = np.flatnonzero(np.isclose(nodes, radius, rtol=0, atol=1e-12))
+    devices = list(cfg["devices"])
+    if hit.size:
+        node = int(hit[0])
+    else:
+        e = int(np.searchsorted(nodes, radius)) - 1        # element split at radius
+        node = e + 1
+        per = {k: np.insert(np.asarray(getattr(props, k)), e, getattr(props, k)[e])
+               for k in ("mass", "EIy", "EIz", "GJ", "km1", "km2")}
+        props = replace(props, nodes=np.insert(nodes, node, radius), **per)
+        blade = replace(blade, props=props, fem=assemble(props))
+        devices = [replace(d, node=d.node + 1) if getattr(d, "node", 0) >= node else d for d in devices]
+        for d in devices:
+            if hasattr(d, "element") and d.element >= e:
+                raise ValueError(f"splitting element {e} would change root-element device {d.name!r}")
+    devices = [replace(d, node=node) if d.name == name else d for d in devices]
+    return dict(cfg, blade=blade, devices=devices)
 
 
 def with_mu(cfg: dict, mu: float) -> dict:
