@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -235,8 +236,8 @@ def hub_bars(group, recs, out: Path):
     ax.set_xticks(x, [f"{k}4p" for k in HUB])
     ax.set_ylabel("4/rev hub load [% of baseline]")
     ax.axhline(100, color="k", lw=0.8)
-    ax.set_title(f"{group['fig'].replace('fig5_', 'Fig. 5.')} (ours): {group['title'].split(':')[0]}\n"
-                 f"seed {group['seed_text']}", fontsize=8)
+    ax.set_title(f"{group['fig'].replace('fig5_', 'Fig. 5.')} (ours): {group['title'].split(':')[0]}, μ = 0.30\n"
+                 + textwrap.fill(f"seed {group['seed_text']}", 100), fontsize=8)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / f"{group['fig']}.png", dpi=110)
@@ -281,9 +282,9 @@ def sweep_figures(rows, out: Path):
         ax.plot(x, [r["Ju_ocp"] for r in sel], "r^--", label="Ju, OCP (control effort)")
         ax.plot(x, [r["Jz_tmatrix"] for r in sel], "bs:", ms=4, label="Jz, T-matrix one step (Wu = I)")
         ax.set_yscale("log")
-        ax.set(xlabel=xlabel, ylabel="performance index [% of nominal baseline Jz]",
-               title=f"{fig.replace('fig5_', 'Fig. 5.')} (ours), 2,3/rev flap and lag stiffness\nseed {statement}")
-        ax.title.set_fontsize(7)
+        ax.set(xlabel=xlabel, ylabel="performance index [% of nominal baseline Jz]")
+        ax.set_title(f"{fig.replace('fig5_', 'Fig. 5.')} (ours): 2,3/rev flap and lag stiffness, Wu = I, μ = "
+                     f"{'varied' if fam == 'mu' else '0.30'}\n" + textwrap.fill("seed " + statement, 95), fontsize=7)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
         fig_.tight_layout()
@@ -388,12 +389,15 @@ def sweep_tables(rows):
         if not sel:
             continue
         lines += [f"### {fig.replace('fig5_', 'Fig. 5.')}: {xlabel}", "", f"Seed: {statement}.", "",
-                  f"| {'stiffness ×' if fam != 'mu' else 'μ'} | {xlabel} | Jz uncontrolled | Jz T-matrix | Jz OCP | "
-                  "Ju OCP | OCP start spread (J) | OCP wall [s] | T-matrix wall [s] | re-solve diff |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
+                  f"| {'blade stiffness ×' if fam != 'mu' else 'μ'} | {xlabel if fam != 'mu' else 'ν_β1, ν_ζ1, ν_φ1'} | "
+                  "Jz uncontrolled | Jz T-matrix | Jz OCP | Ju OCP | peak max over ψ of abs ΔEI(ψ)/EI (limit 0.5) | "
+                  "OCP start spread (J) | OCP wall [s] | T-matrix wall [s] | re-solve diff |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in sel:
-            lines.append(f"| {r['factor'] if fam != 'mu' else r['mu']:g} | {r[xkey]:.3f} | {r['Jz_uncontrolled']:.1f} | "
-                         f"{r['Jz_tmatrix']:.2f} | {r['Jz_ocp']:.2f} | {r['Ju_ocp']:.2f} | {r['ocp_J_spread']:.2g} | "
+            nu = f"{r[xkey]:.3f}" if fam != "mu" else f"{r['nu_flap']:.3f}, {r['nu_lag']:.3f}, {r['nu_torsion']:.2f}"
+            peak = f"{r['peak_modulation']:.3f}" if isinstance(r.get("peak_modulation"), float) else "—"
+            lines.append(f"| {r['factor'] if fam != 'mu' else r['mu']:g} | {nu} | {r['Jz_uncontrolled']:.1f} | "
+                         f"{r['Jz_tmatrix']:.2f} | {r['Jz_ocp']:.2f} | {r['Ju_ocp']:.2f} | {peak} | {r['ocp_J_spread']:.2g} | "
                          f"{r['ocp_s']:.1f} | {r['tmatrix_s']:.1f} | {r['resolve_rel_diff']:.1e} |")
         lines.append("")
     errs = [r for r in rows if r.get("error")]

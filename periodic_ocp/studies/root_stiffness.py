@@ -231,12 +231,15 @@ def control_sweep_point(point: dict) -> dict:
     except Exception:  # the baseline start stands; recorded as a one-start spread
         pass
     best = min(starts, key=lambda r: r.J)
+    psi = np.linspace(0.0, 2 * np.pi, 4001)
     again = sa.evaluate(best.inputs)
     a0, a1 = best.result.hub_np_amplitude(), again.hub_np_amplitude()
     rec.update(Jz_ocp=best.Jz, Ju_ocp=best.Ju, J_ocp=best.J, ocp_s=sum(r.wall_time_s for r in starts),
                ocp_starts=len(starts), ocp_J_spread=max(r.J for r in starts) - best.J,
                ocp_status=best.info.get("status"), resolve_rel_diff=float(np.max(np.abs(a1 - a0)) / np.max(a0)),
-               limit_violation=sa.peak_violation(best.inputs))
+               limit_violation=sa.peak_violation(best.inputs),
+               peak_modulation=max(float(np.max(np.abs(c.evaluate(best.inputs[c.name], psi, 2 * np.pi))))
+                                   for c in sa.cr.controls))
     for r in sa.inputs_report(best.inputs):
         key = f"{r['device']}_{r['harmonic']}"
         rec[f"{key}_amp"], rec[f"{key}_phase"] = r["amplitude_percent"], r["phase_deg"]
