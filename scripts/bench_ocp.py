@@ -6,8 +6,8 @@ Ch. 8 uses free wake), 2,3/rev flap and lag damping, ±80 % limits (§2.3.1), μ
 8.8: Jz = 52.87 (free wake, its own optimiser).
 
 For each method: Jz, Ju, wall time, IPOPT iterations (OCP) or periodic-response solves (controllers),
-and the split of the OCP's time into NLP build, IPOPT construction (``nlpsol`` with ``expand``) and
-the IPOPT iterations.  The trimmed baseline (Jz = 100 by definition) is shared and timed on its own.
+and the OCP's time inside IPOPT.  ``--ipopt KEY=VALUE`` adds an OCP row with extra IPOPT options
+(e.g. ``mu_strategy=adaptive``).  The trimmed baseline (Jz = 100 by definition) is shared and timed on its own.
 ``--profile`` solves the OCP once more with IPOPT's timing statistics (``print_timing_statistics``)
 written to ``ipopt_timing.log`` beside the table.
 
@@ -69,6 +69,8 @@ def main(argv=None) -> int:
     ap.add_argument("--generations", type=int, default=5, help="non-gradient generations (seed: 50-200)")
     ap.add_argument("--population", type=int, default=20)
     ap.add_argument("--profile", action="store_true", help="re-solve the OCP with IPOPT timing statistics")
+    ap.add_argument("--ipopt", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="extra IPOPT options for an additional OCP row, e.g. mu_strategy=adaptive")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench"))
     args = ap.parse_args(argv)
     out = Path(args.out)
@@ -91,22 +93,33 @@ def main(argv=None) -> int:
           flush=True)
 
     rows = []
-    # the OCP (first: it pays the NLP rebuild that the objective forces, see the report)
+    # the OCP
     t0 = time.perf_counter()
     oc = sa.solve_ocp()
     t_ocp = time.perf_counter() - t0
     st = oc.result.solution.stats
-    ocp_split = dict(total=t_ocp, ipopt=st.wall_time_s, nlpsol=st.build_time_s,
-                     rest=t_ocp - st.wall_time_s - st.build_time_s)
+    ocp_split = dict(total=t_ocp, ipopt=st.wall_time_s)
     rows.append(dict(method="ocp", Jz=oc.Jz, Ju=oc.Ju, wall_s=t_ocp, iterations=oc.info["iterations"],
                      response_solves=0, violation=sa.peak_violation(oc.inputs)))
-    print(f"  OCP: Jz = {oc.Jz:.2f} in {t_ocp:.1f} s ({oc.info['iterations']} IPOPT iterations; "
-          f"IPOPT {st.wall_time_s:.1f} s, nlpsol build {st.build_time_s:.1f} s, NLP build/other "
-          f"{ocp_split['rest']:.1f} s)", flush=True)
+    print(f"  OCP: Jz = {oc.Jz:.2f} in {t_ocp:.1f} s ({oc.info['iterations']} IPOPT iterations, "
+          f"{st.wall_time_s:.1f} s inside IPOPT)", flush=True)
     t0 = time.perf_counter()
     oc2 = sa.solve_ocp()
     t_ocp2 = time.perf_counter() - t0
     print(f"  OCP again (NLP and solver built): Jz = {oc2.Jz:.2f} in {t_ocp2:.1f} s", flush=True)
+
+    if args.ipopt:
+        extra = dict(kv.split("=", 1) for kv in args.ipopt)
+        opts = replace(sa.cr.options, extra={**sa.cr.options.extra, **extra})
+        t0 = time.perf_counter()
+        oc3 = sa.solve_ocp(options=opts)
+        t3 = time.perf_counter() - t0
+        st3 = oc3.result.solution.stats
+        label = "ocp (" + ", ".join(args.ipopt) + ")"
+        rows.append(dict(method=label, Jz=oc3.Jz, Ju=oc3.Ju, wall_s=t3, iterations=oc3.info["iterations"],
+                         response_solves=0, violation=sa.peak_violation(oc3.inputs)))
+        print(f"  {label}: Jz = {oc3.Jz:.2f} in {t3:.1f} s ({oc3.info['iterations']} iterations, IPOPT "
+              f"{st3.wall_time_s:.1f} s; the rest builds the solver for the new option set)", flush=True)
 
     for scaled in (True, False):
         t0 = time.perf_counter()
@@ -145,11 +158,12 @@ def main(argv=None) -> int:
 def write(out: Path, cfg, case, grid, rows, times, timing, args):
     tm = next(r for r in rows if r["method"] == "tmatrix_scaled")
     oc = next(r for r in rows if r["method"] == "ocp")
+    load = os.getloadavg()[0]
     lines = [f"# OCP vs T-matrix vs non-gradient search: Ch. 8 flap + lag dampers (seed Table 8.8)", "",
              f"{cfg['model']['mode_set']} (10 modes), trim re-solved, Drees inflow (seed: free wake), "
              f"2,3/rev flap and lag damping within ±{100 * case['limit']:.0f} % (§2.3.1), μ = {cfg['mu']}; "
              f"{grid.n_elements} Legendre elements of degree {grid.degree}; OMP_NUM_THREADS="
-             f"{os.environ.get('OMP_NUM_THREADS', 'unset')}, 2 shared cores.  Seed Table 8.8: Jz = {SEED_JZ} "
+             f"{os.environ.get('OMP_NUM_THREADS', 'unset')}, 2 shared cores (load average {load:.1f} at the end).  Seed Table 8.8: Jz = {SEED_JZ} "
              "(free wake).", "",
              "| method | Jz | Ju | wall time [s] | IPOPT iterations | response solves | max limit violation |",
              "|---|---|---|---|---|---|---|"]
@@ -161,9 +175,8 @@ def write(out: Path, cfg, case, grid, rows, times, timing, args):
     lines += ["", f"Shared: rotor setup {times['setup']:.1f} s, trimmed baseline {times['baseline']:.1f} s (not in the "
               "rows).  The non-gradient search ran " f"{args.generations} generations of population {args.population} "
               "(seed: 50–200).", "",
-              f"OCP wall time split: IPOPT iterations {o['ipopt']:.1f} s, IPOPT construction (nlpsol, expand) "
-              f"{o['nlpsol']:.1f} s, NLP build and the rest {o['rest']:.1f} s.  Solved again with the NLP and "
-              f"solver already built: {times['ocp_again']:.1f} s.", "",
+              f"OCP: {o['ipopt']:.1f} s of its {o['total']:.1f} s inside IPOPT (the NLP and its solver are "
+              f"built by the baseline trim, which shares them); solved again: {times['ocp_again']:.1f} s.", "",
               f"OCP / scaled T-matrix wall time: {oc['wall_s'] / tm['wall_s']:.2f}; "
               f"Jz OCP {oc['Jz']:.2f} vs scaled T-matrix {tm['Jz']:.2f}.  Target (issue 5): OCP < 10 s and "
               f"faster than the T-matrix: {'met' if oc['wall_s'] < 10 and oc['wall_s'] < tm['wall_s'] else 'NOT met'}."]

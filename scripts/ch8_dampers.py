@@ -223,8 +223,8 @@ def method_figure(by, config, path, caption):
         psi = np.linspace(0, 360, len(d["m"]), endpoint=False)
         if any(abs(x) > 0 for x in d["m"]):
             axes[0].plot(psi, 1 + np.array(d["m"]), label=name)
-        axes[1].plot(psi, unit * np.array(d["F"]), label=f"{name}, OCP")
-        axes[1].plot(psi, unit * np.array(h0[name]["F"]), ":", label=f"{name}, baseline")
+        line, = axes[1].plot(psi, unit * np.array(d["F"]), label=f"{name}, OCP")
+        axes[1].plot(psi, unit * np.array(h0[name]["F"]), ":", color=line.get_color(), label=f"{name}, baseline")
     axes[0].axhline(0.2, color="k", lw=0.6)
     axes[0].axhline(1.8, color="k", lw=0.6)
     axes[0].set(xlabel="ψ [deg]", ylabel="C(ψ)/C̄", title=f"optimal damping variation ({fl})")
