@@ -39,7 +39,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, sensitivity_point,  # noqa: E402
+from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, load_config, sensitivity_point,  # noqa: E402
                                                  verified_sensitivity_point)
 from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
 
@@ -241,7 +241,7 @@ def fig4_6(rows, best_amp, out):
         if pts:
             ax.plot([0] + [a for a, _ in pts], [0] + [100 - r["Mz"] for _, r in pts], "o-", label=f"{n}/rev lag")
     ax.set(xlabel="ΔEIζ [% of baseline]", ylabel="largest Mz4p reduction over φ [% of baseline]",
-           title="Fig. 4.6b (ours): lag stiffness, μ = 0.30 (negative = increase at every phase)")
+           title="Fig. 4.6b (ours): lag stiffness, μ = 0.30\n(negative = an increase at every phase)")
     ax.axhline(0.0, color="k", lw=0.8)
     ax.grid(alpha=0.3)
     ax.legend()
@@ -452,7 +452,7 @@ def main(argv=None):
     lines = ["# Ch. 4 sensitivity to root-element stiffness variation: ours beside seed 000", "",
              f"Model: uniform blade (Table H.1), 2F/2L/2T, Drees inflow, propulsive trim, μ = {MU}; "
              f"EI(ψ) = EI_root[1 + ΔEI sin(nψ + φ)] of the root element (Eq. 2.12–2.13); grid "
-             f"{a.elements or 'of the problem file'} elements.  Hub loads in % of their baseline values "
+             f"{a.elements or load_config(a.problem).get('grid').n_elements} collocation elements.  Hub loads in % of their baseline values "
              "(100 = no variation) unless stated.", ""]
     if "baseline" in tpoints:
         lines += table_4_1a(tpoints["baseline"])
