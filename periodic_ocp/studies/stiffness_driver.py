@@ -47,7 +47,8 @@ def prepare(problem: Path, args, out: Path) -> dict:
         for name, c in problem_dict(problem).get("cases", {}).items():
             if c.get("method") == "ga":
                 changes[f"cases.{name}.generations"] = args.generations
-    fp = dict(problem=str(problem), sha1=hashlib.sha1(Path(problem).read_bytes()).hexdigest(), changes=changes)
+    content = json.dumps(problem_dict(problem), sort_keys=True)  # comments and layout do not count
+    fp = dict(problem=str(problem), sha1=hashlib.sha1(content.encode()).hexdigest(), changes=changes)
     out.mkdir(parents=True, exist_ok=True)
     f = out / "run_settings.json"
     if f.exists():
@@ -57,7 +58,27 @@ def prepare(problem: Path, args, out: Path) -> dict:
                              f"{old['sha1'][:8]}); use another --out or delete {out}")
     else:
         f.write_text(json.dumps(fp, indent=1))
+    _provenance(out)
     return load_config(problem, changes)
+
+
+def _provenance(out: Path) -> None:
+    """Append the library's git state to ``out/provenance.json`` (the working tree may be shared)."""
+    import subprocess
+
+    root = Path(__file__).resolve().parents[2]
+
+    def git(*a):
+        try:
+            return subprocess.run(["git", "-C", str(root), *a], capture_output=True, text=True, timeout=20).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    f = out / "provenance.json"
+    runs = json.loads(f.read_text()) if f.exists() else []
+    runs.append(dict(started=time.strftime("%Y-%m-%d %H:%M:%S"), head=git("rev-parse", "HEAD"),
+                     modified=git("status", "--porcelain", "--", "periodic_ocp").splitlines()))
+    f.write_text(json.dumps(runs, indent=1))
 
 
 class Report:

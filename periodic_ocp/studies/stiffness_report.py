@@ -251,8 +251,8 @@ def sweep_figure(path: Path, xs, curves: dict, xlabel: str, caption: str, seed_m
     styles = {"uncontrolled": "k-o", "OCP": "C0-s", "T-matrix": "C1--^", "Ju (OCP)": "C2:d"}
     for lab, ys in curves.items():
         ax.plot(xs, ys, styles.get(lab.split(",")[0], "-o"), label=lab, ms=4)
-    for lab, (mx, my) in (seed_marks or {}).items():
-        ax.plot(mx, my, "x", color="0.3", ms=8, mew=2, label=lab)
+    for (lab, (mx, my)), mk in zip((seed_marks or {}).items(), ("x", "P", "*", "D")):
+        ax.plot(mx, my, mk, color="0.3", ms=8, mew=2, ls="none", label=lab)
     ax.set_xlabel(xlabel)
     ax.set_ylabel("performance index [% of the nominal baseline Jz]")
     ax.set_title(_wrap(caption), fontsize=8)
