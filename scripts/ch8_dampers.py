@@ -193,7 +193,8 @@ def tables_report(rows: list, caption: str, out: Path) -> list:
             hub, hub0 = json.loads(oc["hub_json"]), json.loads(b["hub_json"])
             text += [f"4/rev hub loads with the OCP optimum, % change from baseline: " +
                      ", ".join(f"{k} {100 * (hub[k] / hub0[k] - 1):+.0f}" for k in HUB_COMPONENTS) +
-                     f".  Seed: {s['hub_note']}.", ""]
+                     f".  Seed: {s['hub_note']}.  Below, harmonics that are small at baseline (most 4–5/rev ones "
+                     "with Drees inflow, Tables 8.2b–e) give large percentages of small numbers.", ""]
             for grp, key, t in (("damper_force", "damper_force", tabs[1]), ("total", "root", tabs[2]),
                                 ("flexbeam", "flexbeam", tabs[3]), ("tip", "tip", tabs[4])):
                 rows_ = []
@@ -217,7 +218,7 @@ def method_figure(by, config, path, caption):
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     oc, b = by[(config, "ocp")], by[(config, "baseline")]
     h, h0 = json.loads(oc["history_json"]), json.loads(b["history_json"])
-    unit = _table_rotor(config).cr.rotor.force_unit_lb
+    unit = _cfg()["rotor"].force_unit_lb            # m0Ω²R² in lb
     fl = "Figs. 8.1" if config == "lag" else "Fig. 8.11"
     for name, d in h.items():
         psi = np.linspace(0, 360, len(d["m"]), endpoint=False)
@@ -261,10 +262,10 @@ def sweeps_report(rows: list, caption: str, out: Path) -> list:
     fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
     for ax, (p, label) in zip(axes, names.items()):
         rs = [r for r in rows if r["parameter"] == p and isinstance(r.get("Jz_optimal"), float)]
-        body = [[_f(r["value"], 3), _f(r["Jz_uncontrolled"]), _f(r["Jz_optimal"]),
+        body = [[f"{r['value']:g}", _f(r["Jz_uncontrolled"]), _f(r["Jz_optimal"]),
                  f"{100 * (1 - r['Jz_optimal'] / r['Jz_uncontrolled']):.0f} %", _f(r["effort"], 0),
                  f"{100 * r['zeta_lag']:.1f} %", r["inputs"]] for r in rs]
-        body += [[_f(r["value"], 3), "error: " + str(r.get("error")), "", "", "", "", ""]
+        body += [[f"{r['value']:g}", "error: " + str(r.get("error")), "", "", "", "", ""]
                  for r in rows if r["parameter"] == p and not isinstance(r.get("Jz_optimal"), float)]
         text += [f"**{FIG[p]}: {label}** — seed: {SEED['sweeps'][p.split('_')[0]]}", "",
                  md_table([label, "Jz uncontrolled", "Jz optimal", "reduction", "effort", "ζ 1st lag", "inputs"], body), ""]
@@ -294,13 +295,19 @@ def mu_report(rows: list, caption: str, out: Path) -> list:
     for r in rs:
         i = min(range(len(s["mu"])), key=lambda k: abs(s["mu"][k] - r["value"]))
         su = s["uncontrolled_Jz"][i]
-        body.append([_f(r["value"], 3), _f(r["Jz_uncontrolled"]), "" if not np.isfinite(su) else f"{su:.0f}",
+        body.append([f"{r['value']:g}", _f(r["Jz_uncontrolled"]), "" if not np.isfinite(su) else f"{su:.0f}",
                      _f(r["Jz_optimal"]), f"{100 * (1 - r['Jz_optimal'] / r['Jz_uncontrolled']):.0f} %",
                      f"{s['reduction_percent'][i]:.0f} %", _f(r["effort"], 0), r["inputs"]])
     text = ["## Advance ratio (Fig. 8.16, flap + lag 2,3/rev OCP, re-optimised at every μ)", "",
             caption + ".  Jz normalised by the uncontrolled rotor at μ = 0.35.", "",
             md_table(["μ", "Jz uncontrolled", "seed", "Jz optimal", "reduction", "seed reduction", "effort", "inputs"], body),
-            "", "![mu](ch8_mu.png)", ""]
+            ""]
+    low = min(rs, key=lambda r: r["value"]) if rs else None
+    if low and low["value"] < 0.35 and low["Jz_uncontrolled"] < 100.0:
+        text += [f"Our uncontrolled Jz falls below 100 at μ = {low['value']:g} ({low['Jz_uncontrolled']:.0f}) where the "
+                 "seed's rises to 245: the seed attributes that rise to the rotor wake at the lower speeds, which "
+                 "Drees inflow does not model.", ""]
+    text += ["![mu](ch8_mu.png)", ""]
     fig, ax = plt.subplots(figsize=(6, 4))
     if rs:
         v = [r["value"] for r in rs]
@@ -339,7 +346,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     g, modes = cfg["grid"], cfg["model"]["mode_set"]
     tag = dict(elements=g.n_elements, modes=modes)
-    caption = (f"Ours: μ = {cfg['mu']}, {modes}, {g.n_elements} Legendre elements, Drees inflow "
+    caption = (f"Ours: nominal μ = {cfg['mu']}, {modes}, {g.n_elements} Legendre elements, Drees inflow "
                f"(the seed's Ch. 8: free wake)")
     t0 = time.perf_counter()
     text = [f"# Chapter 8: controllable orifice dampers", "", caption + ".", ""]
