@@ -11,7 +11,9 @@ The blade (``[blade]``, ``[devices.*]``) is read by :mod:`.blade_config`, the ro
 ``[model]``   ``mode_set`` ("2F/2L/2T"), ``nonlinear`` (true: Hodges–Dowell quadratic terms),
               ``n_gauss`` (4 per element), ``inflow`` ("drees" | "uniform")
 ``[grid]``    ``n_elements`` (36), ``degree`` (3), ``scheme`` ("legendre")
-``[solver]``  ``linear_solver`` ("mumps"), ``tol`` (1e-8), ``max_iter`` (300), ``print_level`` (0)
+``[solver]``  ``linear_solver`` ("mumps"), ``tol`` (1e-8), ``max_iter`` (300), ``print_level`` (0),
+              ``mu_strategy`` ("monotone" | "adaptive"; IPOPT's default when absent) and
+              ``[solver.ipopt]`` raw IPOPT options (names as in the IPOPT documentation)
 
 Section data (γ, a, Cd0, Cd2, Cm, c/R, tip Mach) come from ``[rotor]`` (Table H.1).
 """
@@ -60,8 +62,20 @@ def read_grid(t: Table, n_elements: int = 36) -> CollocationGrid:
 
 
 def read_solver(t: Table) -> IpoptOptions:
+    extra = {}
+    mu = t.str("mu_strategy", None, choices=("monotone", "adaptive"))
+    if mu is not None:
+        extra["mu_strategy"] = mu
+    if "ipopt" in t:  # raw IPOPT options, e.g. [solver.ipopt] max_cpu_time = 600
+        raw = t.table("ipopt")
+        for k in raw.keys():
+            v = raw._get(k, None)
+            if not isinstance(v, (int, float, str)) or isinstance(v, bool):
+                raise raw.error(k, f"expected a number or a string, got {v!r}")
+            extra[k] = v
+        raw.done()
     o = IpoptOptions(linear_solver=t.str("linear_solver", "mumps", choices=("mumps", "spral")),
                      tol=t.float("tol", 1e-8, gt=0.0, lt=1e-2), max_iter=t.int("max_iter", 300, ge=1),
-                     print_level=t.int("print_level", 0, ge=0, le=12), expand=False)
+                     print_level=t.int("print_level", 0, ge=0, le=12), expand=False, extra=extra)
     t.done()
     return o

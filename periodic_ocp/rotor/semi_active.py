@@ -178,15 +178,30 @@ class SemiActiveRotor:
         return max([c.max_violation(inputs[c.name], 2 * np.pi, n_dense) for c in self.cr.controls] + [0.0])
 
     def scale_to_limits(self, u: np.ndarray) -> tuple[np.ndarray, float]:
-        """The seed's "scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor to the limits."""
+        """The seed's "scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor to the limits.
+
+        The extremes of each modulation are located on a 4096-point grid and refined by a bounded
+        scalar search, so the scaled input touches its limit without exceeding it.
+        """
+        from scipy.optimize import minimize_scalar
+
         ins = self.split(u)
         s = 1.0
-        psi = 2 * np.pi * np.arange(4096) / 4096
+        n = 4096
+        psi = 2 * np.pi * np.arange(n) / n
         for c in self.cr.controls:
-            m = c.evaluate(ins[c.name], psi, 2 * np.pi)
-            for bound, vals in ((c.upper, m.max()), (c.lower, m.min())):
-                if np.isfinite(bound) and vals != 0 and (vals > bound if bound > 0 else vals < bound):
-                    s = min(s, bound / vals)
+            coef = ins[c.name]
+            m = c.evaluate(coef, psi, 2 * np.pi)
+            for sign, bound in ((1.0, c.upper), (-1.0, c.lower)):
+                if not np.isfinite(bound):
+                    continue
+                k = int(np.argmax(sign * m))
+                r = minimize_scalar(lambda t: -sign * c.evaluate(coef, [t], 2 * np.pi)[0],
+                                    bounds=(psi[k] - 2 * np.pi / n, psi[k] + 2 * np.pi / n), method="bounded",
+                                    options={"xatol": 1e-12})
+                extreme = sign * max(sign * m[k], -r.fun)  # the signed extreme value of m
+                if (sign > 0 and extreme > bound) or (sign < 0 and extreme < bound):
+                    s = min(s, bound / extreme)
         return u * s, s
 
     def inputs_report(self, inputs: dict) -> list[dict]:
