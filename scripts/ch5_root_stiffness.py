@@ -43,10 +43,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from periodic_ocp.rotor.semi_active import from_seed_form  # noqa: E402
 from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, contour_point, control_sweep_point,  # noqa: E402
-                                                 fixed_input_rotor, load_config, response_record,
-                                                 root_amplitudes, wrap_phase)
+                                                 fixed_input_rotor, load_config, multistart_point,
+                                                 response_record, root_amplitudes, wrap_phase)
 from periodic_ocp.studies.semi_active import case_record, make_rotor, run_case, verify  # noqa: E402
-from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
+from periodic_ocp.studies.sweep import read_rows, run_sweep  # noqa: E402
 
 HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 DEV = {"flap_root": "flap", "lag_root": "lag"}
@@ -112,6 +112,12 @@ SWEEPS = {
            "Fig. 5.9: uncontrolled Jz from 30 to 275 (μ = 0.25 → 0.35, 100 at 0.30); controlled well below 20; "
            "Ju mildly increasing"),
 }
+
+# OCP multistart (ours): random initial inputs, to test the seed's §5.3 reading that the gradient-based
+# answer is a local minimum; {group: (spec, Wu, starts, radius [fraction of baseline])}
+MULTISTART = {"f23l3": ("flap_root:2,3;lag_root:3", 0.0, 12, 0.25),
+              "fl23": ("flap_root:2,3;lag_root:2,3", 0.0, 12, 0.25),
+              "fl23w": ("flap_root:2,3;lag_root:2,3", 1.0, 12, 0.25)}
 
 
 def log(msg):
@@ -292,6 +298,31 @@ def sweep_figures(rows, out: Path):
         plt.close(fig_)
 
 
+# -- OCP multistart -------------------------------------------------------------------------------
+def multistart_points(problem: str, n_elements: int) -> list[dict]:
+    return [dict(problem=problem, n_elements=n_elements, group=g, spec=spec, Wu=Wu, radius=rad, start=k)
+            for g, (spec, Wu, n, rad) in MULTISTART.items() for k in range(n)]
+
+
+def multistart_lines(group_key, rows):
+    sel = [r for r in rows if r.get("group") == group_key and not r.get("error")]
+    bad = [r for r in rows if r.get("group") == group_key and r.get("error")]
+    if not sel and not bad:
+        return []
+    J = np.array(sorted(r["J"] for r in sel))
+    spec, Wu, n, rad = MULTISTART[group_key]
+    out = [f"OCP multistart (ours): {len(sel)} of {len(sel) + len(bad)} random starts converged "
+           f"(coefficients uniform in ±{100 * rad:g} %, scaled into the limits)"]
+    if sel:
+        best = min(sel, key=lambda r: r["J"])
+        near = int(np.sum(J <= J[0] * 1.01 + 1e-9))
+        ins = str(best["optimum"]).replace("_root", "").replace(" deg", "°")
+        out[0] += (f": J best {J[0]:.2f}, median {np.median(J):.2f}, worst {J[-1]:.2f}; {near} starts within 1 % "
+                   f"of the best (Jz = {best['Jz']:.2f}, Ju = {best['Ju']:.2f}; {ins}); mean wall time "
+                   f"{np.mean([r['wall_s'] for r in sel]):.1f} s per start.")
+    return out + [""]
+
+
 # -- tables ---------------------------------------------------------------------------------------
 def label(rec, name):
     extra = " from T-matrix" if name.endswith("_tm") else " ×5" if name.endswith("_it") else \
@@ -306,7 +337,7 @@ def verified(rec):
     return ("yes" if v.get("verified") else "NO") + f" ({100 * v.get('shooting_rel_diff', float('nan')):.2f} %)"
 
 
-def group_tables(group, recs, seeds_on_ours):
+def group_tables(group, recs, seeds_on_ours, mrows=()):
     names = [n for n in group["cases"] if n in recs]
     if not names:
         return []
@@ -360,7 +391,10 @@ def group_tables(group, recs, seeds_on_ours):
     scaled = [f"{label(recs[n], n)} scale {recs[n]['scale']:.3f}" for n in names if "scale" in recs[n]]
     if scaled:
         lines.append("T-matrix scaling to the limits (1 = within them): " + ", ".join(scaled) + ".")
-    return lines + [""]
+    lines.append("")
+    if group["key"] in MULTISTART:
+        lines += multistart_lines(group["key"], mrows)
+    return lines
 
 
 def root_tables(recs):
@@ -416,30 +450,39 @@ def main(argv=None):
     ap.add_argument("--contour-step", type=float, default=0.02, help="Fig. 5.1 grid step (fraction of baseline)")
     ap.add_argument("--contour-span", type=float, default=0.20, help="Fig. 5.1 grid half-width")
     ap.add_argument("--workers", type=int, default=1)
-    ap.add_argument("--only", nargs="*", choices=("cases", "contour", "sweeps"))
+    ap.add_argument("--only", nargs="*", choices=("cases", "contour", "sweeps", "multistart"),
+                    help="compute only these parts (the tables use every result on disk)")
     a = ap.parse_args(argv)
     a.out.mkdir(parents=True, exist_ok=True)
-    parts = set(a.only or ("cases", "contour", "sweeps"))
+    parts = set(a.only or ("cases", "contour", "sweeps", "multistart"))
     problem = str(a.problem.resolve())
     t0 = time.perf_counter()
     cfg = load_config(problem, a.elements or None)
-    recs = {}
-    if "cases" in parts or "contour" in parts:
+    if "cases" in parts:
         log("[cases] the problem file's cases (OCP, T-matrix, non-gradient)")
-        recs = run_cases(cfg, a.out, a.elements, a.generations or None) if "cases" in parts else \
-            {p.stem: json.loads(p.read_text()) for p in (a.out / "cases").glob("*.json")}
-    seeds_on_ours = seed_inputs_on_our_model(problem, a.elements) if "cases" in parts else {}
-    crow = []
+        recs = run_cases(cfg, a.out, a.elements, a.generations or None)
+    else:
+        recs = {p.stem: json.loads(p.read_text()) for p in sorted((a.out / "cases").glob("*.json"))}
+    seeds_on_ours = seed_inputs_on_our_model(problem, a.elements)
+    if "multistart" in parts:
+        log("[multistart] OCP from random starts")
+        mrows = run_sweep(multistart_points(problem, a.elements), multistart_point, a.out / "multistart.csv",
+                          workers=a.workers, log=log)
+    else:
+        mrows = [r for r in read_rows(a.out / "multistart.csv") if r.get("n_elements") == a.elements]
     if "contour" in parts:
         log("[contour] Fig. 5.1 grid")
         crow = contour(problem, a.elements, a.contour_step, a.contour_span, a.out, a.workers)
-        fig5_1(crow, recs, a.out)
-    srows = []
+    else:
+        crow = [r for r in read_rows(a.out / "contour.csv") if r.get("n_elements") == a.elements]
+    fig5_1(crow, recs, a.out)
     if "sweeps" in parts:
         log("[sweeps] Figs. 5.6-5.9")
         srows = run_sweep(sweep_points(problem, a.elements), control_sweep_point, a.out / "sweeps.csv",
                           workers=a.workers, log=log)
-        sweep_figures(srows, a.out)
+    else:
+        srows = [r for r in read_rows(a.out / "sweeps.csv") if r.get("n_elements") == a.elements]
+    sweep_figures(srows, a.out)
     for g in GROUPS:
         hub_bars(g, recs, a.out)
 
@@ -452,7 +495,7 @@ def main(argv=None):
              "evolution (scipy), population ≈ 20 (§3.1.2), generations as the case says.  All on the same model, "
              "inputs and limits (EI within ±50 % of baseline: our assumption, the seed gives none).", ""]
     for g in GROUPS:
-        lines += group_tables(g, recs, seeds_on_ours)
+        lines += group_tables(g, recs, seeds_on_ours, mrows)
     if seeds_on_ours:
         lines += ["## The seed's optimal inputs evaluated on our model", "",
                   "| seed optimum | seed Jz | our Jz with those inputs | Ju (Wu = I) | " + " | ".join(HUB) + " |",

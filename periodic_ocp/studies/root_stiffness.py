@@ -34,7 +34,7 @@ from .semi_active import read_problem, rotor_args
 __all__ = ["ROOT_LOADS", "FAMILY_DEVICE", "SENSITIVITY_HARMONICS", "load_config", "scaled_blade",
            "ReferencedRotor", "fixed_input_rotor", "single_harmonic_inputs", "root_amplitudes",
            "response_record", "sensitivity_point", "verified_sensitivity_point", "contour_point", "optimal_control_rotor",
-           "frequencies", "control_sweep_point"]
+           "frequencies", "control_sweep_point", "multistart_point", "parse_spec"]
 
 #: rotating root loads in the order of RotorResult.root_harmonics (Table 4.1b rows)
 ROOT_LOADS = ("Sr", "Sx", "Sz", "Mphi", "Mbeta", "Mzeta")
@@ -207,15 +207,44 @@ def frequencies(sa: SemiActiveRotor) -> dict:
     return {f"nu_{fam}": float(b.frequencies[b.modes.indices(fam)[0]]) for fam in ("flap", "lag", "torsion")}
 
 
+def parse_spec(text: str) -> dict:
+    """"dev:2,3;dev:3" → {dev: [2, 3], dev: [3]} (the input sets of sweep points)."""
+    spec = {}
+    for part in str(text).split(";"):
+        dev, h = part.split(":")
+        spec[dev.strip()] = [int(n) for n in h.split(",")]
+    return spec
+
+
+@lru_cache(maxsize=2)
+def _nominal_control_rotor(problem: str, n_elements: int | None, spec: str, Wu: float) -> ReferencedRotor:
+    return optimal_control_rotor(problem, n_elements, parse_spec(spec), Wu)
+
+
+def multistart_point(point: dict) -> dict:
+    """One start of an OCP multistart at the nominal rotor: inputs ``spec`` with weight ``Wu``, the
+    initial coefficients drawn uniformly in ±``radius`` (fractions of the baseline stiffness; scaled into
+    the limits) by the generator seeded with ``start``.  Columns Jz, Ju, J, status, iterations, wall time
+    and ``optimum``, the answer in the seed's amplitude/phase form (text)."""
+    sa = _nominal_control_rotor(str(point["problem"]), int(point["n_elements"]) or None, str(point["spec"]),
+                                float(point["Wu"]))
+    sa.baseline()
+    u0 = np.random.default_rng(int(point["start"])).uniform(-1.0, 1.0, sa.n_params) * float(point["radius"])
+    r = sa.solve_ocp(seed=sa.split(u0))
+    rec = dict(Jz=r.Jz, Ju=r.Ju, J=r.J, status=r.info.get("status"), iterations=r.info.get("iterations"),
+               wall_s=r.wall_time_s)
+    # one text column (the input sets differ between points and a sweep CSV has one header)
+    rec["optimum"] = "; ".join(f"{i['harmonic']}/rev {i['device']} {i['amplitude_percent']:.1f} % / "
+                               f"{wrap_phase(i['phase_deg']):.0f} deg" for i in sa.inputs_report(r.inputs))
+    return rec
+
+
 def control_sweep_point(point: dict) -> dict:
     """A point of the Figs. 5.6–5.9 sweeps: the uncontrolled Jz, the scaled one-step T-matrix and the
     OCP (started from the baseline and from the T-matrix answer; the better is kept) for inputs
     ``spec`` (a string "dev:2,3;dev:2,3") with weight ``Wu``, at ``family`` stiffness × ``factor``
     and advance ratio ``mu``; all Jz on the nominal rotor's scale."""
-    spec = {}
-    for part in str(point["spec"]).split(";"):
-        dev, h = part.split(":")
-        spec[dev] = [int(n) for n in h.split(",")]
+    spec = parse_spec(point["spec"])
     fam = point["family"] if point["family"] in FAMILY_DEVICE else None
     sa = optimal_control_rotor(str(point["problem"]), int(point["n_elements"]) or None, spec, float(point["Wu"]),
                                fam, float(point["factor"]), float(point["mu"]))
