@@ -273,9 +273,14 @@ class SemiActiveRotor:
         if seed is not None:
             u0, _ = self.scale_to_limits(self.flat(seed))
             init = self.evaluate(self.split(u0 * 0.999)).solution
+        opts = options or self.cr.options
+        if "mu_strategy" not in opts.extra:
+            # measured on the Ch. 8 flap+lag case: 12 iterations instead of 15, the same optimum
+            from dataclasses import replace
+
+            opts = replace(opts, extra={**opts.extra, "mu_strategy": "adaptive"})
         # J ≈ 100 at the baseline: scale it to O(1) for IPOPT's tolerances (DESIGN/ocp_anchors §4.2)
-        sol = self.cr.ocp.solve(initial=init, options=options or self.cr.options, objective_weight=0.01,
-                                data=self.objective_data)
+        sol = self.cr.ocp.solve(initial=init, options=opts, objective_weight=0.01, data=self.objective_data)
         res = self.cr.result(sol, time.perf_counter() - t0, {})
         inputs = {c.name: sol.controls[c.name].copy() for c in self.cr.controls}
         out = self.control_result("ocp_free" if self.free_form else "ocp", inputs, res, 0,
