@@ -204,7 +204,7 @@ def fig5_1(rows, recs, out: Path):
     for r in rows:
         Z[np.searchsorted(b, r["sin"]), np.searchsorted(a, r["cos"])] = r["Jz"]
     fig, ax = plt.subplots(figsize=(6.8, 5.8))
-    levels = [10, 20, 30, 40, 50, 60, 80, 100, 125, 150, 200, 300]
+    levels = [5, 10, 20, 30, 40, 45, 50, 60, 80, 100, 125, 150, 200, 300]
     cs = ax.contour(100 * a, 100 * b, Z, levels=levels, cmap="viridis")
     ax.clabel(cs, fmt="%g", fontsize=7)
     marks = [("f3_ocp", "r*", 14, "OCP"), ("f3_tmatrix", "bs", 7, "T-matrix"), ("f3_ga", "g^", 8, "non-gradient")]
@@ -424,7 +424,7 @@ def sweep_tables(rows):
             continue
         lines += [f"### {fig.replace('fig5_', 'Fig. 5.')}: {xlabel}", "", f"Seed: {statement}.", "",
                   f"| {'blade stiffness ×' if fam != 'mu' else 'μ'} | {xlabel if fam != 'mu' else 'ν_β1, ν_ζ1, ν_φ1'} | "
-                  "Jz uncontrolled | Jz T-matrix | Jz OCP | Ju OCP | peak max over ψ of abs ΔEI(ψ)/EI (limit 0.5) | "
+                  "Jz uncontrolled | Jz T-matrix | Jz OCP | Ju OCP | largest ΔEI(ψ)/EI magnitude (limit 0.5) | "
                   "OCP start spread (J) | OCP wall [s] | T-matrix wall [s] | re-solve diff |",
                   "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in sel:
