@@ -30,3 +30,10 @@ def test_sweep_resumes_and_records_errors(tmp_path):
 def test_sweep_in_a_process_pool(tmp_path):
     rows = run_sweep([{"x": float(i)} for i in (4, 5, 6)], square, tmp_path / "p.csv", workers=2, log=lambda m: None)
     assert [r["y"] for r in rows] == [16.0, 25.0, 36.0]
+
+
+def test_new_result_keys_widen_the_file(tmp_path):
+    f = tmp_path / "w.csv"
+    run_sweep([{"x": 1.0}], lambda p: {"y": 1.0}, f, log=lambda m: None)
+    rows = run_sweep([{"x": 1.0}, {"x": 2.0}], lambda p: {"y": 2.0, "z": 5.0}, f, log=lambda m: None)
+    assert rows[1]["z"] == 5.0 and rows[0]["y"] == 1.0

@@ -137,10 +137,15 @@ class SemiActiveRotor:
         input put 16 times higher); band-limiting to harmonics the grid resolves keeps the answer
         verifiable.
     free_harmonics : int
+    reference_amp : array (6,), optional
+        4/rev hub-load amplitudes that normalise Jz (default: this rotor's own uncontrolled
+        baseline, Jz = 100 there); e.g. the nominal rotor's, for Jz on one scale across a sweep of
+        blade properties or advance ratio.
     """
 
     def __init__(self, rotor_args: dict, inputs: list[DeviceInput], Wu=0.0, free_form: bool = False,
-                 free_harmonics: int = 8):
+                 free_harmonics: int = 8, reference_amp=None):
+        self.reference_amp = None if reference_amp is None else np.asarray(reference_amp, float).reshape(6)
         self.inputs = list(inputs)
         self.free_form = free_form
         if free_form:
@@ -220,7 +225,8 @@ class SemiActiveRotor:
 
     @property
     def baseline_amp(self) -> np.ndarray:
-        return self.baseline().hub_np_amplitude()
+        """The normalising 4/rev amplitudes of Jz (``reference_amp`` or the own baseline)."""
+        return self.reference_amp if self.reference_amp is not None else self.baseline().hub_np_amplitude()
 
     def Jz(self, res: RotorResult) -> float:
         return float(np.sum(jz_vector(res.hub_np, self.baseline_amp) ** 2))

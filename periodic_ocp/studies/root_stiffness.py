@@ -69,25 +69,10 @@ def scaled_blade(cfg: dict, family: str, factor: float) -> dict:
     return dict(cfg, blade=dataclasses.replace(blade, props=props, fem=assemble(props)))
 
 
-class ReferencedRotor(SemiActiveRotor):
-    """A :class:`SemiActiveRotor` whose Jz (and the OCP/T-matrix objective) is normalised by given
-    reference 4/rev amplitudes instead of its own baseline's.
-
-    The seed's off-nominal sweeps (Figs. 5.6–5.9) report Jz of every configuration on the nominal
-    rotor's scale ("the vibration index (without cyclic stiffness variation) initially increases by
-    30 %"), so the uncontrolled Jz differs from 100 off nominal.  ``reference_amp`` (6,) are the
-    nominal rotor's 4/rev amplitudes |h_k,0| (nondimensional).
-    """
-
-    def __init__(self, rotor_args: dict, inputs, Wu=0.0, reference_amp=None, **kw):
-        super().__init__(rotor_args, inputs, Wu=Wu, **kw)
-        self.reference_amp = None if reference_amp is None else np.asarray(reference_amp, float)
-
-    @property
-    def baseline_amp(self) -> np.ndarray:
-        if self.reference_amp is None:
-            return super().baseline_amp
-        return self.reference_amp
+#: Off-nominal sweeps (Figs. 5.6–5.9) report Jz on the nominal rotor's scale ("the vibration index
+#: (without cyclic stiffness variation) initially increases by 30 %"): SemiActiveRotor's
+#: ``reference_amp`` carries the nominal rotor's 4/rev amplitudes.
+ReferencedRotor = SemiActiveRotor
 
 
 # -- fixed-input points (Ch. 4, Fig. 5.1) ---------------------------------------------------------

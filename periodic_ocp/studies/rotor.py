@@ -80,6 +80,11 @@ def read_problem(problem: Table) -> dict:
     problem.str("kind", choices=("rotor",))
     title = problem.str("title", "trimmed rotor")
     model_cfg = read_rotor_model(problem)
+    for d in model_cfg["devices"]:
+        if d.modulation.active:
+            raise problem.error(f"devices.{d.name}.modulation",
+                                "kind = 'rotor' solves the uncontrolled rotor; prescribe a modulation with "
+                                "kind = 'semi_active' and method = 'fixed'")
     out = problem.table("output", {})
     figures, n_samples = out.bool("figures", True), out.int("n_samples", 360, ge=36, le=10000)
     out.done()

@@ -15,7 +15,8 @@ Problem file (with ``include`` of ``data/rotor_table_h1.toml`` and a blade data 
     ``limit``         ± damping limit of this case (overrides [limits]); ``unconstrained = true``
                       drops every device limit (T-matrix "unscaled" and the unconstrained optimum)
     ``delta``, ``iterations``   T-matrix perturbation (0.05) and iterations (1)
-    ``population``, ``generations``, ``seed``   the non-gradient search (20, 50, 0)
+    ``population``, ``generations``, ``seed``   the non-gradient search (20, 50, 0); ``search_bound``
+                      its box on each coefficient (default: the largest finite device limit)
     ``seed_with``     "tmatrix_scaled": start the OCP from the scaled T-matrix inputs (default: baseline)
     ``free_harmonics`` for ``ocp_free``: the modulation may use every harmonic 1…n (default 8)
     ``amplitudes_percent``, ``phases_deg``   for ``fixed``: ΔP_n sin(nψ + φ_n) per harmonic
@@ -59,12 +60,13 @@ def read_case(name: str, t: Table, devices, limits: dict) -> dict:
     if unconstrained and method in ("tmatrix_scaled", "ga", "ocp_free"):
         raise t.error("unconstrained", f"method {method!r} needs device limits")
     limit = t.float("limit", limits["damping"], gt=0.0, le=1.0)
+    search_bound = t.float("search_bound", None, gt=0.0, le=5.0)
     case = dict(name=name, method=method, spec=spec, Wu=t.float("Wu", 0.0, ge=0.0),
                 limit=None if unconstrained else limit, unconstrained=unconstrained,
                 delta=t.float("delta", 0.05, gt=0.0, le=0.5), iterations=t.int("iterations", 1, ge=1, le=20),
                 population=t.int("population", 20, ge=4, le=200), generations=t.int("generations", 50, ge=1, le=500),
                 seed=t.int("seed", 0, ge=0), seed_with=t.str("seed_with", "baseline", choices=("baseline", "tmatrix_scaled")),
-                free_harmonics=t.int("free_harmonics", 8, ge=1, le=16),
+                free_harmonics=t.int("free_harmonics", 8, ge=1, le=16), search_bound=search_bound,
                 verify=t.bool("verify", method.startswith("ocp")))
     if method == "fixed":
         if len(spec) != 1:
@@ -114,10 +116,11 @@ def make_rotor(cfg: dict, case: dict) -> SemiActiveRotor:
 
 
 def verify(sa: SemiActiveRotor, cr_res: ControlResult) -> dict:
-    """Independent checks of an answer: re-solve with the inputs fixed (trim re-solved), Newton
-    shooting by scipy time marching, and the device limits on a dense azimuth grid."""
+    """Independent checks of an answer: re-solve with the inputs fixed from a cold start (rigid-blade
+    trim, then response, then trim — not the path that produced it), Newton shooting by scipy time
+    marching, and the device limits on a dense azimuth grid."""
     res = cr_res.result
-    again = sa.evaluate(cr_res.inputs)
+    again = sa.cr.solve_trim(fix_controls=cr_res.inputs)
     a0, a1 = res.hub_np_amplitude(), again.hub_np_amplitude()
     out = dict(resolve_rel_diff=float(np.max(np.abs(a1 - a0)) / np.max(a0)),
                max_limit_violation=sa.peak_violation(cr_res.inputs))
@@ -157,7 +160,7 @@ def run_case(sa: SemiActiveRotor, case: dict, log) -> ControlResult:
         return sa.tmatrix(delta=case["delta"], iterations=case["iterations"], scaled=m == "tmatrix_scaled")
     if m == "ga":
         return sa.nongradient(population=case["population"], generations=case["generations"], seed=case["seed"],
-                              progress=lambda msg: log("      " + msg))
+                              bound=case["search_bound"], progress=lambda msg: log("      " + msg))
     # fixed inputs (sensitivity)
     t0 = time.perf_counter()
     dev = next(iter(case["spec"]))
@@ -168,8 +171,11 @@ def run_case(sa: SemiActiveRotor, case: dict, log) -> ControlResult:
 
 def case_record(sa: SemiActiveRotor, case: dict, r: ControlResult) -> dict:
     res = r.result
+    kinds = {i.kind for i in sa.inputs}
+    limit = case["limit"] if "damping" in kinds else None
     rec = dict(method=r.method, Jz=r.Jz, Ju=r.Ju, J=r.J, hub_4p_percent=res.hub_np_percent(),
-               inputs=sa.inputs_report(r.inputs), limit=case["limit"], Wu=case["Wu"],
+               inputs=sa.inputs_report(r.inputs), limit=limit, Wu=case["Wu"],
+               device_limits=[dict(device=i.device, kind=i.kind, m_min=i.lower, m_max=i.upper) for i in sa.inputs],
                coefficients={k: np.asarray(v).tolist() for k, v in r.inputs.items()},
                solver=dict(status=res.solution.stats.status, iterations=r.info.get("iterations", res.extra.get("iterations"))),
                wall_time_s=r.wall_time_s, response_solves=r.response_solves,
@@ -199,8 +205,8 @@ def run(problem: Table, out: Path, log) -> dict:
             if not rec["verification"]["verified"]:
                 log(f"    WARNING: {case['name']} failed its independent verification: {rec['verification']}")
         cases[case["name"]] = rec
-        lim = "none" if case["limit"] is None else f"±{100 * case['limit']:.0f} %"
-        log(f"[{i}/{len(cfg['cases'])}] {case['name']}: {r.method}, limit {lim}: Jz = {r.Jz:.2f}, Ju = {r.Ju:.2f} "
+        lim = "; ".join(f"{i.device} m ∈ [{i.lower:g}, {i.upper:g}]" for i in sa.inputs)
+        log(f"[{i}/{len(cfg['cases'])}] {case['name']}: {r.method}, {lim}: Jz = {r.Jz:.2f}, Ju = {r.Ju:.2f} "
             f"({r.wall_time_s:.1f} s, {r.response_solves} response solves)")
     summary = dict(title=cfg["title"], mu=cfg["mu"], limits=cfg["limits"], cases=cases,
                    model=dict(mode_set=cfg["model"]["mode_set"], inflow=cfg["model"]["inflow"].name,

@@ -83,6 +83,15 @@ def run_sweep(points: Iterable[dict], evaluate: Callable[[dict], dict], csv_path
             header = list(row.keys()) + (["error"] if "error" not in row else [])
             with open(csv_path, "w", newline="") as f:
                 csv.writer(f).writerow(header)
+        extra = [k for k in row if k not in header]
+        if extra:  # a result with new keys: widen the file rather than drop them
+            with open(csv_path, newline="") as f:
+                old = list(csv.DictReader(f))
+            header = header + extra
+            with open(csv_path, "w", newline="") as f:
+                w = csv.DictWriter(f, header)
+                w.writeheader()
+                w.writerows(old)
         with open(csv_path, "a", newline="") as f:
             csv.writer(f).writerow([row.get(h, "") for h in header])
         new_rows.append(row)
