@@ -105,25 +105,23 @@ def main(argv=None):
         f"Seed baseline (Table 6.2a, % Fz0 / % Mz0): " + ", ".join(f"{k} {v}" for k, v in SEED_BASELINE.items()) +
         ".  Our baseline is in each hub-load table ('ours: baseline')."])
     try:
-        if not a.no_cases:
-            cfg = prepare(PROBLEM, a, out / "ch6_dual_spring")
-            only = None if a.only is None else {c["name"] for c in cfg["cases"]
-                                                if any(c["name"].startswith(p + "_") for p in a.only)}
-            records = run_cases(cfg, out / "ch6_dual_spring", only=only)
-            report.add_sets(SETS, records, FIGURES, out, CAPTION)
-            fl = set_records(SETS[3], records)
-            best = min((fl[lab] for lab in ("ocp", "ocp_tm") if lab in fl), key=lambda r: r["J"], default=None)
-            if best is not None:
-                report.add(["### Table 6.7: change in the harmonics of the blade root loads, 2,3/rev flap + lag "
-                            f"(ours: the OCP, J = {best['J']:.2f})", ""] + root_change_table(best, SEED_TABLE_6_7, "Table 6.7"))
-        if not a.no_sweeps:
-            for name, param, values, nominal, fig_id, xlabel, seed_text in SWEEPS:
-                rows = run_param_sweep(PROBLEM, param, values, a, out / f"sweep_{name}.csv")
-                n = fig_id.split()[-1].replace(".", "_")
-                report.add(sweep_section(rows, nominal, xlabel, out / f"fig{n}.png", fig_id,
-                                         "2,3/rev flap + lag, re-optimised at every point, Wu = 1 (Drees, 2F/2L/2T)",
-                                         SEED_MARKS.get(fig_id), seed_text))
-        report.status = "complete"
+        cfg = prepare(PROBLEM, a, out / "ch6_dual_spring")
+        only = None if a.only is None else {c["name"] for c in cfg["cases"]
+                                            if any(c["name"].startswith(p + "_") for p in a.only)}
+        records = run_cases(cfg, out / "ch6_dual_spring", only=only, run=not a.no_cases)
+        report.add_sets(SETS, records, FIGURES, out, CAPTION)
+        fl = set_records(SETS[3], records)
+        best = min((fl[lab] for lab in ("ocp", "ocp_tm") if lab in fl), key=lambda r: r["J"], default=None)
+        if best is not None:
+            report.add(["### Table 6.7: change in the harmonics of the blade root loads, 2,3/rev flap + lag "
+                        f"(ours: the OCP, J = {best['J']:.2f})", ""] + root_change_table(best, SEED_TABLE_6_7, "Table 6.7"))
+        for name, param, values, nominal, fig_id, xlabel, seed_text in SWEEPS:
+            rows = run_param_sweep(PROBLEM, param, values, a, out / f"sweep_{name}.csv")
+            n = fig_id.split()[-1].replace(".", "_")
+            report.add(sweep_section(rows, nominal, xlabel, out / f"fig{n}.png", fig_id,
+                                     "2,3/rev flap + lag, re-optimised at every point, Wu = 1 (Drees, 2F/2L/2T)",
+                                     SEED_MARKS.get(fig_id), seed_text))
+        report.status = "complete" if not (a.no_cases or a.no_sweeps) else "regenerated from the finished cases and points"
         report.write()
     except KeyboardInterrupt:
         interrupted(report)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -160,7 +161,8 @@ def fig7_5(out: Path, records: dict, records_2k: dict) -> list[str]:
     ax.bar(x + 0.2, [b[1] for b in bars], 0.4, label="ours: OCP, 3,4/rev torsion")
     ax.set_xticks(x, labels)
     ax.set_ylabel("Fz4p [% Fz0]")
-    ax.set_title(f"Fig. 7.5: Fz4p with optimal 3,4/rev torsion stiffness variation; {FREE_WAKE}", fontsize=8)
+    ax.set_title(textwrap.fill(f"Fig. 7.5: Fz4p with optimal 3,4/rev torsion stiffness variation; {FREE_WAKE}", 95),
+                 fontsize=8)
     ax.legend(fontsize=8)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
@@ -195,43 +197,41 @@ def main(argv=None):
         ".  Our Drees baseline is in each hub-load table ('ours: baseline')."])
     try:
         records = records_2k = {}
-        if not a.no_cases:
-            for key, sets, figs, caption, group in (
-                    ("ch7", SETS_CH7, FIG_CH7, f"Drees inflow, μ = 0.30, 4F/4L/2T ({FREE_WAKE.split(';')[0]})", "Ch. 7"),
-                    ("torsion2k", SETS_2K, {}, "Drees, μ = 0.30, 4F/4L/2T, 2Kφ", "Ch. 7"),
-                    ("appI", SETS_I, FIG_I, "Drees inflow, μ = 0.35, 2F/2L/2T, as the seed", "App. I")):
-                if key in a.skip:
-                    continue
-                cfg = prepare(PROBLEMS[key], a, out / PROBLEMS[key].stem)
-                only = None if a.only is None else {c["name"] for c in cfg["cases"]
-                                                    if any(c["name"].startswith(p + "_") for p in a.only)}
-                recs = run_cases(cfg, out / PROBLEMS[key].stem, only=only)
-                if key == "appI":
-                    report.add(["## Appendix I: the Ch. 7 blade with Drees inflow, μ = 0.35, 2F/2L/2T (Tables I.1, I.2)", ""])
-                elif key == "ch7":
-                    records = recs
-                    report.add(["## Chapter 7 (μ = 0.30, 4F/4L/2T; seed free wake, ours Drees)", ""])
-                else:
-                    records_2k = recs
-                report.add_sets(sets, recs, figs, out, caption, group)
-                if key == "ch7":
-                    report.add(fig7_2(out, recs))
-                    fl = set_records(SETS_CH7[4], recs)
-                    best = min((fl[lab] for lab in ("ocp", "ocp_tm") if lab in fl), key=lambda r: r["J"], default=None)
-                    if best is not None:
-                        report.add(["### Table 7.7: change in the harmonics of the blade root loads, 2,3/rev flap + lag "
-                                    f"(ours: the OCP, J = {best['J']:.2f}; seed free wake, ours Drees)", ""]
-                                   + root_change_table(best, SEED_TABLE_7_7, "Table 7.7 (free wake)"))
-                if key == "torsion2k":
-                    report.add(fig7_5(out, records, records_2k))
-        if not a.no_sweeps:
-            for name, param, values, nominal, fig_id, xlabel, seed_text in SWEEPS:
-                rows = run_param_sweep(PROBLEMS["ch7"], param, values, a, out / f"sweep_{name}.csv")
-                n = fig_id.split()[-1].replace(".", "_")
-                report.add(sweep_section(rows, nominal, xlabel, out / f"fig{n}.png", fig_id,
-                                         "2,3/rev flap + lag, re-optimised at every point, Wu = 1 (ours Drees, 4F/4L/2T; "
-                                         "seed free wake)", SEED_MARKS.get(fig_id), seed_text))
-        report.status = "complete"
+        for key, sets, figs, caption, group in (
+                ("ch7", SETS_CH7, FIG_CH7, f"Drees inflow, μ = 0.30, 4F/4L/2T ({FREE_WAKE.split(';')[0]})", "Ch. 7"),
+                ("torsion2k", SETS_2K, {}, "Drees, μ = 0.30, 4F/4L/2T, 2Kφ", "Ch. 7"),
+                ("appI", SETS_I, FIG_I, "Drees inflow, μ = 0.35, 2F/2L/2T, as the seed", "App. I")):
+            if key in a.skip:
+                continue
+            cfg = prepare(PROBLEMS[key], a, out / PROBLEMS[key].stem)
+            only = None if a.only is None else {c["name"] for c in cfg["cases"]
+                                                if any(c["name"].startswith(p + "_") for p in a.only)}
+            recs = run_cases(cfg, out / PROBLEMS[key].stem, only=only, run=not a.no_cases)
+            if key == "appI":
+                report.add(["## Appendix I: the Ch. 7 blade with Drees inflow, μ = 0.35, 2F/2L/2T (Tables I.1, I.2)", ""])
+            elif key == "ch7":
+                records = recs
+                report.add(["## Chapter 7 (μ = 0.30, 4F/4L/2T; seed free wake, ours Drees)", ""])
+            else:
+                records_2k = recs
+            report.add_sets(sets, recs, figs, out, caption, group)
+            if key == "ch7":
+                report.add(fig7_2(out, recs))
+                fl = set_records(SETS_CH7[4], recs)
+                best = min((fl[lab] for lab in ("ocp", "ocp_tm") if lab in fl), key=lambda r: r["J"], default=None)
+                if best is not None:
+                    report.add(["### Table 7.7: change in the harmonics of the blade root loads, 2,3/rev flap + lag "
+                                f"(ours: the OCP, J = {best['J']:.2f}; seed free wake, ours Drees)", ""]
+                               + root_change_table(best, SEED_TABLE_7_7, "Table 7.7 (free wake)"))
+            if key == "torsion2k":
+                report.add(fig7_5(out, records, records_2k))
+        for name, param, values, nominal, fig_id, xlabel, seed_text in SWEEPS:
+            rows = run_param_sweep(PROBLEMS["ch7"], param, values, a, out / f"sweep_{name}.csv")
+            n = fig_id.split()[-1].replace(".", "_")
+            report.add(sweep_section(rows, nominal, xlabel, out / f"fig{n}.png", fig_id,
+                                     "2,3/rev flap + lag, re-optimised at every point, Wu = 1 (ours Drees, 4F/4L/2T; "
+                                     "seed free wake)", SEED_MARKS.get(fig_id), seed_text))
+        report.status = "complete" if not (a.no_cases or a.no_sweeps) else "regenerated from the finished cases and points"
         report.write()
     except KeyboardInterrupt:
         interrupted(report)

@@ -31,8 +31,8 @@ def add_arguments(ap: argparse.ArgumentParser, out_default: str) -> None:
                     help="development: collocation elements instead of the problem files' (e.g. 24)")
     ap.add_argument("--generations", type=int, default=0, help="development: generations of every non-gradient case")
     ap.add_argument("--only", nargs="*", default=None, help="run only these input sets (case-name prefixes)")
-    ap.add_argument("--no-cases", action="store_true", help="skip the optimisation cases (tables from what is done)")
-    ap.add_argument("--no-sweeps", action="store_true", help="skip the parameter sweeps")
+    ap.add_argument("--no-cases", action="store_true", help="run no optimisation case (tables from the finished ones)")
+    ap.add_argument("--no-sweeps", action="store_true", help="run no sweep point (figures from the finished ones)")
     ap.add_argument("--sweep-elements", type=int, default=0, help="collocation elements of the sweeps (default: the files')")
     ap.add_argument("--workers", type=int, default=1, help="processes for the sweeps (default 1; the machine is shared)")
 
@@ -149,6 +149,11 @@ def run_param_sweep(problem: Path, param: str, values, args, csv_path: Path, *, 
                 n_elements=int(args.sweep_elements or args.n_elements or 0)) for v in values]
     from .stiffness_study import sweep_point
 
+    if args.no_sweeps:  # only what a previous run finished
+        from .sweep import read_rows
+
+        done = {float(r["value"]): r for r in read_rows(csv_path)}
+        return [done[p["value"]] for p in pts if p["value"] in done]
     return run_sweep(pts, sweep_point, csv_path, workers=args.workers, log=log)
 
 

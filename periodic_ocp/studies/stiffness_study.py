@@ -100,9 +100,9 @@ def _extreme(sa, inputs: dict, which) -> dict:
     return {c.name: float(which(1.0 + c.evaluate(inputs[c.name], psi, 2 * np.pi))) for c in sa.cr.controls}
 
 
-def run_cases(cfg: dict, out: Path, log=print, only=None) -> dict:
-    """Run every case of ``cfg`` not yet in ``out/cases`` (or only the names in ``only``); return all
-    records {name: record}.  One rotor per :func:`case_key`; each record gains the total case wall
+def run_cases(cfg: dict, out: Path, log=print, only=None, run: bool = True) -> dict:
+    """Run every case of ``cfg`` not yet in ``out/cases`` (or only the names in ``only``; with
+    ``run=False`` only read the finished ones); return the records {name: record}.  One rotor per :func:`case_key`; each record gains the total case wall
     time (T-matrix seeding included; model build and baseline excluded, in ``setup_s``), root-load amplitudes, the baseline's, and the dense-grid range
     of every device property."""
     cdir = Path(out) / "cases"
@@ -115,6 +115,8 @@ def run_cases(cfg: dict, out: Path, log=print, only=None) -> dict:
         if f.exists():
             records[case["name"]] = json.loads(f.read_text())
             log(f"[{i}/{len(todo)}] {case['name']}: already done ({f})")
+            continue
+        if not run:
             continue
         log(f"[{i}/{len(todo)}] {case['name']}: {case['method']} on {case['spec']}, Wu = {case['Wu']:g} ...")
         key = case_key(case)
