@@ -135,7 +135,8 @@ class Report:
             lines += sec + [""]
         (self.out / "tables.md").write_text("\n".join(lines) + "\n")
         if self.rows:
-            keys = sorted({k for r in self.rows for k in r}, key=lambda k: (k not in ("set", "source", "seed_Jz"), k))
+            first = ["set", "source", "seed_Jz"]
+            keys = first + sorted({k for r in self.rows for k in r} - set(first))
             with open(self.out / "summary.csv", "w", newline="") as f:
                 w = csv.DictWriter(f, keys)
                 w.writeheader()
