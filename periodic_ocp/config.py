@@ -75,6 +75,12 @@ class Table:
     def keys(self) -> list[str]:
         return list(self._data)
 
+    def to_dict(self) -> dict:
+        """A deep copy of the table's raw data (after ``include`` merging), e.g. for provenance."""
+        import copy
+
+        return copy.deepcopy(self._data)
+
     @property
     def path(self) -> str:
         return self._where

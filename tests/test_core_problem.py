@@ -192,3 +192,13 @@ def test_bad_declarations_refused():
         HarmonicControl("u", [1], 1.0, -1.0)
     with pytest.raises(ValueError, match="HSL"):
         IpoptOptions(linear_solver="ma57", hsllib=None)
+
+
+def test_one_sided_harmonic_bound_holds_between_samples():
+    # only a floor (like the stiffness devices' K ≥ floor·K̄): tightened too, so an optimum on the
+    # floor passes the dense post-solve check
+    ctrl = HarmonicControl("u", [1, 2, 3], lower=-0.3)
+    sol = stiffness_ocp(ctrl).solve()
+    u = sol.u(np.linspace(0, 2 * np.pi, 200001))[0]
+    assert np.min(u) >= -0.3 - 1e-7
+    assert np.min(u) < -0.29  # the floor is active

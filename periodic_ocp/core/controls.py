@@ -107,18 +107,26 @@ class HarmonicControl:
         return int(max(64, np.ceil(np.pi * n / np.sqrt(2.0 * self.margin))))
 
     def path_constraint(self, grid: CollocationGrid):
-        """``(G, lb, ub)`` with ``lb ≤ G p ≤ ub`` on the samples (or ``None`` if unbounded)."""
+        """``(G, lb, ub)`` with ``lb ≤ G p ≤ ub`` on the samples (or ``None`` if unbounded).
+
+        A one-sided bound has no half range to scale the Bernstein tightening with; it is tightened
+        by the same relative amount times ``2 max(1, |bound|)``, which covers modulations whose
+        excursion from their mean stays within twice that (the post-solve dense check still
+        refuses any remaining violation).
+        """
         if not self.bounded:
             return None
         M = self.n_samples()
         t = grid.period * np.arange(M) / M
         G = self.basis(t, grid.period)
+        n = max(self.harmonics + [1])
+        tight = 0.5 * (n * np.pi / M) ** 2
         if self.two_sided:
-            n = max(self.harmonics + [1])
-            shrink = 1.0 - 0.5 * (n * np.pi / M) ** 2
             mid, half = 0.5 * (self.upper + self.lower), 0.5 * (self.upper - self.lower)
-            return G, np.full(M, mid - half * shrink), np.full(M, mid + half * shrink)
-        return G, np.full(M, self.lower), np.full(M, self.upper)
+            return G, np.full(M, mid - half * (1 - tight)), np.full(M, mid + half * (1 - tight))
+        lo = self.lower + tight * 2 * max(1.0, abs(self.lower)) if np.isfinite(self.lower) else -np.inf
+        hi = self.upper - tight * 2 * max(1.0, abs(self.upper)) if np.isfinite(self.upper) else np.inf
+        return G, np.full(M, lo), np.full(M, hi)
 
     def evaluate(self, p, t, period: float) -> np.ndarray:
         return self.basis(t, period) @ np.asarray(p, float).ravel()

@@ -371,8 +371,10 @@ class SemiActiveRotor:
                 progress(f"generation: best J = {best[0]:.3f} after {count[0]} response solves")
 
         popsize = max(1, math.ceil(population / self.n_params))
+        # the uncontrolled rotor is in the initial population, so the search never ends above it
         r = differential_evolution(J, [(-lim, lim)] * self.n_params, popsize=popsize, maxiter=generations,
-                                   seed=seed, polish=False, tol=1e-6, callback=cb, init="latinhypercube")
+                                   seed=seed, polish=False, tol=1e-6, callback=cb, init="latinhypercube",
+                                   x0=np.zeros(self.n_params))
         u = best[1] if best[1] is not None else self.scale_to_limits(r.x)[0]
         res = self.evaluate(self.split(u))
         return self.control_result("ga", self.split(u), res, count[0] + 1, time.perf_counter() - t0,

@@ -152,10 +152,16 @@ def verify(sa: SemiActiveRotor, cr_res: ControlResult) -> dict:
 def run_case(sa: SemiActiveRotor, case: dict, log) -> ControlResult:
     m = case["method"]
     if m in ("ocp", "ocp_free"):
-        seed = None
+        seed, t_seed, solves = None, 0.0, 0
         if case["seed_with"] == "tmatrix_scaled" and not sa.free_form:
-            seed = sa.tmatrix(delta=case["delta"], scaled=True).inputs
-        return sa.solve_ocp(seed=seed)
+            tm = sa.tmatrix(delta=case["delta"], scaled=True)
+            seed, t_seed, solves = tm.inputs, tm.wall_time_s, tm.response_solves
+        r = sa.solve_ocp(seed=seed)
+        # the case's cost includes the T-matrix start it used
+        r.wall_time_s += t_seed
+        r.response_solves += solves
+        r.info["seed_time_s"] = t_seed
+        return r
     if m in ("tmatrix", "tmatrix_scaled"):
         return sa.tmatrix(delta=case["delta"], iterations=case["iterations"], scaled=m == "tmatrix_scaled")
     if m == "ga":
