@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 from .config import ConfigError, Table, load_problem, problem_from_dict
+from .studies.output import json_default
 
 #: study kind -> "module:function"; each function is ``run(problem: Table, out: Path, log) -> dict``.
 STUDIES = {
@@ -42,20 +43,8 @@ def _kind(problem: Table, allowed) -> str:
 def _write_summary(out: Path, summary: dict) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     path = out / "summary.json"
-    path.write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    path.write_text(json.dumps(summary, indent=2, default=json_default) + "\n")
     return path
-
-
-def _json_default(obj):
-    import numpy as np
-
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer)):
-        return obj.item()
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
 def _log(msg: str) -> None:

@@ -29,6 +29,7 @@ __all__ = [
     "FourierProjection",
     "harmonics_from_samples",
     "amplitude",
+    "harmonic_amplitudes",
 ]
 
 
@@ -161,6 +162,13 @@ def harmonics_from_samples(y: np.ndarray, harmonics, axis: int = -1) -> np.ndarr
         else:
             out.extend([2 * F[..., n].real, -2 * F[..., n].imag])
     return np.moveaxis(np.stack(out, axis=-1), -1, axis)
+
+
+def harmonic_amplitudes(C: np.ndarray, n_max: int) -> np.ndarray:
+    """Amplitudes √(a_n² + b_n²), n = 1…n_max, of rows of coefficients ``[a0, a1, b1, a2, b2, …]``."""
+    C = np.atleast_2d(np.asarray(C, float))
+    n = np.arange(1, int(n_max) + 1)
+    return np.hypot(C[:, 2 * n - 1], C[:, 2 * n])
 
 
 def amplitude(coef: np.ndarray, harmonics, n: int) -> np.ndarray:

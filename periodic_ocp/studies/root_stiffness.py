@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.fourier import harmonic_amplitudes
+
 from ..config import load_problem
 from ..core import CollocationGrid
 from ..rotor.fem import assemble
@@ -101,9 +103,7 @@ def single_harmonic_inputs(sa: SemiActiveRotor, device: str, harmonic: int, ampl
 
 def root_amplitudes(res) -> np.ndarray:
     """(6, 5) amplitudes of the 1…5/rev harmonics of the root loads Sr, Sx, Sz, Mφ, Mβ, Mζ."""
-    H = np.asarray(res.root_harmonics)
-    n = np.arange(1, 6)
-    return np.hypot(H[:, 2 * n - 1], H[:, 2 * n])
+    return harmonic_amplitudes(res.root_harmonics, 5)
 
 
 def response_record(sa: SemiActiveRotor, res) -> dict:

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import Table
+from ..core.fourier import harmonic_amplitudes
 from ..rotor.blade_config import read_blade_and_devices
 from ..rotor.coupled import ROOT_LOADS, CoupledRotor, RotorResult
 from ..rotor.hub_loads import HUB_COMPONENTS
@@ -36,11 +37,6 @@ from ..rotor.rotor_data import read_rotor_data
 from ..rotor.vehicle import energy_method_torque
 
 TIP = ("w", "v", "phi")
-
-
-def _amplitudes(C: np.ndarray, K: int) -> np.ndarray:
-    """(rows, K) amplitudes of harmonics 1..K from [a0, a1, b1, …] coefficient rows."""
-    return np.stack([np.hypot(C[:, 2 * n - 1], C[:, 2 * n]) for n in range(1, K + 1)], axis=1)
 
 
 def read_reference(t: Table) -> dict:
@@ -105,9 +101,9 @@ def case_record(cfg: dict, cr: CoupledRotor, res: RotorResult, mu: float) -> dic
     F, Mu = rotor.force_unit_lb, rotor.moment_unit_ftlb
     Fz0, Mz0 = res.Fz0, res.Mz0
     K = 5
-    root = _amplitudes(res.root_harmonics, K)
+    root = harmonic_amplitudes(res.root_harmonics, K)
     frac = np.vstack([root[:3] / Fz0, root[3:] / Mz0])
-    tip = _amplitudes(res.tip_harmonics, K)
+    tip = harmonic_amplitudes(res.tip_harmonics, K)
     C_T = Fz0 * rotor.ct_per_force
     sol = res.solution
     rec = dict(

@@ -115,6 +115,12 @@ def make_rotor(cfg: dict, case: dict) -> SemiActiveRotor:
                            free_harmonics=case["free_harmonics"])
 
 
+def rotor_key(case: dict) -> tuple:
+    """Cases with equal keys share one :class:`SemiActiveRotor` (same inputs, limits, weights)."""
+    return (tuple((k, tuple(v)) for k, v in case["spec"].items()), case["limit"], case["Wu"],
+            case["method"] == "ocp_free", case["free_harmonics"])
+
+
 def verify(sa: SemiActiveRotor, cr_res: ControlResult) -> dict:
     """Independent checks of an answer: re-solve with the inputs fixed from a cold start (rigid-blade
     trim, then response, then trim — not the path that produced it), Newton shooting by scipy time
@@ -199,8 +205,7 @@ def run(problem: Table, out: Path, log) -> dict:
     rotors: dict = {}
     cases = {}
     for i, case in enumerate(cfg["cases"], 1):
-        key = (tuple((k, tuple(v)) for k, v in case["spec"].items()), case["limit"], case["Wu"],
-               case["method"] == "ocp_free", case["free_harmonics"])
+        key = rotor_key(case)
         if key not in rotors:
             rotors[key] = make_rotor(cfg, case)
         sa = rotors[key]

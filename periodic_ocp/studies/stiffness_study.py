@@ -23,7 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from ..config import load_problem, problem_from_dict
-from .semi_active import case_record, make_rotor, read_problem, run_case, verify
+from ..core.fourier import harmonic_amplitudes
+from .output import json_default
+from .semi_active import case_record, make_rotor, read_problem, rotor_key, run_case, verify
 
 __all__ = ["problem_dict", "override", "load_config", "root_amplitudes", "run_cases", "case_key",
            "sweep_point", "jz_against", "json_default"]
@@ -31,8 +33,7 @@ __all__ = ["problem_dict", "override", "load_config", "root_amplitudes", "run_ca
 
 def problem_dict(path: str | Path) -> dict:
     """The problem file as a plain dict, its ``include`` files merged (a deep copy)."""
-    # config has no public accessor for the merged dict; Table keeps it in ``_data``
-    return copy.deepcopy(load_problem(path)._data)
+    return load_problem(path).to_dict()
 
 
 def override(data: dict, changes: dict) -> dict:
@@ -58,26 +59,11 @@ def load_config(path: str | Path, changes: dict | None = None, cases: dict | Non
 
 
 def root_amplitudes(root_harmonics: np.ndarray, n_max: int = 5) -> np.ndarray:
-    """(6, n_max) amplitudes √(aₙ² + bₙ²) of the root loads from [a0, a1, b1, …] rows."""
-    R = np.asarray(root_harmonics, float)
-    return np.array([[math.hypot(R[i, 2 * n - 1], R[i, 2 * n]) for n in range(1, n_max + 1)]
-                     for i in range(R.shape[0])])
+    """(6, n_max) amplitudes of the root loads from [a0, a1, b1, …] rows."""
+    return harmonic_amplitudes(root_harmonics, n_max)
 
 
-def json_default(obj):
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer)):
-        return obj.item()
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
-
-
-def case_key(case: dict) -> tuple:
-    """Cases with equal keys share one :class:`SemiActiveRotor` (the runner's own grouping)."""
-    return (tuple((k, tuple(v)) for k, v in case["spec"].items()), case["limit"], case["Wu"],
-            case["method"] == "ocp_free", case["free_harmonics"])
+case_key = rotor_key  # cases with equal keys share one SemiActiveRotor (the runner's grouping)
 
 
 def _record(sa, case: dict, r, wall: float) -> dict:
