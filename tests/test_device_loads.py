@@ -7,12 +7,12 @@ import pytest
 
 from periodic_ocp.config import load_problem
 from periodic_ocp.core import CollocationGrid
-from periodic_ocp.rotor.airloads import SectionAero
 from periodic_ocp.rotor.blade_config import read_blade_and_devices
 from periodic_ocp.rotor.coupled import ROOT_LOADS
 from periodic_ocp.rotor.device_loads import damper_hub_path, harmonic_amplitudes, load_paths, percent_change
 from periodic_ocp.rotor.devices import Damper
 from periodic_ocp.rotor.inflow import DreesInflow
+from periodic_ocp.rotor.rotor_config import section_aero
 from periodic_ocp.rotor.rotor_data import TABLE_H1
 from periodic_ocp.rotor.semi_active import SemiActiveRotor, device_inputs, from_seed_form
 
@@ -23,8 +23,7 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 def modulated():
     """2F/2L/2T rotor at μ = 0.35 with both Table 8.1 dampers, lag damping 2,3/rev-modulated."""
     blade, devices = read_blade_and_devices(load_problem(PROBLEMS / "blade_dampers.toml"))
-    aero = SectionAero(lock_number=TABLE_H1.lock_number, lift_slope=TABLE_H1.lift_slope, cd0=TABLE_H1.cd0,
-                       cd2=TABLE_H1.cd2, chord=TABLE_H1.chord, tip_mach=TABLE_H1.tip_mach, root_cutout=0.04)
+    aero = section_aero(TABLE_H1, root_cutout=0.04)
     args = dict(fem=blade.fem, devices=devices, rotor=TABLE_H1, aero=aero, inflow=DreesInflow(), mu=0.35,
                 mode_set="2F/2L/2T", grid=CollocationGrid(24, 3))
     sa = SemiActiveRotor(args, device_inputs(devices, {"lag_damper": [2, 3]}, damping_limit=0.8))

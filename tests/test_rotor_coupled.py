@@ -17,6 +17,7 @@ from periodic_ocp.rotor.coupled import CoupledRotor
 from periodic_ocp.rotor.fem import assemble
 from periodic_ocp.rotor.inflow import DreesInflow, UniformInflow
 from periodic_ocp.rotor.properties import BladeProperties
+from periodic_ocp.rotor.rotor_config import section_aero
 from periodic_ocp.rotor.rotor_data import TABLE_H1
 from periodic_ocp.rotor.vehicle import energy_method_torque
 from pathlib import Path
@@ -24,8 +25,7 @@ from pathlib import Path
 from rotor_references import rigid_flapping
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-AERO = SectionAero(lock_number=TABLE_H1.lock_number, lift_slope=TABLE_H1.lift_slope, cd0=TABLE_H1.cd0,
-                   cd2=TABLE_H1.cd2, chord=TABLE_H1.chord, tip_mach=TABLE_H1.tip_mach, root_cutout=0.04)
+AERO = section_aero(TABLE_H1, root_cutout=0.04)
 
 
 @pytest.fixture(scope="module")

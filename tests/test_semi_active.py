@@ -6,9 +6,9 @@ import pytest
 
 from periodic_ocp.config import load_problem
 from periodic_ocp.core import CollocationGrid
-from periodic_ocp.rotor.airloads import SectionAero
 from periodic_ocp.rotor.blade_config import read_blade_and_devices
 from periodic_ocp.rotor.inflow import DreesInflow
+from periodic_ocp.rotor.rotor_config import section_aero
 from periodic_ocp.rotor.rotor_data import TABLE_H1
 from periodic_ocp.rotor.semi_active import (SemiActiveRotor, device_inputs, from_seed_form, jz_vector,
                                             seed_form)
@@ -31,8 +31,7 @@ def test_seed_form_round_trip_and_convention():
 @pytest.fixture(scope="module")
 def lag_damper_rotor():
     blade, devices = read_blade_and_devices(load_problem(PROBLEMS / "blade_dampers.toml"))
-    aero = SectionAero(lock_number=TABLE_H1.lock_number, lift_slope=TABLE_H1.lift_slope, cd0=TABLE_H1.cd0,
-                       cd2=TABLE_H1.cd2, chord=TABLE_H1.chord, tip_mach=TABLE_H1.tip_mach, root_cutout=0.04)
+    aero = section_aero(TABLE_H1, root_cutout=0.04)
     args = dict(fem=blade.fem, devices=devices, rotor=TABLE_H1, aero=aero, inflow=DreesInflow(), mu=0.35,
                 mode_set="2F/2L/2T", grid=CollocationGrid(24, 3))
     ins = device_inputs(devices, {"lag_damper": [2, 3]}, damping_limit=0.8)

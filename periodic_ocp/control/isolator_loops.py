@@ -299,7 +299,6 @@ def open_loop(p: IsolatorParams, phase: float = 0.0, *, t_change: float = 10 * n
     gain = optimal_gain(ident.T, W1, W2)
     u = _scaler(limit)(gain @ ident.z0)
     plant = _Plant(p, samples_per_period, rtol, atol)
-    phase_at = lambda c: phase if c >= c_change else 0.0
     if c_change > 0:
         plant.run(c_change, u, 0.0)
     z = plant.run(c_end - c_change, u, phase)

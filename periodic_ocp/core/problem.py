@@ -28,7 +28,7 @@ import numpy as np
 
 from .collocation import CollocationGrid
 from .controls import FreeControl, HarmonicControl
-from .fourier import FourierProjection, coefficient_labels, n_coefficients
+from .fourier import FourierProjection, coefficient_labels
 from .solver import IpoptOptions, NlpSolver, SolveError, SolverStats, as_column
 
 __all__ = ["Parameter", "PeriodicOCP", "Symbols", "Solution"]
@@ -361,7 +361,7 @@ class PeriodicOCP:
     # -- solving ---------------------------------------------------------------------------
     def _initial_w(self, initial) -> np.ndarray:
         b = self._built
-        g, nx = self.grid, self.nx
+        g = self.grid
         w = np.zeros(b["lbx"].size)
         for p in self.params:
             w[b["wsl"][f"p:{p.name}"]] = as_column(p.initial, p.size, p.name)

@@ -37,8 +37,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import casadi as ca
-import numpy as np
-
 from .airloads import SectionAero, section_loads
 from .modal_basis import ModalBasis
 
@@ -178,13 +176,11 @@ class BladeModel:
         Q -= ca.mtimes(ca.DM(b.S[:, 2, :]).T, w * dMw) + ca.mtimes(ca.DM(b.S[:, 5, :]).T, w * dMv)
         # torsion: control-pitch inertia and propeller moment beyond its linear part at θ_s
         Im, dk2 = ca.DM(b.Im), ca.DM(b.dk2)
-        th_p = theta if self.nonlinear else theta_lin
-        q_tor = -Im * th_c_dd - dk2 * (0.5 * ca.sin(2 * th_p) - (s.phi if self.nonlinear else 0)
-                                        * ca.cos(2 * theta_s))
-        if not self.nonlinear:
-            q_tor = q_tor + dk2 * 0  # linear: ½ sin 2(θ_c+θ_tw) forcing only
-            q_tor = -Im * th_c_dd - dk2 * (0.5 * ca.sin(2 * theta_lin) + s.phi * (ca.cos(2 * theta_lin)
-                                                                                  - ca.cos(2 * theta_s)))
+        if self.nonlinear:  # the exact propeller moment at θ, less the φ cos 2θ_s that K̄ holds
+            q_tor = -Im * th_c_dd - dk2 * (0.5 * ca.sin(2 * theta) - s.phi * ca.cos(2 * theta_s))
+        else:  # its linearisation in φ about θ_c + θ_tw
+            q_tor = -Im * th_c_dd - dk2 * (0.5 * ca.sin(2 * theta_lin)
+                                           + s.phi * (ca.cos(2 * theta_lin) - ca.cos(2 * theta_s)))
         Q += ca.mtimes(self._Sphi.T, w * q_tor)
         if self.nonlinear:
             # Coriolis: lag force −2m u̇ and radial force 2m v̇ acting through δu = −(Gp)ᵀδp

@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..core import CollocationGrid, IpoptOptions, Parameter, PeriodicOCP, Solution, SolveError
-from ..core.fourier import FourierProjection, harmonics_from_samples
+from ..core import CollocationGrid, IpoptOptions, Parameter, PeriodicOCP, Solution
+from ..core.fourier import FourierProjection
 from .airloads import SectionAero
 from .blade_dynamics import BladeModel
 from .hub_loads import HUB_COMPONENTS, blade_loads_to_hub

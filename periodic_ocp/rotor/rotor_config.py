@@ -26,13 +26,19 @@ from .inflow import inflow_model
 from .modes import parse_mode_set
 from .rotor_data import RotorData
 
-__all__ = ["read_aero", "read_model", "read_grid", "read_solver"]
+__all__ = ["section_aero", "read_aero", "read_model", "read_grid", "read_solver"]
+
+
+def section_aero(rotor: RotorData, **options) -> SectionAero:
+    """The section aerodynamics of a rotor's data (γ, a, Cd0, Cd2, Cm, c/R, tip Mach from Table H.1)
+    with the modelling ``options`` of :class:`SectionAero` (root cut-out, switches …)."""
+    return SectionAero(lock_number=rotor.lock_number, lift_slope=rotor.lift_slope, cd0=rotor.cd0,
+                       cd2=rotor.cd2, cm0=rotor.cm0, chord=rotor.chord, tip_mach=rotor.tip_mach, **options)
 
 
 def read_aero(t: Table, rotor: RotorData, hub_offset: float) -> SectionAero:
-    aero = SectionAero(
-        lock_number=rotor.lock_number, lift_slope=rotor.lift_slope, cd0=rotor.cd0, cd2=rotor.cd2,
-        cm0=rotor.cm0, chord=rotor.chord, tip_mach=rotor.tip_mach,
+    aero = section_aero(
+        rotor,
         root_cutout=t.float("root_cutout", hub_offset, ge=0.0, lt=1.0),
         reverse_flow_width=t.float("reverse_flow_width", 0.01, gt=0.0, le=0.2),
         mach_cap=t.float("mach_cap", 0.9, gt=0.3, lt=1.0),

@@ -32,9 +32,7 @@ import casadi as ca
 import numpy as np
 
 from ..core import HarmonicControl, IpoptOptions, Solution, SolveError
-from ..core.fourier import coefficient_labels
 from .coupled import CoupledRotor, RotorResult
-from .hub_loads import HUB_COMPONENTS
 
 __all__ = ["DeviceInput", "SemiActiveRotor", "seed_form", "from_seed_form", "ControlResult", "jz_vector"]
 
@@ -238,7 +236,6 @@ class SemiActiveRotor:
     def _declare_objective(self):
         """J = Jz + Ju on the NLP, with the baseline normalisation as problem data (so the baseline
         solve and the OCP share one NLP and one IPOPT instance)."""
-        N = self.cr.N
         names = [c.name for c in self.cr.controls]
         ocp = self.cr.ocp
         ocp.add_data("jz_weight", 6, 1.0)   # (100/6) N² / |h0|² per component
@@ -308,7 +305,7 @@ class SemiActiveRotor:
         from ..control.tmatrix import identify_by_perturbation, optimal_input
 
         t0 = time.perf_counter()
-        b = self.baseline()
+        self.baseline()
         solves = [0]
         cache = {}
 

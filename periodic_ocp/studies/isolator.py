@@ -27,7 +27,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ..config import ConfigError, Table
+from ..config import Table
 from ..core import CollocationGrid, FreeControl, HarmonicControl, IpoptOptions
 from ..isolator import (OBJECTIVES, IsolatorParams, build_isolator_ocp, harmonic_input,
                         passive_transmissibility, periodic_steady_state)

@@ -29,7 +29,6 @@ harmonic, amplitude_percent, phase_deg}, the seed's ΔX sin(nψ + φ) form), ``l
 """
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
 

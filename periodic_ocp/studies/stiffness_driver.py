@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .stiffness_report import (InputSet, bar_figure, hub_table, inputs_table, methods_table, set_records,
                                summary_rows, summary_table, sweep_figure)
-from .stiffness_study import jz_against, load_config, problem_dict, run_cases
+from .stiffness_study import jz_against, load_config, problem_dict
 from .sweep import run_sweep
 
 __all__ = ["add_arguments", "prepare", "Report", "run_param_sweep", "sweep_section"]

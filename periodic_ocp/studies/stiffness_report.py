@@ -137,7 +137,7 @@ def root_change_table(rec: dict, seed: dict | None, source: str) -> list[str]:
     """Markdown: % change of the 1…5/rev root-load amplitudes from the baseline; each cell seed / ours."""
     A, B = np.array(rec["root_amp"]), np.array(rec["baseline_root_amp"])
     ch = 100.0 * (A - B) / B
-    out = [f"| root load | " + " | ".join(f"{n}/rev: seed / ours" for n in range(1, 6)) + " |", "|---|" + "---|" * 5]
+    out = ["| root load | " + " | ".join(f"{n}/rev: seed / ours" for n in range(1, 6)) + " |", "|---|" + "---|" * 5]
     for i, k in enumerate(ROOT):
         s = seed[k] if seed else [None] * 5
         out.append(f"| {k} | " + " | ".join(f"{_f(a)} / {b:.2f}" for a, b in zip(s, ch[i])) + " |")
