@@ -71,6 +71,9 @@ def main(argv: list[str] | None = None) -> int:
     p_modes = sub.add_parser("modes", help="rotating natural frequencies and mode shapes of a blade")
     p_modes.add_argument("problem", help="TOML problem file with a [blade] description")
     p_modes.add_argument("--out", default="results/modes", help="output directory (default: results/modes)")
+    p_act = sub.add_parser("actuator", help="identify a piezo-stack actuator and draw its hysteresis loops")
+    p_act.add_argument("problem", help="actuator data file, e.g. problems/data/actuator_apa.toml")
+    p_act.add_argument("--out", default="results/actuator", help="output directory (default: results/actuator)")
     args = parser.parse_args(argv)
 
     from .core.solver import SolveError
@@ -80,6 +83,11 @@ def main(argv: list[str] | None = None) -> int:
             problem = load_problem(args.problem) if args.problem else default_problem()
             kind = _kind(problem, [k for k in STUDIES])
             return _run(problem, Path(args.out), kind)
+        if args.command == "actuator":
+            from .actuators.report import run as run_actuator
+
+            _log(f"wrote {_write_summary(Path(args.out), run_actuator(args.problem, args.out))}")
+            return 0
         problem = load_problem(args.problem)
         if "kind" in problem:
             _kind(problem, ["modes", "rotor"])
