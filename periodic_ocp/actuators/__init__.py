@@ -14,7 +14,7 @@ kind)``, kind ∈ {"linear", "preisach", "preisach_dynamic"}; the identification
   uniform grid ψ_k = ψ_0 + 2πk/n over one revolution (after wiping-out, only this period matters);
   ``act.bias_for_zero_mean(u_harmonic, psi) -> u_st`` [V], the Eq. 8 DC bias for a zero steady
   flap angle; ``act.u_min, act.u_max`` = −20, 150 V (Sec. VI.C).
-* surrogate, CasADi: ``act.n_states`` (3; 0 for linear) extra periodic states h;
+* surrogate, CasADi: ``act.n_states`` (3 dynamic, 1 static, 0 linear) extra periodic states h;
   ``act.residual()`` — SX Function ``(h, hdot, u, udot) -> r`` with ``r = 0`` along the orbit, all
   derivatives with respect to ψ (so the voltage derivative u' must be supplied, e.g. from the
   harmonic coefficients); ``act.delta()`` — SX Function ``(h, u) -> δ``; ``act.bounds()`` — (lower,

@@ -128,10 +128,10 @@ class HystereticActuator:
         return self.surrogate.bounds(self.stroke)
 
     def initial_guess(self, u_samples, psi) -> np.ndarray:
-        """Surrogate states (3, n) on the grid: z from the surrogate's hysteresis state, δ and δ'
-        from the exact model."""
+        """Surrogate states (n_states, n) on the grid: z from the surrogate's hysteresis state, δ
+        and δ' from the exact model."""
         from .dynamic import spectral_derivative
 
         d = self.delta_of_voltage(u_samples, psi)
         z = self.surrogate.hysteresis_state(np.asarray(u_samples, float))[0]
-        return np.vstack([z, d, spectral_derivative(d, 1)])
+        return np.vstack([z, d, spectral_derivative(d, 1)])[: self.n_states]

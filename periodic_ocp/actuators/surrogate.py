@@ -1,7 +1,8 @@
 """Smooth surrogate of the dynamic Preisach actuator for periodic collocation.
 
 The relay hysterons are not differentiable, so the NLP sees a Bouc–Wen hysteresis state followed
-by a second-order lag (three extra periodic states h = [z, δ, δ'], ψ = Ωt, primes d/dψ):
+by a second-order lag (three extra periodic states h = [z, δ, δ'], ψ = Ωt, primes d/dψ; the
+surrogate of the static model has a1 = a2 = 0, h = [z] and δ = s):
 
     z'  = A u' − β |u'|_ε z − γ u' |z|_ε              Bouc–Wen, n = 1 (Ismail et al. 2009 review)
     s   = c0 + k_u u + z                             rate-independent part [deg]
@@ -15,7 +16,7 @@ harmonic by harmonic — the exact periodic steady state.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -40,8 +41,19 @@ class BoucWenSurrogate:
     omega: float
     eps_u: float = 1.0
     eps_z: float = 1e-2
-    n_states: int = field(default=3, init=False)
-    state_names: tuple = field(default=("z_deg", "delta_deg", "ddelta_dpsi"), init=False)
+
+    @property
+    def rate(self) -> bool:
+        """With a1 = a2 = 0 (a static surrogate) only z is a state and δ = s."""
+        return bool(self.a1 != 0.0 or self.a2 != 0.0)
+
+    @property
+    def n_states(self) -> int:
+        return 3 if self.rate else 1
+
+    @property
+    def state_names(self) -> tuple:
+        return ("z_deg", "delta_deg", "ddelta_dpsi")[: self.n_states]
 
     @classmethod
     def from_vector(cls, p, omega, **kw) -> "BoucWenSurrogate":
@@ -59,30 +71,33 @@ class BoucWenSurrogate:
     def bounds(self, stroke: float) -> tuple[np.ndarray, np.ndarray]:
         """Box bounds on h for the NLP (generous: the periodic solution is far inside)."""
         zm = 1.5 * self.z_max
-        return np.array([-zm, -2 * stroke, -50 * stroke]), np.array([zm, 2 * stroke, 50 * stroke])
+        n = self.n_states
+        return np.array([-zm, -2 * stroke, -50 * stroke])[:n], np.array([zm, 2 * stroke, 50 * stroke])[:n]
 
     # -- CasADi -------------------------------------------------------------------------------
     def residual_function(self) -> ca.Function:
-        """SX ``residual(h, hdot, u, udot) -> r`` (3 rows), derivatives in ψ."""
-        h, hd = ca.SX.sym("h", 3), ca.SX.sym("hdot", 3)
+        """SX ``residual(h, hdot, u, udot) -> r`` (n_states rows), derivatives in ψ."""
+        h, hd = ca.SX.sym("h", self.n_states), ca.SX.sym("hdot", self.n_states)
         u, ud = ca.SX.sym("u"), ca.SX.sym("udot")
-        z, d, v = h[0], h[1], h[2]
+        z = h[0]
         absu = ca.sqrt(ud ** 2 + self.eps_u ** 2)
         absz = ca.sqrt(z ** 2 + self.eps_z ** 2)
         s = self.c0 + self.k_u * u + z
         w = self.omega
-        r = ca.vertcat(hd[0] - (self.A * ud - self.beta * absu * z - self.gamma * ud * absz),
-                       hd[1] - v,
-                       self.a2 * w * w * hd[2] + self.a1 * w * v + d - s)
+        r = hd[0] - (self.A * ud - self.beta * absu * z - self.gamma * ud * absz)
+        if self.rate:
+            d, v = h[1], h[2]
+            r = ca.vertcat(r, hd[1] - v, self.a2 * w * w * hd[2] + self.a1 * w * v + d - s)
         return ca.Function("actuator_residual", [h, hd, u, ud], [r], ["h", "hdot", "u", "udot"], ["r"])
 
     def delta_function(self) -> ca.Function:
         """SX ``delta(h, u) -> δ`` [deg]."""
-        h, u = ca.SX.sym("h", 3), ca.SX.sym("u")
-        return ca.Function("actuator_delta", [h, u], [h[1]], ["h", "u"], ["delta"])
+        h, u = ca.SX.sym("h", self.n_states), ca.SX.sym("u")
+        d = h[1] if self.rate else self.c0 + self.k_u * u + h[0]
+        return ca.Function("actuator_delta", [h, u], [d], ["h", "u"], ["delta"])
 
     # -- numpy periodic response ------------------------------------------------------------
-    def hysteresis_state(self, u, periods: int = 6) -> np.ndarray:
+    def hysteresis_state(self, u, periods: int = 4) -> np.ndarray:
         """Periodic Bouc–Wen z on the samples of one period (rows: loops), by exact exponential
         steps in u (rate independent, smoothing ignored), repeated until periodic."""
         u = np.atleast_2d(np.asarray(u, float))
@@ -107,13 +122,13 @@ class BoucWenSurrogate:
         return np.fft.irfft(np.fft.rfft(s, axis=1) * H, n, axis=1)
 
     def states(self, u) -> np.ndarray:
-        """Periodic h = [z, δ, δ'] (3, n) on one period of samples of one input."""
+        """Periodic h = [z, δ, δ'] (n_states, n) on one period of samples of one input."""
         from .dynamic import spectral_derivative
 
         u = np.asarray(u, float).ravel()
         z = self.hysteresis_state(u)[0]
         d = self.periodic_output(u)[0]
-        return np.vstack([z, d, spectral_derivative(d, 1)])
+        return np.vstack([z, d, spectral_derivative(d, 1)])[: self.n_states]
 
 
 def _exp_step(z, du, A, beta, gamma):
