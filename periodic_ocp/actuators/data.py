@@ -176,8 +176,10 @@ def identify(data: ActuatorData) -> Identified:
 
     sur_loops = loops(data.surrogate_harmonics, data.surrogate_loops)
     kw = dict(eps_u=data.eps_u, eps_z=data.eps_z)
-    sd, sd_info = fit_surrogate([(u, dyn.periodic_output(u)) for *_, u in sur_loops], data.omega, **kw)
-    ss, ss_info = fit_surrogate([(u, static.periodic_output(u)) for *_, u in sur_loops], data.omega,
+    # fitted on every second sample (the Bouc-Wen step is exact for piecewise-linear u; halves the
+    # cost), its errors below are measured on the full grid
+    sd, sd_info = fit_surrogate([(u[::2], dyn.periodic_output(u)[::2]) for *_, u in sur_loops], data.omega, **kw)
+    ss, ss_info = fit_surrogate([(u[::2], static.periodic_output(u)[::2]) for *_, u in sur_loops], data.omega,
                                 rate=False, **kw)
     sur_rows = []
     checks = sur_loops + loops(data.held_out_harmonics, data.surrogate_loops)
