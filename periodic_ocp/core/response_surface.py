@@ -244,7 +244,9 @@ class SurfaceFit:
 
     ``errors_percent`` is ``100 (f(x_i) − y_i)/y_i``, the sign convention of seed 001 Tables 3–4
     (e.g. row 2 of Table 3: (0.5598 − 0.5645)/0.5645 = −0.83 %).  ``press_rms`` is the root mean
-    square leave-one-out residual ``e_i/(1 − h_ii)``; ``leverage`` the hat-matrix diagonal.
+    square leave-one-out residual ``e_i/(1 − h_ii)`` over the points with leverage below one (a point
+    of leverage one, like the centre of the k = 2 rotatable CCD, is fitted exactly and cannot be
+    left out); ``leverage`` is the hat-matrix diagonal.
     """
 
     surface: QuadraticSurface
@@ -297,10 +299,11 @@ def fit_quadratic(X, y) -> SurfaceFit:
     r2_adj = 1.0 - (1.0 - r2) * (n - 1) / (n - p) if n > p else float("nan")
     Q, _ = np.linalg.qr(M)
     h = np.sum(Q ** 2, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        loo = np.where(h < 1 - 1e-10, (y - pred) / (1 - h), 0.0)  # h = 1: the point fits itself
+    free = h < 1 - 1e-6  # leverage one (the centre of the k = 2 rotatable CCD): no leave-one-out
+    loo = (y - pred)[free] / (1 - h[free])
+    press = float(np.sqrt(np.mean(loo ** 2))) if loo.size else float("nan")
     return SurfaceFit(surface=QuadraticSurface(coef), X=X, y=y, predicted=pred, r2=r2, r2_adj=r2_adj,
-                      leverage=h, press_rms=float(np.sqrt(np.mean(loo ** 2))))
+                      leverage=h, press_rms=press)
 
 
 def prediction_variance(design, X) -> np.ndarray:
