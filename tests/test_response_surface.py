@@ -18,9 +18,9 @@ import pytest
 
 from periodic_ocp.core.response_surface import (
     MoveLimits, QuadraticSurface, analyse_placement, central_composite, classify_hessian,
-    coefficient_names, design_grid, epsilon_constraint_front, finite_difference_hessian,
+    coefficient_names, design_grid, dominated_by, epsilon_constraint_front, finite_difference_hessian,
     fit_quadratic, minimize_in_region, pareto_mask, prediction_variance, quadratic_basis,
-    rotatable_alpha)
+    rotatable_alpha, surface_epsilon_solver, swept_front)
 
 PAPER = tomllib.loads((Path(__file__).parents[1] / "problems/data/flap_placement_paper.toml").read_text())
 SQRT2 = math.sqrt(2.0)
@@ -141,6 +141,8 @@ def test_pareto_filter_matches_brute_force(m):
     F = np.round(rng.random((400, m)), 2)  # rounding creates ties and exact duplicates
     F[10] = F[11]
     np.testing.assert_array_equal(pareto_mask(F), _brute_force_nondominated(F))
+    G = F[:50]
+    np.testing.assert_array_equal(dominated_by(F, G), [any(np.all(g <= f) and np.any(g < f) for g in G) for f in F])
 
 
 def test_finite_difference_hessian_is_exact_for_a_quadratic():
@@ -292,3 +294,32 @@ def test_analyse_placement_from_the_ccd_data_is_the_thin_caller_path():
     for label in ("A", "B", "C"):  # the refit equals Eq. 17 to rounding: same configurations
         np.testing.assert_allclose(rsm.configurations[label].stations,
                                    PAPER["configurations"][label]["stations"], atol=5e-3)
+
+
+def test_swept_epsilon_front_on_eq17_matches_the_grid_front():
+    """ε-constraint on the paper's surfaces (SLSQP) against brute force on a 201² grid.  Swept from
+    the RSM's A (down), B (up) and C (down), every point is at least as good as the grid's best
+    feasible design.  Swept one way from A only, the sweep follows A's branch past the gap and the
+    grid beats it — the discontinuity of Fig. 9; from B upward alone it stops at C, a local minimum
+    of F_v in the box, and never reaches A's branch."""
+    lim = paper_limits()
+    fv, fp = eq17("F_v"), eq17("F_p")
+    rsm = analyse_placement({"F_v": fv, "F_p": fp}, limits=lim, n_grid=201)
+    V = rsm.grid_values
+    c = rsm.configurations
+    eps = np.linspace(c["B"].predicted["F_p"] + 1e-3, c["A"].predicted["F_p"], 15)
+    grid_best = np.array([V[V[:, 1] <= e, 0].min() for e in eps])
+    solve = surface_epsilon_solver(fv, fp, lim.alpha)
+    pts = swept_front(solve, eps, objective=lambda x: float(fv(x)),
+                      sweeps={"A": ("down", c["A"].x), "B": ("up", c["B"].x), "C": ("down", c["C"].x)},
+                      verify=lambda e, x: float(fp(x)) <= e + 1e-8, log=lambda s: None)
+    got = np.array([float(fv(p.result)) for p in pts])
+    assert all(p.verification for p in pts)
+    np.testing.assert_array_less(got, grid_best + 1e-9)
+    assert np.max(grid_best - got) < 1e-2  # grid step 0.014 × |∇F_v| <= 0.6
+    assert {p.branch for p in pts} >= {"A", "C"}
+    for direction, start in (("down", c["A"].x), ("up", c["B"].x)):
+        one = swept_front(solve, eps, objective=lambda x: float(fv(x)), sweeps={"x": (direction, start)},
+                          log=lambda s: None)
+        vals = np.array([float(fv(p.result)) if p.error is None else np.inf for p in one])
+        assert np.max(vals - grid_best) > 0.05

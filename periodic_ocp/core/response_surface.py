@@ -39,9 +39,10 @@ from scipy.optimize import minimize
 __all__ = [
     "MoveLimits", "central_composite", "rotatable_alpha", "quadratic_basis", "coefficient_names",
     "QuadraticSurface", "SurfaceFit", "StationaryPoint", "fit_quadratic", "prediction_variance",
-    "classify_hessian", "design_grid", "minimize_in_region", "pareto_mask", "FrontGap",
+    "classify_hessian", "design_grid", "minimize_in_region", "pareto_mask", "dominated_by", "FrontGap",
     "largest_front_gap", "Configuration", "PlacementRSM", "analyse_placement",
-    "finite_difference_hessian", "FrontPoint", "epsilon_constraint_front",
+    "finite_difference_hessian", "FrontPoint", "epsilon_constraint_front", "swept_front",
+    "surface_epsilon_solver",
 ]
 
 
@@ -388,6 +389,17 @@ def pareto_mask(F) -> np.ndarray:
     return keep
 
 
+def dominated_by(F, G) -> np.ndarray:
+    """Rows of ``F`` dominated by some row of ``G`` (all objectives minimised), e.g. ε-constraint
+    points against the CCD evaluations."""
+    F, G = np.atleast_2d(np.asarray(F, float)), np.atleast_2d(np.asarray(G, float))
+    if F.shape[1] != G.shape[1]:
+        raise ValueError(f"dominated_by: {F.shape[1]} objectives against {G.shape[1]}")
+    le = np.all(G[None, :, :] <= F[:, None, :], axis=2)
+    lt = np.any(G[None, :, :] < F[:, None, :], axis=2)
+    return np.any(le & lt, axis=1)
+
+
 @dataclass(frozen=True)
 class FrontGap:
     """The largest jump between neighbours of a two-objective front sorted by the first objective."""
@@ -569,6 +581,7 @@ class FrontPoint:
     error: str | None = None
     wall_time_s: float = 0.0
     reused: bool = False
+    branch: str = ""  # the sweep that produced it, in swept_front
 
 
 def epsilon_constraint_front(solve: Callable[[float, Any], Any], epsilons: Iterable[float], *,
@@ -619,3 +632,69 @@ def epsilon_constraint_front(solve: Callable[[float, Any], Any], epsilons: Itera
         status = "reused" if p.reused else ("FAILED " + p.error if p.error else describe(p.result))
         log(f"  [{i}/{len(eps)}] epsilon={e:.6g} {status} ({p.wall_time_s:.1f} s)")
     return points
+
+
+def swept_front(solve: Callable[[float, Any], Any], epsilons: Iterable[float], *,
+                objective: Callable[[Any], float], sweeps: Mapping[str, tuple[str, Any]],
+                verify: Callable[[float, Any], Any] | None = None,
+                describe: Callable[[Any], str] = lambda r: "",
+                finished: Mapping[str, Mapping[float, Any]] | None = None,
+                log: Callable[[str], None] = print) -> list[FrontPoint]:
+    """ε-constraint front from several warm-started sweeps; per ε the lowest ``objective(result)``.
+
+    A warm-started sweep follows one local branch: on a discontinuous front it carries its branch
+    past the gap, where another branch dominates it, and near a saddle it may leave a start along
+    the wrong descent direction (both seen on seed 001's Eq. 17 surfaces).  So ``sweeps`` maps a
+    name to ``(direction, start)`` — ``"down"`` runs ε decreasing, ``"up"`` increasing, each chain
+    warm-started from its neighbour (e.g. the RSM's A downward, B upward, C downward); failures are
+    recorded, the best point per ε is kept and only then verified.  ``finished`` maps a sweep name
+    to its already-solved ``{ε: result}`` (resume).  Returned in increasing ε; ``branch`` names the
+    winning sweep.
+    """
+    eps = sorted({float(e) for e in epsilons})
+    if not sweeps:
+        raise ValueError("swept_front: no sweep given")
+    runs = {}
+    for name, (direction, start) in sweeps.items():
+        if direction not in ("down", "up"):
+            raise ValueError(f"swept_front: sweep {name!r}: direction must be 'down' or 'up', got {direction!r}")
+        order = eps[::-1] if direction == "down" else eps
+        log(f"sweep {name} ({direction}, {len(order)} points)")
+        pts = epsilon_constraint_front(solve, order, warm_start=start, describe=describe,
+                                       finished=(finished or {}).get(name), on_failure="record", log=log)
+        for p in pts:
+            p.branch = name
+        runs[name] = {p.epsilon: p for p in pts}
+    best = []
+    for e in eps:
+        cands = [r[e] for r in runs.values()]
+        ok = [p for p in cands if p.error is None]
+        if not ok:
+            best.append(cands[0])
+            continue
+        p = min(ok, key=lambda q: float(objective(q.result)))
+        if verify is not None:
+            p.verification = verify(p.epsilon, p.result)
+        best.append(p)
+    wins = {name: sum(p.branch == name and p.error is None for p in best) for name in runs}
+    log(f"swept front: points won per sweep {wins}, {sum(p.error is not None for p in best)} failed in every sweep")
+    return best
+
+
+def surface_epsilon_solver(objective: QuadraticSurface, constraint: QuadraticSurface, alpha: float,
+                           ) -> Callable[[float, Any], np.ndarray]:
+    """``solve(ε, x0)``: min ``objective`` s.t. ``constraint <= ε`` in the box ``[-alpha, alpha]^k``
+    (scipy SLSQP with exact gradients), for :func:`epsilon_constraint_front` on response surfaces.
+    A failed solve raises with SLSQP's status, message and iterations."""
+    def solve(eps: float, x0) -> np.ndarray:
+        x0 = np.zeros(objective.k) if x0 is None else np.clip(np.asarray(x0, float), -alpha, alpha)
+        res = minimize(lambda z: float(objective(z)), x0, jac=objective.gradient, method="SLSQP",
+                       bounds=[(-alpha, alpha)] * objective.k,
+                       constraints=[{"type": "ineq", "fun": lambda z: eps - float(constraint(z)),
+                                     "jac": lambda z: -constraint.gradient(z)}],
+                       options={"ftol": 1e-12, "maxiter": 200})
+        if not res.success or float(constraint(res.x)) > eps + 1e-8:
+            raise RuntimeError(f"SLSQP status {res.status} ({res.message}) after {res.nit} iterations "
+                               f"at epsilon = {eps:.6g}")
+        return np.asarray(res.x, float)
+    return solve
