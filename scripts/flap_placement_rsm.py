@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 
 from periodic_ocp.core.response_surface import (  # noqa: E402
     MoveLimits, QuadraticSurface, analyse_placement, central_composite, coefficient_names,
-    fit_quadratic, rotatable_alpha)
+    epsilon_constraint_front, fit_quadratic, rotatable_alpha, surface_epsilon_solver, swept_front)
 
 PAPER_FILE = ROOT / "problems/data/flap_placement_paper.toml"
 NAMES = ("F_v", "F_p")
@@ -145,6 +145,48 @@ def report(paper: dict, rsm, refits: dict, X: np.ndarray, lim: MoveLimits, wall:
     return "\n".join(parts)
 
 
+def epsilon_fronts(rsm, n_eps: int) -> dict:
+    """ε-constraint on the surfaces (min F_v s.t. F_p <= ε, SLSQP): the three-sweep front of
+    ``swept_front`` and, for contrast, the single downward sweep from A, each against the grid's
+    best feasible F_v (brute force)."""
+    fv, fp = rsm.surfaces["F_v"], rsm.surfaces["F_p"]
+    c = rsm.configurations
+    V = rsm.grid_values
+    eps = np.linspace(c["B"].predicted["F_p"] + 1e-3, c["A"].predicted["F_p"], n_eps)
+    grid_best = np.array([V[V[:, 1] <= e, 0].min() for e in eps])
+    solve = surface_epsilon_solver(fv, fp, rsm.limits.alpha)
+    quiet = lambda s: None  # noqa: E731
+    sweeps = {"A": ("down", c["A"].x), "B": ("up", c["B"].x)}
+    if "C" in c:
+        sweeps["C"] = ("down", c["C"].x)
+    best = swept_front(solve, eps, objective=lambda x: float(fv(x)), sweeps=sweeps,
+                       verify=lambda e, x: bool(float(fp(x)) <= e + 1e-8), log=quiet)
+    one = epsilon_constraint_front(solve, eps[::-1], warm_start=c["A"].x, on_failure="record", log=quiet)[::-1]
+
+    def row(p):
+        if p.error is not None:
+            return {"epsilon": p.epsilon, "error": p.error}
+        return {"epsilon": p.epsilon, "x": [float(v) for v in p.result], "F_v": float(fv(p.result)),
+                "F_p": float(fp(p.result)), "branch": p.branch, "verified": p.verification}
+    return {"eps": eps, "grid_best": grid_best, "swept": [row(p) for p in best], "one_way_from_A": [row(p) for p in one]}
+
+
+def eps_report(fr: dict) -> str:
+    rows = []
+    for e, g, sw, ow in zip(fr["eps"], fr["grid_best"], fr["swept"], fr["one_way_from_A"]):
+        rows.append([f"{e:.4f}", f"{g:.4f}",
+                     f"{sw['F_v']:.4f} ({sw['branch']})" if "F_v" in sw else "failed",
+                     f"({sw['x'][0]:.3f}, {sw['x'][1]:.3f})" if "x" in sw else "",
+                     f"{ow['F_v']:.4f}" if "F_v" in ow else "failed"])
+    return "\n".join(["## ε-constraint front on the surfaces (beyond the paper)", "",
+                      "min F_v s.t. F_p ≤ ε in the box (SLSQP), each point warm-started from its neighbour. "
+                      "Three sweeps — from A downward, from B upward, from C downward — and the best per ε "
+                      "(`swept_front`), beside the grid's best feasible F_v (brute force) and a single "
+                      "downward sweep from A, which follows A's local branch past the gap.", "",
+                      md_table(["ε (F_p budget)", "grid best F_v", "swept F_v (winning sweep)", "x",
+                                "one sweep from A: F_v"], rows), ""])
+
+
 def _decorate(ax, rsm, lim, X, title):
     st = lim.to_physical(X)
     ax.plot(st[:, 0], st[:, 1], "ks", ms=5, label="CCD points")
@@ -169,7 +211,7 @@ def _decorate(ax, rsm, lim, X, title):
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.25, 1.0))
 
 
-def figures(rsm, lim: MoveLimits, X: np.ndarray, out: Path) -> None:
+def figures(rsm, lim: MoveLimits, X: np.ndarray, out: Path, eps: dict | None = None) -> None:
     g = np.linspace(-lim.alpha, lim.alpha, 201)
     G1, G2 = np.meshgrid(g, g)
     P = np.stack([G1, G2], axis=-1)
@@ -202,6 +244,13 @@ def figures(rsm, lim: MoveLimits, X: np.ndarray, out: Path) -> None:
     ax.plot(F[: gap.after, 0], F[: gap.after, 1], "r.", ms=2, label="Pareto front, A branch")
     ax.plot(F[gap.after:, 0], F[gap.after:, 1], "b.", ms=2, label="Pareto front, B branch")
     ax.plot(1, 1, "k*", ms=10, label="initial")
+    if eps is not None:
+        sw = [r for r in eps["swept"] if "F_v" in r]
+        ow = [r for r in eps["one_way_from_A"] if "F_v" in r]
+        ax.plot([r["F_v"] for r in sw], [r["F_p"] for r in sw], "ks", mfc="none", ms=6,
+                label="ε-constraint, three sweeps (A↓, B↑, C↓)")
+        ax.plot([r["F_v"] for r in ow], [r["F_p"] for r in ow], "g^", mfc="none", ms=5,
+                label="ε-constraint, one sweep from A (local branch)")
     for label, c in rsm.configurations.items():
         ax.plot(c.predicted["F_v"], c.predicted["F_p"], "ko", mfc="none", ms=8)
         ax.annotate(label, (c.predicted["F_v"], c.predicted["F_p"]), xytext=(6, 4), textcoords="offset points",
@@ -219,6 +268,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grid", type=int, default=401, help="grid points per variable (default 401)")
     ap.add_argument("--out", type=Path, default=ROOT / "results/flap_placement")
+    ap.add_argument("--eps", type=int, default=25, help="ε-constraint points (default 25)")
     args = ap.parse_args(argv)
     if args.grid < 11:
         print(f"--grid: must be >= 11, got {args.grid}", file=sys.stderr)
@@ -231,17 +281,21 @@ def main(argv=None) -> int:
     rsm = analyse_placement(surfaces, limits=lim, n_grid=args.grid)
     wall = time.perf_counter() - t0
     refits = {nm: fit_quadratic(X, paper[TABLE[nm]][f"{nm}_analysis"]) for nm in NAMES}
+    fronts = epsilon_fronts(rsm, args.eps)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "rsm_report.md").write_text(report(paper, rsm, refits, X, lim, wall))
+    (args.out / "rsm_report.md").write_text(report(paper, rsm, refits, X, lim, wall) + eps_report(fronts))
     summary = {"source": "seed 001 Eq. 17 (surfaces as printed), Tables 2-4", "alpha": lim.alpha,
                "ccd": [{"x1": float(x[0]), "x2": float(x[1]),
                         "stations": [float(v) for v in lim.to_physical(x)],
                         **{nm: float(paper[TABLE[nm]][f"{nm}_analysis"][i]) for nm in NAMES}}
                        for i, x in enumerate(X)],
                "refit_of_tables": {nm: refits[nm].surface.as_dict() for nm in NAMES},
-               **rsm.to_dict(), "wall_time_s": wall}
+               **rsm.to_dict(),
+               "epsilon_front": {"swept": fronts["swept"], "one_way_from_A": fronts["one_way_from_A"],
+                                 "grid_best_F_v": [float(v) for v in fronts["grid_best"]]},
+               "wall_time_s": wall}
     (args.out / "rsm_summary.json").write_text(json.dumps(summary, indent=1))
-    figures(rsm, lim, X, args.out)
+    figures(rsm, lim, X, args.out, fronts)
     for label, c in rsm.configurations.items():
         print(f"{label}: x = ({c.x[0]:+.4f}, {c.x[1]:+.4f})  stations = ({c.stations[0]:.4f}, "
               f"{c.stations[1]:.4f}) R  F_v = {c.predicted['F_v']:.4f}  F_p = {c.predicted['F_p']:.4f}")
