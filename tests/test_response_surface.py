@@ -323,3 +323,17 @@ def test_swept_epsilon_front_on_eq17_matches_the_grid_front():
                           log=lambda s: None)
         vals = np.array([float(fv(p.result)) if p.error is None else np.inf for p in one])
         assert np.max(vals - grid_best) > 0.05
+
+
+def test_continuous_front_has_no_tradeoff_c():
+    """Two convex bowls with minima (0, 0) and (1, 0): the front is the segment between them, a
+    continuous curve, so the paper's gap rule does not apply and C is omitted."""
+    lim = paper_limits()
+    for n in (51, 201):
+        r = analyse_placement({"a": QuadraticSurface([0, 0, 0, 1, 0, 1]), "b": QuadraticSurface([1, -2, 0, 1, 0, 1])},
+                              limits=lim, n_grid=n)
+        assert set(r.configurations) == {"A", "B"}
+        np.testing.assert_allclose(r.configurations["B"].x, [1, 0], atol=1e-6)
+        x = r.grid[r.front]
+        h = 2 * lim.alpha / (n - 1)  # the grid step: the grid's nearest points to the segment's ends
+        assert np.all(np.abs(x[:, 1]) < 1e-12) and np.all((x[:, 0] >= -h) & (x[:, 0] <= 1 + h))

@@ -406,6 +406,7 @@ class FrontGap:
 
     size: float          # Euclidean distance in objective space
     median_step: float   # median neighbour distance along the front (the grid's resolution)
+    extent: float        # diagonal of the front's bounding box
     before: int          # index (into the sorted front) of the low-f1 side of the gap
     after: int           # index of the high-f1 side
 
@@ -416,7 +417,8 @@ def largest_front_gap(front_F: np.ndarray) -> FrontGap:
     if d.size == 0:
         raise ValueError("largest_front_gap: the front has a single point")
     j = int(np.argmax(d))
-    return FrontGap(size=float(d[j]), median_step=float(np.median(d)), before=j, after=j + 1)
+    return FrontGap(size=float(d[j]), median_step=float(np.median(d)),
+                    extent=float(np.hypot(*np.ptp(front_F[:, :2], axis=0))), before=j, after=j + 1)
 
 
 # -- the paper's placement analysis ----------------------------------------------------------------
@@ -473,22 +475,25 @@ class PlacementRSM:
             "configurations": {k: c.to_dict() for k, c in self.configurations.items()},
             "front": [{"x": [float(a) for a in x], self.names[0]: float(v[0]), self.names[1]: float(v[1])}
                       for x, v in zip(fx, fv)],
-            "front_gap": {"size": self.gap.size, "median_step": self.gap.median_step},
+            "front_gap": {"size": self.gap.size, "median_step": self.gap.median_step,
+                          "extent": self.gap.extent},
             "region": self.region,
         }
 
 
 def analyse_placement(surfaces: Mapping[str, QuadraticSurface] | None = None, *,
                       limits: MoveLimits, design=None, responses: Mapping[str, Sequence[float]] | None = None,
-                      n_grid: int = 401, region: str = "box", min_gap_ratio: float = 10.0) -> PlacementRSM:
+                      n_grid: int = 401, region: str = "box", min_gap_ratio: float = 10.0,
+                      min_gap_fraction: float = 0.05) -> PlacementRSM:
     """Stationary points, configurations A/B/C and the Pareto front of two surfaces (Sec. VI).
 
     Give either ``surfaces`` (``{name: QuadraticSurface}``, two entries: vibration first, power
     second) or ``design`` (scaled points) with ``responses`` (``{name: values}``), which are fitted
     by :func:`fit_quadratic`.  A = the minimum of the first objective on the grid (polished), B = the
     minimum of the second, C = the end point on B's side of the largest gap of the front (our
-    reading of Sec. VI.C).  A largest gap below ``min_gap_ratio`` × the median step means the front
-    is continuous and the rule is void: C is then omitted.
+    reading of Sec. VI.C).  The front counts as discontinuous when its largest gap exceeds both
+    ``min_gap_ratio`` × the median step and ``min_gap_fraction`` × the front's extent (Eq. 17:
+    740× and 21 %); otherwise the rule is void and C is omitted.
     """
     fits = None
     if surfaces is None:
@@ -519,7 +524,7 @@ def analyse_placement(surfaces: Mapping[str, QuadraticSurface] | None = None, *,
     idx = np.nonzero(mask)[0]
     front = idx[np.lexsort((vals[idx, 1], vals[idx, 0]))]
     gap = largest_front_gap(vals[front])
-    if gap.size >= min_gap_ratio * gap.median_step:
+    if gap.size >= min_gap_ratio * gap.median_step and gap.size >= min_gap_fraction * gap.extent:
         configs["C"] = config("C", _branch_end(surfaces[names[0]], grid[front[gap.after]], a, region, n_grid),
                               f"end of the Pareto branch on {names[1]}'s side of the largest front gap")
     return PlacementRSM(limits=limits, names=names, fits=fits, surfaces=dict(surfaces),
