@@ -32,3 +32,15 @@ def test_defaults_reproduce_table2_scaling():
 def test_bad_input_names_the_key(kw, msg):
     with pytest.raises(ConfigError, match=msg):
         _read(**kw)
+
+
+def test_the_included_table2_file_is_table2():
+    import tomllib
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "problems/data/placement_table2.toml"
+    s = read_placement(problem_from_dict(tomllib.loads(path.read_text()), path.name).table("placement"))
+    lim = s.limits
+    assert lim.to_physical([0.0, 0.0]).tolist() == pytest.approx([0.65, 0.83])  # Table 2 initial
+    assert lim.to_physical([-1.414, 1.414]).tolist() == pytest.approx([0.59, 0.89], abs=1e-4)  # Table 2 ±1.414
+    assert (s.centre_points, s.region) == (1, "box")
