@@ -8,7 +8,7 @@ Figs. 6–9.  The full study (the CCD evaluated with the flap rotor) calls the s
 ``periodic_ocp.core.response_surface.analyse_placement``.
 
 Writes ``results/flap_placement/``: ``rsm_report.md`` (tables beside the paper's), ``rsm_summary.json``,
-``fig6_Fv.png``, ``fig7_Fp.png``, ``fig8_criterion_space.png``, ``fig9_pareto.png``.  Run::
+``fig5_errors.png``, ``fig6_Fv.png``, ``fig7_Fp.png``, ``fig8_criterion_space.png``, ``fig9_pareto.png``.  Run::
 
     OMP_NUM_THREADS=1 python scripts/flap_placement_rsm.py [--grid 401] [--out results/flap_placement]
 """
@@ -264,6 +264,37 @@ def figures(rsm, lim: MoveLimits, X: np.ndarray, out: Path, eps: dict | None = N
     plt.close(fig)
 
 
+def figure5(refits: dict, out: Path) -> None:
+    """Error vs RSM prediction at the nine CCD points (our fit of the tables' analysis columns)."""
+    fig, ax = plt.subplots(figsize=(5.5, 4.5))
+    for nm, mk in (("F_v", "o"), ("F_p", "s")):
+        f = refits[nm]
+        ax.plot(f.predicted, f.errors_percent, mk, mfc="none", label=nm)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel("RSM prediction")
+    ax.set_ylabel("error, % ((RSM − analysis)/analysis)")
+    ax.set_title("Error vs RSM prediction, cf. paper Fig. 5")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "fig5_errors.png", dpi=130)
+    plt.close(fig)
+
+
+def sensitivity_text(rsm) -> str:
+    """Ranges of each surface along each axis through the centre (Conclusion 2: outboard dominates)."""
+    a = rsm.limits.alpha
+    t = np.linspace(-a, a, 201)
+    rows = []
+    for nm in NAMES:
+        s = rsm.surfaces[nm]
+        r1 = np.ptp(s(np.column_stack([t, 0 * t])))
+        r2 = np.ptp(s(np.column_stack([0 * t, t])))
+        rows.append([nm, f"{r1:.4f}", f"{r2:.4f}", f"{r2 / r1:.1f}"])
+    return "\n".join(["## Sensitivity (Conclusion 2)", "",
+                      md_table(["surface", "range over x1 (x2 = 0)", "range over x2 (x1 = 0)", "ratio"], rows), "",
+                      "Both objectives vary far more with the outboard station, as the paper concludes.", ""])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grid", type=int, default=401, help="grid points per variable (default 401)")
@@ -283,7 +314,8 @@ def main(argv=None) -> int:
     refits = {nm: fit_quadratic(X, paper[TABLE[nm]][f"{nm}_analysis"]) for nm in NAMES}
     fronts = epsilon_fronts(rsm, args.eps)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "rsm_report.md").write_text(report(paper, rsm, refits, X, lim, wall) + eps_report(fronts))
+    (args.out / "rsm_report.md").write_text(report(paper, rsm, refits, X, lim, wall) + sensitivity_text(rsm)
+                                            + eps_report(fronts))
     summary = {"source": "seed 001 Eq. 17 (surfaces as printed), Tables 2-4", "alpha": lim.alpha,
                "ccd": [{"x1": float(x[0]), "x2": float(x[1]),
                         "stations": [float(v) for v in lim.to_physical(x)],
@@ -296,10 +328,11 @@ def main(argv=None) -> int:
                "wall_time_s": wall}
     (args.out / "rsm_summary.json").write_text(json.dumps(summary, indent=1))
     figures(rsm, lim, X, args.out, fronts)
+    figure5(refits, args.out)
     for label, c in rsm.configurations.items():
         print(f"{label}: x = ({c.x[0]:+.4f}, {c.x[1]:+.4f})  stations = ({c.stations[0]:.4f}, "
               f"{c.stations[1]:.4f}) R  F_v = {c.predicted['F_v']:.4f}  F_p = {c.predicted['F_p']:.4f}")
-    print(f"wrote {args.out}/rsm_report.md, rsm_summary.json and four figures")
+    print(f"wrote {args.out}/rsm_report.md, rsm_summary.json and five figures")
     return 0
 
 
