@@ -32,8 +32,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from periodic_ocp.core.response_surface import (  # noqa: E402
-    MoveLimits, QuadraticSurface, analyse_placement, central_composite, coefficient_names,
-    epsilon_constraint_front, fit_quadratic, rotatable_alpha, surface_epsilon_solver, swept_front)
+    MoveLimits, QuadraticSurface, analyse_placement, central_composite, coefficient_names, fit_quadratic,
+    rotatable_alpha)
+from periodic_ocp.core.epsilon_front import (  # noqa: E402
+    epsilon_constraint_front, surface_epsilon_solver, swept_front)
 
 PAPER_FILE = ROOT / "problems/data/flap_placement_paper.toml"
 NAMES = ("F_v", "F_p")

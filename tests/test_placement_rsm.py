@@ -5,7 +5,6 @@ Model: J_v = 7.3 · (Eq. 17 F_v + c · x1³), P_t = 0.02 · Eq. 17 F_p, with x t
 A0 = 1), zero RSM error and the paper's A/B/C; with c ≠ 0 the central-difference Hessian of the
 model is exact for a cubic, so it must equal the closed form H + diag(6 c x1, 0).
 """
-import math
 import tomllib
 from pathlib import Path
 

@@ -18,9 +18,10 @@ import pytest
 
 from periodic_ocp.core.response_surface import (
     MoveLimits, QuadraticSurface, analyse_placement, central_composite, classify_hessian,
-    coefficient_names, design_grid, dominated_by, epsilon_constraint_front, finite_difference_hessian,
+    coefficient_names, design_grid, dominated_by, finite_difference_hessian,
     fit_quadratic, minimize_in_region, pareto_mask, prediction_variance, quadratic_basis,
-    rotatable_alpha, surface_epsilon_solver, swept_front)
+    rotatable_alpha)
+from periodic_ocp.core.epsilon_front import epsilon_constraint_front, surface_epsilon_solver, swept_front
 
 PAPER = tomllib.loads((Path(__file__).parents[1] / "problems/data/flap_placement_paper.toml").read_text())
 SQRT2 = math.sqrt(2.0)

@@ -25,8 +25,9 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from ..core.epsilon_front import swept_front
 from ..core.response_surface import (MoveLimits, analyse_placement, central_composite, dominated_by,
-                                     finite_difference_hessian, swept_front)
+                                     finite_difference_hessian)
 
 __all__ = ["ModelEvaluations", "run_placement_rsm"]
 
