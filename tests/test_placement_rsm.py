@@ -5,6 +5,7 @@ Model: J_v = 7.3 · (Eq. 17 F_v + c · x1³), P_t = 0.02 · Eq. 17 F_p, with x t
 A0 = 1), zero RSM error and the paper's A/B/C; with c ≠ 0 the central-difference Hessian of the
 model is exact for a cubic, so it must equal the closed form H + diag(6 c x1, 0).
 """
+import json
 import tomllib
 from pathlib import Path
 
@@ -88,3 +89,4 @@ def test_cubic_model_hessian_check_is_the_closed_form_and_front_is_verified():
     assert len(front) == 6 and all(r["verification"] == "verified" for r in front)
     assert not any(r["dominated_by_ccd"] for r in front)
     assert {r["sweep"] for r in front} <= {"A", "B", "C"}
+    json.dumps(out)  # the summary is JSON as it stands

@@ -67,13 +67,30 @@ def run_placement_rsm(evaluate: Callable[[tuple], Sequence[float]], limits: Move
                       epsilon_points: int = 12,
                       epsilon_summary: Callable[[Any], Mapping[str, Any]] | None = None,
                       epsilon_verify: Callable[[float, Any], Any] | None = None,
+                      epsilon_finished: Mapping[str, Mapping[float, Any]] | None = None,
                       log: Callable[[str], None] = print) -> dict:
     """The whole response-surface study on ``evaluate``; returns the JSON-ready summary.
 
     ``epsilon_solve(ε, warm)`` solves min J_v s.t. P_t <= ε·P_t(initial) with the placement free; the
     warm start of its first call is the scaled ``x`` of an RSM configuration (a numpy vector), later
     ones the neighbour's result.  ``epsilon_summary(result)`` must return ``F_v``, ``F_p`` (normalised
-    by the initial configuration's), ``stations`` and ``status``.
+    by the initial configuration's), ``stations`` and ``status``.  ``epsilon_finished`` maps a sweep
+    name (``"A"``, ``"B"``, ``"C"``) to its solved ``{ε: result}`` to resume an interrupted front.
+
+    The flap study's call (rotor API of ``rotor/flap_cases.py``; ``evaluate`` top level so that a
+    process pool can pickle it, the rotor inputs read once per process)::
+
+        def evaluate(stations):
+            model, flaps, control, mu = _inputs()
+            placed = [dataclasses.replace(f, station=float(s)) for f, s in zip(flaps, stations)]
+            fr = build_flap_rotor(model, placed, control, mu)
+            r = fr.solve_ocp(seed=fr.tmatrix().inputs)   # or fr.tmatrix() for the paper's controller
+            return r.Jv, r.flap_power["P_t"]
+
+        s = read_placement(problem.table("placement"))
+        summary = run_placement_rsm(evaluate, s.limits, n_centre=s.centre_points, n_grid=s.grid,
+                                    region=s.region, fd_step=s.fd_step, map=pool.map,
+                                    epsilon_points=s.epsilon_points, epsilon_solve=..., ...)
     """
     t_start = time.perf_counter()
     ev = ModelEvaluations(evaluate, map, log)
@@ -127,7 +144,7 @@ def run_placement_rsm(evaluate: Callable[[tuple], Sequence[float]], limits: Move
         if "C" in c:
             sweeps["C"] = ("down", c["C"].x)
         pts = swept_front(epsilon_solve, eps, objective=lambda r: float(epsilon_summary(r)[names[0]]),
-                          sweeps=sweeps, verify=epsilon_verify,
+                          sweeps=sweeps, verify=epsilon_verify, finished=epsilon_finished,
                           describe=lambda r: ", ".join(f"{k}={v:.4g}" for k, v in epsilon_summary(r).items()
                                                        if isinstance(v, float)), log=log)
         out["pareto"] = []
