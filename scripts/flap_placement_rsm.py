@@ -282,6 +282,25 @@ def figure5(refits: dict, out: Path) -> None:
     plt.close(fig)
 
 
+def dominance_text(paper: dict) -> str:
+    """The paper's own analysis values: CCD points and re-evaluated A, B, C, checked for dominance."""
+    pts = {f"CCD {i + 1}": (v, p) for i, (v, p) in enumerate(zip(paper["table3"]["F_v_analysis"],
+                                                                   paper["table4"]["F_p_analysis"]))}
+    pts.update({f"config. {k}": (c["F_v"], c["F_p"]) for k, c in paper["configurations"].items() if k != "A"})
+    names = list(pts)
+    F = np.array([pts[n] for n in names])
+    rows = []
+    for i, n in enumerate(names):
+        by = [names[j] for j in range(len(F)) if j != i and np.all(F[j] <= F[i]) and np.any(F[j] < F[i])]
+        rows.append([n, _f(F[i, 0]), _f(F[i, 1]), ", ".join(by) or "non-dominated"])
+    return "\n".join(["## The paper's analysis values: who dominates whom", "",
+                      md_table(["design", "F_v (analysis)", "F_p (analysis)", "dominated by"], rows), "",
+                      "By the paper's own aeroelastic values, its final configuration C (0.773, 1.208) is "
+                      "marginally dominated by CCD point 3 (0.65 R, 0.77 R: 0.7699, 1.2070), the design point "
+                      "where the F_v surface errs most (−4.24 %); C's RSM promise (0.733) rests on that error.",
+                      ""])
+
+
 def sensitivity_text(rsm) -> str:
     """Ranges of each surface along each axis through the centre (Conclusion 2: outboard dominates)."""
     a = rsm.limits.alpha
@@ -316,7 +335,8 @@ def main(argv=None) -> int:
     refits = {nm: fit_quadratic(X, paper[TABLE[nm]][f"{nm}_analysis"]) for nm in NAMES}
     fronts = epsilon_fronts(rsm, args.eps)
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "rsm_report.md").write_text(report(paper, rsm, refits, X, lim, wall) + sensitivity_text(rsm)
+    (args.out / "rsm_report.md").write_text(report(paper, rsm, refits, X, lim, wall) + dominance_text(paper)
+                                            + sensitivity_text(rsm)
                                             + eps_report(fronts))
     summary = {"source": "seed 001 Eq. 17 (surfaces as printed), Tables 2-4", "alpha": lim.alpha,
                "ccd": [{"x1": float(x[0]), "x2": float(x[1]),

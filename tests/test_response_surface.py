@@ -338,3 +338,13 @@ def test_continuous_front_has_no_tradeoff_c():
         x = r.grid[r.front]
         h = 2 * lim.alpha / (n - 1)  # the grid step: the grid's nearest points to the segment's ends
         assert np.all(np.abs(x[:, 1]) < 1e-12) and np.all((x[:, 0] >= -h) & (x[:, 0] <= 1 + h))
+
+
+def test_papers_final_c_is_dominated_by_its_own_ccd_point_3():
+    """By the paper's aeroelastic values, C (0.773, 1.208; Sec. VI.C) is dominated by CCD point 3
+    (0.7699, 1.2070; Tables 3–4) and by no other point; B (0.986, 0.982) by none."""
+    G = np.column_stack([PAPER["table3"]["F_v_analysis"], PAPER["table4"]["F_p_analysis"]])
+    c, b = PAPER["configurations"]["C"], PAPER["configurations"]["B"]
+    assert dominated_by([[c["F_v"], c["F_p"]]], G)[0]
+    assert dominated_by([[c["F_v"], c["F_p"]]], G[[0, 1, 3, 4, 5, 6, 7, 8]]).tolist() == [False]
+    assert not dominated_by([[b["F_v"], b["F_p"]]], G)[0]
