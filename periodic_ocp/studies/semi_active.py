@@ -35,46 +35,20 @@ from pathlib import Path
 import numpy as np
 
 from ..config import Table
-from ..core.fourier import harmonics_from_samples
+from ..core.fourier import harmonic_amplitudes, harmonics_from_samples
 from ..core.shooting import periodic_orbit
 from ..rotor.semi_active import (ControlResult, SemiActiveRotor, device_inputs, from_seed_form)
+from .case import METHODS, Case
+from .record import CaseRecord
 from .rotor import read_rotor_model
 
-METHODS = ("ocp", "ocp_free", "tmatrix", "tmatrix_scaled", "ga", "fixed")
+__all__ = ["read_problem", "make_rotor", "rotor_key", "run_case", "case_record", "verify", "ADAPTER", "run",
+           "METHODS", "Case"]
 
 
-def read_case(name: str, t: Table, devices, limits: dict) -> dict:
-    method = t.str("method", choices=METHODS)
-    names = [d.name for d in devices]
-    inp = t.table("inputs")
-    spec = {}
-    for dev in inp.keys():
-        if dev not in names:
-            raise inp.error(dev, f"unknown device; the blade has {', '.join(names) or 'none'}")
-        spec[dev] = inp.ints(dev, min_length=1, ge=1, le=12, unique=True)
-    inp.done()
-    if not spec:
-        raise t.error("inputs", "at least one device input is needed")
-    unconstrained = t.bool("unconstrained", False)
-    if unconstrained and method in ("tmatrix_scaled", "ga", "ocp_free"):
-        raise t.error("unconstrained", f"method {method!r} needs device limits")
-    limit = t.float("limit", limits["damping"], gt=0.0, le=1.0)
-    search_bound = t.float("search_bound", None, gt=0.0, le=5.0)
-    case = dict(name=name, method=method, spec=spec, Wu=t.float("Wu", 0.0, ge=0.0),
-                limit=None if unconstrained else limit, unconstrained=unconstrained,
-                delta=t.float("delta", 0.05, gt=0.0, le=0.5), iterations=t.int("iterations", 1, ge=1, le=20),
-                population=t.int("population", 20, ge=4, le=200), generations=t.int("generations", 50, ge=1, le=500),
-                seed=t.int("seed", 0, ge=0), seed_with=t.str("seed_with", "baseline", choices=("baseline", "tmatrix_scaled")),
-                free_harmonics=t.int("free_harmonics", 8, ge=1, le=16), search_bound=search_bound,
-                verify=t.bool("verify", method.startswith("ocp")))
-    if method == "fixed":
-        if len(spec) != 1:
-            raise t.error("inputs", "method 'fixed' takes one device")
-        n = len(next(iter(spec.values())))
-        case["amplitudes"] = t.floats("amplitudes_percent", length=n, ge=0.0, le=300.0)
-        case["phases"] = t.floats("phases_deg", length=n)
-    t.done()
-    return case
+def read_case(name: str, t: Table, devices, limits: dict) -> Case:
+    """A ``[cases.NAME]`` table as a :class:`~.case.Case` (see :meth:`Case.from_table`)."""
+    return Case.from_table(name, t, devices, limits)
 
 
 def read_problem(problem: Table) -> dict:
@@ -104,20 +78,19 @@ def rotor_args(cfg: dict) -> dict:
                 nonlinear=m["nonlinear"], n_gauss=m["n_gauss"], options=cfg["solver"])
 
 
-def make_rotor(cfg: dict, case: dict) -> SemiActiveRotor:
+def make_rotor(cfg: dict, case: Case) -> SemiActiveRotor:
     lim = cfg["limits"]
-    ins = device_inputs(cfg["devices"], case["spec"],
-                        damping_limit=None if case["unconstrained"] else case["limit"],
-                        stiffness_floor=None if case["unconstrained"] else lim["stiffness_floor"],
-                        stiffness_cap=None if case["unconstrained"] else lim["stiffness_cap"])
-    return SemiActiveRotor(rotor_args(cfg), ins, Wu=case["Wu"], free_form=case["method"] == "ocp_free",
-                           free_harmonics=case["free_harmonics"])
+    free = case.unconstrained
+    ins = device_inputs(cfg["devices"], case.spec, damping_limit=None if free else case.limit,
+                        stiffness_floor=None if free else lim["stiffness_floor"],
+                        stiffness_cap=None if free else lim["stiffness_cap"])
+    return SemiActiveRotor(rotor_args(cfg), ins, Wu=case.Wu, free_form=case.method == "ocp_free",
+                           free_harmonics=case.free_harmonics)
 
 
-def rotor_key(case: dict) -> tuple:
+def rotor_key(case: Case) -> tuple:
     """Cases with equal keys share one :class:`SemiActiveRotor` (same inputs, limits, weights)."""
-    return (tuple((k, tuple(v)) for k, v in case["spec"].items()), case["limit"], case["Wu"],
-            case["method"] == "ocp_free", case["free_harmonics"])
+    return (case.inputs, case.limit, case.Wu, case.method == "ocp_free", case.free_harmonics)
 
 
 def verify(sa: SemiActiveRotor, cr_res: ControlResult) -> dict:
@@ -154,12 +127,12 @@ def verify(sa: SemiActiveRotor, cr_res: ControlResult) -> dict:
     return out
 
 
-def run_case(sa: SemiActiveRotor, case: dict, log) -> ControlResult:
-    m = case["method"]
+def run_case(sa: SemiActiveRotor, case: Case, log) -> ControlResult:
+    m = case.method
     if m in ("ocp", "ocp_free"):
         seed, t_seed, solves = None, 0.0, 0
-        if case["seed_with"] == "tmatrix_scaled" and not sa.free_form:
-            tm = sa.tmatrix(delta=case["delta"], scaled=True)
+        if case.seed_with == "tmatrix_scaled" and not sa.free_form:
+            tm = sa.tmatrix(delta=case.delta, scaled=True)
             seed, t_seed, solves = tm.inputs, tm.wall_time_s, tm.response_solves
         r = sa.solve_ocp(seed=seed)
         # the case's cost includes the T-matrix start it used
@@ -168,58 +141,106 @@ def run_case(sa: SemiActiveRotor, case: dict, log) -> ControlResult:
         r.info["seed_time_s"] = t_seed
         return r
     if m in ("tmatrix", "tmatrix_scaled"):
-        return sa.tmatrix(delta=case["delta"], iterations=case["iterations"], scaled=m == "tmatrix_scaled")
+        return sa.tmatrix(delta=case.delta, iterations=case.iterations, scaled=m == "tmatrix_scaled")
     if m == "ga":
-        return sa.nongradient(population=case["population"], generations=case["generations"], seed=case["seed"],
-                              bound=case["search_bound"], progress=lambda msg: log("      " + msg))
+        return sa.nongradient(population=case.population, generations=case.generations, seed=case.seed,
+                              bound=case.search_bound, progress=lambda msg: log("      " + msg))
     # fixed inputs (sensitivity)
     t0 = time.perf_counter()
-    dev = next(iter(case["spec"]))
-    inputs = {dev: from_seed_form(case["amplitudes"], case["phases"])}
+    dev = next(iter(case.spec))
+    inputs = {dev: from_seed_form(case.amplitudes, case.phases)}
     res = sa.evaluate(inputs)
     return sa.control_result("fixed", inputs, res, 1, time.perf_counter() - t0)
 
 
-def case_record(sa: SemiActiveRotor, case: dict, r: ControlResult) -> dict:
-    res = r.result
+def _extreme(sa: SemiActiveRotor, inputs: dict, which) -> dict:
+    """min/max over a dense ψ grid of P(ψ)/P̄ = 1 + m(ψ) per device."""
+    psi = 2 * np.pi * np.arange(20000) / 20000
+    return {c.name: float(which(1.0 + c.evaluate(inputs[c.name], psi, 2 * np.pi))) for c in sa.cr.controls}
+
+
+def case_record(sa: SemiActiveRotor, case: Case, r: ControlResult, wall: float | None = None) -> CaseRecord:
+    """The :class:`~.record.CaseRecord` of a finished case (``wall``: the whole case's time)."""
+    res, base = r.result, sa.baseline()
     kinds = {i.kind for i in sa.inputs}
-    limit = case["limit"] if "damping" in kinds else None
-    rec = dict(method=r.method, Jz=r.Jz, Ju=r.Ju, J=r.J, hub_4p_percent=res.hub_np_percent(),
-               inputs=sa.inputs_report(r.inputs), limit=limit, Wu=case["Wu"],
-               device_limits=[dict(device=i.device, kind=i.kind, m_min=i.lower, m_max=i.upper) for i in sa.inputs],
-               coefficients={k: np.asarray(v).tolist() for k, v in r.inputs.items()},
-               solver=dict(status=res.solution.stats.status, iterations=r.info.get("iterations", res.extra.get("iterations"))),
-               wall_time_s=r.wall_time_s, response_solves=r.response_solves,
-               trim={k: v for k, v in res.trim.items() if k.endswith("_deg")},
-               baseline_hub_4p_percent=sa.baseline().hub_np_percent())
+    stiff = next((i for i in sa.inputs if i.kind != "damping"), None)
+    floor = None if case.unconstrained or stiff is None else stiff.lower + 1.0
+    cap = None if case.unconstrained or stiff is None else stiff.upper
+    rec = CaseRecord(
+        name=case.name, kind="semi_active", method=r.method, Jz=r.Jz, Ju=r.Ju, J=r.J,
+        n_blades=sa.cr.N, harmonic=sa.cr.N,
+        hub_4p_percent=res.hub_np_percent(), baseline_hub_4p_percent=base.hub_np_percent(),
+        hub_4p_amp=res.hub_np_amplitude().tolist(), baseline_hub_4p_amp=base.hub_np_amplitude().tolist(),
+        Fz0=res.Fz0, Mz0=res.Mz0, baseline_Fz0=base.Fz0, baseline_Mz0=base.Mz0,
+        root_amp=harmonic_amplitudes(res.root_harmonics, 5).tolist(),
+        baseline_root_amp=harmonic_amplitudes(base.root_harmonics, 5).tolist(),
+        spec=case.spec, inputs=sa.inputs_report(r.inputs),
+        coefficients={k: np.asarray(v).tolist() for k, v in r.inputs.items()},
+        limit=case.limit if "damping" in kinds else None, Wu=case.Wu,
+        device_limits=[dict(device=i.device, kind=i.kind, m_min=i.lower, m_max=i.upper) for i in sa.inputs],
+        stiffness_floor=floor if floor is None or np.isfinite(floor) else None,
+        stiffness_cap=cap if cap is None or np.isfinite(cap) else None,
+        min_property_fraction=_extreme(sa, r.inputs, min), max_property_fraction=_extreme(sa, r.inputs, max),
+        peak_violation=sa.peak_violation(r.inputs),
+        solver=dict(status=res.solution.stats.status, iterations=r.info.get("iterations", res.extra.get("iterations"))),
+        wall_time_s=r.wall_time_s, case_wall_time_s=r.wall_time_s if wall is None else wall,
+        response_solves=r.response_solves, trim={k: v for k, v in res.trim.items() if k.endswith("_deg")})
     if "scale" in r.info:
-        rec["scale"] = r.info["scale"]
-        rec["unscaled_inputs"] = sa.inputs_report(r.info["unscaled"])
+        rec.scale = r.info["scale"]
+        rec.unscaled_inputs = sa.inputs_report(r.info["unscaled"])
     return rec
 
 
-def run(problem: Table, out: Path, log) -> dict:
-    cfg = read_problem(problem)
-    out.mkdir(parents=True, exist_ok=True)
-    rotors: dict = {}
-    cases = {}
-    for i, case in enumerate(cfg["cases"], 1):
-        key = rotor_key(case)
-        if key not in rotors:
-            rotors[key] = make_rotor(cfg, case)
-        sa = rotors[key]
+class SemiActiveAdapter:
+    """The model adapter of ``kind = "semi_active"`` (see :mod:`periodic_ocp.studies.runner`)."""
+
+    kind = "semi_active"
+
+    @staticmethod
+    def group_key(problem, case: Case) -> tuple:
+        return rotor_key(case)
+
+    @staticmethod
+    def build(problem, case: Case) -> SemiActiveRotor:
+        sa = make_rotor(problem.config, case)
+        sa.baseline()
+        return sa
+
+    @staticmethod
+    def run(sa: SemiActiveRotor, problem, case: Case, log) -> CaseRecord:
+        t0 = time.perf_counter()
         r = run_case(sa, case, log)
-        rec = case_record(sa, case, r)
-        if case["verify"]:
-            rec["verification"] = verify(sa, r)
-            if not rec["verification"]["verified"]:
-                log(f"    WARNING: {case['name']} failed its independent verification: {rec['verification']}")
-        cases[case["name"]] = rec
-        lim = "; ".join(f"{i.device} m ∈ [{i.lower:g}, {i.upper:g}]" for i in sa.inputs)
-        log(f"[{i}/{len(cfg['cases'])}] {case['name']}: {r.method}, {lim}: Jz = {r.Jz:.2f}, Ju = {r.Ju:.2f} "
-            f"({r.wall_time_s:.1f} s, {r.response_solves} response solves)")
-    summary = dict(title=cfg["title"], mu=cfg["mu"], limits=cfg["limits"], cases=cases,
-                   model=dict(mode_set=cfg["model"]["mode_set"], inflow=cfg["model"]["inflow"].name,
-                              grid=dict(n_elements=cfg["grid"].n_elements, degree=cfg["grid"].degree)),
-                   inflow_note="Drees inflow (the seed's Ch. 7-8 results use free-wake inflow)")
-    return summary
+        rec = case_record(sa, case, r, time.perf_counter() - t0)
+        if case.verify:
+            rec.verification = verify(sa, r)
+            if not rec.verification["verified"]:
+                log(f"    WARNING: {case.name} failed its independent verification: {rec.verification}")
+        return rec
+
+    @staticmethod
+    def progress(rec: CaseRecord) -> str:
+        lim = "; ".join(f"{d['device']} m ∈ [{d['m_min']:g}, {d['m_max']:g}]" for d in rec.device_limits)
+        return (f"{rec.method}, {lim}: Jz = {rec.Jz:.2f}, Ju = {rec.Ju:.2f} ({rec.wall_time_s:.1f} s, "
+                f"{rec.response_solves} response solves)")
+
+
+ADAPTER = SemiActiveAdapter()
+
+
+def run(problem: Table, out: Path, log) -> dict:
+    """``periodic-ocp run`` of a semi-active problem: every case through :func:`~.runner.run_cases`
+    (records in ``out/cases/*.json`` and ``out/records.csv``)."""
+    from .problem import RotorProblem
+    from .record import write_csv
+    from .runner import run_cases
+
+    rp = problem if isinstance(problem, RotorProblem) else RotorProblem.from_dict(problem.to_dict(), problem.source)
+    cfg = rp.config
+    out.mkdir(parents=True, exist_ok=True)
+    records = run_cases(rp, out=out, log=log, errors="raise")
+    write_csv(records, out / "records.csv")
+    return dict(title=cfg["title"], mu=cfg["mu"], limits=cfg["limits"],
+                cases={k: r.to_dict() for k, r in records.items()},
+                model=dict(mode_set=cfg["model"]["mode_set"], inflow=cfg["model"]["inflow"].name,
+                           grid=dict(n_elements=cfg["grid"].n_elements, degree=cfg["grid"].degree)),
+                inflow_note="Drees inflow (the seed's Ch. 7-8 results use free-wake inflow)")
