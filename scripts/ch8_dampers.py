@@ -60,28 +60,26 @@ SWEEPS = {"alpha_deg": [0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0],        # Fig. 8
           "size": [0.7, 0.85, 1.0, 1.25, 1.5]}                             # Fig. 8.10: 70-150 %
 MUS = [0.30, 0.325, 0.35, 0.375]                                            # Fig. 8.16
 FIG = {"alpha_deg": "Fig. 8.7", "offset_chords": "Fig. 8.8", "radius": "Fig. 8.9", "size": "Fig. 8.10"}
-_OPTS: dict = {}
 
 
-# -- models (one per process, cached) -----------------------------------------------------------
+# -- models (built from the point's own fields, cached per process: spawn-safe) ---------------------
 @lru_cache(maxsize=1)
-def _cfg():
-    return load_config(_OPTS["problem"], _OPTS["elements"], _OPTS["modes"])
+def _problem(problem: str, elements, modes):
+    return load_config(problem, elements, modes)
 
 
-_ROTORS: dict = {}
+@lru_cache(maxsize=2)
+def _table_rotor(problem: str, elements, modes, config: str):
+    return rotor(_problem(problem, elements, modes), case("ocp", CONFIGS[config], 0.8))
 
 
-def _table_rotor(config: str):
-    if config not in _ROTORS:
-        _ROTORS[config] = rotor(_cfg(), case("ocp", CONFIGS[config], 0.8))
-    return _ROTORS[config]
+def _model(point: dict):
+    return point["problem"], point.get("elements") or None, point.get("modes") or None
 
 
-@lru_cache(maxsize=1)
-def _nominal_amp():
+def _nominal_amp(point: dict):
     """4/rev hub-load amplitudes of the uncontrolled nominal rotor (the sweeps' Jz = 100)."""
-    return _table_rotor("flap_lag").baseline_amp
+    return _table_rotor(*_model(point), "flap_lag").baseline_amp
 
 
 def _inputs_text(report: list) -> str:
@@ -96,14 +94,14 @@ def _history(sa, res, n=180) -> dict:
 
 # -- part 1: the method comparison and load tables -------------------------------------------------
 def evaluate_method(point: dict) -> dict:
-    sa = _table_rotor(point["config"])
+    sa = _table_rotor(*_model(point), point["config"])
     m = point["method"]
     if m == "baseline":
         res, t, solves, inputs, extra = sa.baseline(), 0.0, 1, sa.zero(), {}
         Jz = sa.Jz(res)
         it = res.extra.get("iterations", "")
     else:
-        c = case(m, CONFIGS[point["config"]], 0.8, generations=_OPTS["generations"], population=20)
+        c = case(m, CONFIGS[point["config"]], 0.8, generations=max(1, int(point["generations"])), population=20)
         r = run_case(sa, c, lambda s: print(s, flush=True))
         res, t, solves, inputs, Jz = r.result, r.wall_time_s, r.response_solves, r.inputs, r.Jz
         it = r.info.get("iterations", "")
@@ -121,13 +119,13 @@ def evaluate_method(point: dict) -> dict:
 # -- part 2 and 3: sweeps ---------------------------------------------------------------------------
 def evaluate_sweep(point: dict) -> dict:
     """Uncontrolled and optimal Jz (normalised by the nominal rotor) of one variant."""
-    cfg, p, v = _cfg(), point["parameter"], point["value"]
+    nominal, p, v = _problem(*_model(point)), point["parameter"], point["value"]
     spec = LAG if p != "mu" else FLAP_LAG
-    var = with_mu(cfg, v) if p == "mu" else with_damper(cfg, "lag_damper", **{p: v})
+    var = with_mu(nominal, v) if p == "mu" else with_damper(nominal, "lag_damper", **{p: v})
     t0 = time.perf_counter()
     sa = rotor(var, case("ocp", spec, 0.8))
     oc = sa.solve_ocp()
-    ref = _nominal_amp()
+    ref = _nominal_amp(point)
     jz = lambda res: float(np.sum(jz_vector(res.hub_np, ref) ** 2))  # noqa: E731
     zeta = damping_of(var)
     return dict(Jz_uncontrolled=jz(sa.baseline()), Jz_optimal=jz(oc.result), Jz_own=oc.Jz,
@@ -145,7 +143,7 @@ def _pair(ours, seed, fmt="{:+.0f}"):
     return f"{fmt.format(ours)} ({fmt.format(seed)})" if seed is not None else fmt.format(ours)
 
 
-def tables_report(rows: list, caption: str, out: Path) -> list:
+def tables_report(rows: list, caption: str, out: Path, generations: int, force_unit_lb: float) -> list:
     by = {(r["config"], r["method"]): r for r in rows}
     text = []
     base = by.get(("flap_lag", "baseline")) or by.get(("lag", "baseline"))
@@ -174,7 +172,7 @@ def tables_report(rows: list, caption: str, out: Path) -> list:
         s = SEED[config]
         body = []
         for m, label in (("ocp", "OCP (joint trim + response + modulation)"), ("tmatrix_scaled", "T-matrix, scaled to ±80 %"),
-                         ("ga", f"non-gradient (DE), {_OPTS['generations']} generations")):
+                         ("ga", f"non-gradient (DE), {generations} generations")):
             r = by.get((config, m))
             if not r or not isinstance(r.get("Jz"), float):
                 body.append([label, "error: " + str((r or {}).get("error", "not run")), "", "", "", "", ""])
@@ -206,11 +204,11 @@ def tables_report(rows: list, caption: str, out: Path) -> list:
                 text += [f"**Table {t}: change in harmonics, % of baseline — ours (seed)**", "",
                          md_table(["", "1/rev", "2/rev", "3/rev", "4/rev", "5/rev"], rows_), ""]
             text += [f"![{config}](ch8_{config}.png)", ""]
-            method_figure(by, config, out / f"ch8_{config}.png", caption)
+            method_figure(by, config, out / f"ch8_{config}.png", caption, force_unit_lb)
     return text
 
 
-def method_figure(by, config, path, caption):
+def method_figure(by, config, path, caption, force_unit_lb: float):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -218,7 +216,7 @@ def method_figure(by, config, path, caption):
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     oc, b = by[(config, "ocp")], by[(config, "baseline")]
     h, h0 = json.loads(oc["history_json"]), json.loads(b["history_json"])
-    unit = _cfg()["rotor"].force_unit_lb            # m0Ω²R² in lb
+    unit = force_unit_lb            # m0Ω²R² in lb
     fl = "Figs. 8.1" if config == "lag" else "Fig. 8.11"
     for name, d in h.items():
         psi = np.linspace(0, 360, len(d["m"]), endpoint=False)
@@ -340,12 +338,12 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "results" / "ch8_dampers"))
     args = ap.parse_args(argv)
     gens = args.generations or (50 if args.full else 5)
-    _OPTS.update(problem=args.problem, elements=args.elements, modes=args.modes, generations=gens)
-    cfg = _cfg()
+    problem = _problem(args.problem, args.elements, args.modes)
+    cfg = problem.config
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     g, modes = cfg["grid"], cfg["model"]["mode_set"]
-    tag = dict(elements=g.n_elements, modes=modes)
+    tag = dict(problem=args.problem, elements=g.n_elements, modes=modes)
     caption = (f"Ours: nominal μ = {cfg['mu']}, {modes}, {g.n_elements} Legendre elements, Drees inflow "
                f"(the seed's Ch. 8: free wake)")
     t0 = time.perf_counter()
@@ -354,7 +352,7 @@ def main(argv=None) -> int:
         pts = [dict(config=c, method=m, **tag, generations=gens if m == "ga" else 0)
                for c in CONFIGS for m in ("baseline", "ocp", "tmatrix_scaled", "ga")]
         rows = run_sweep(pts, evaluate_method, out / "methods.csv", workers=args.workers)
-        text += tables_report(rows, caption, out)
+        text += tables_report(rows, caption, out, gens, cfg["rotor"].force_unit_lb)
     if "sweeps" in args.only:
         pts = [dict(parameter=p, value=v, **tag) for p, vals in SWEEPS.items() for v in vals]
         rows = run_sweep(pts, evaluate_sweep, out / "sweeps.csv", workers=args.workers)

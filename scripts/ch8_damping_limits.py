@@ -4,9 +4,10 @@ constraint vs the unconstrained optimum, as the limit L on C(ψ) ∈ [(1 − L) 
 
 Cases come from ``problems/ch8_damping_limits.toml`` (one per method and limit).  Each OCP answer is
 verified (re-solve with its inputs fixed, scipy time-marching shooting, limit on a dense grid).
-Resumable: rows already in ``limits.csv`` are kept (the grid and mode set are part of each row's key).
+Resumable: finished cases are kept in ``cases/*.json`` with the fingerprint of the problem (grid and mode
+set included) and are re-run only when it changes.
 
-Writes ``results/ch8_damping_limits/``: ``limits.csv``, ``limits.md`` (table), ``jz_vs_limit.png``.
+Writes ``results/ch8_damping_limits/``: ``cases/*.json``, ``limits.md`` (table), ``jz_vs_limit.png``.
 Run (development: ``--elements 24 --modes 2F/2L/2T``)::
 
     OMP_NUM_THREADS=1 python scripts/ch8_damping_limits.py [--workers 2]
@@ -16,35 +17,16 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from functools import lru_cache
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-import numpy as np  # noqa: E402
-
 from periodic_ocp.studies.dampers import load_config, md_table  # noqa: E402
-from periodic_ocp.studies.semi_active import make_rotor, run_case, verify  # noqa: E402
-from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
+from periodic_ocp.studies.runner import run_cases  # noqa: E402
 
 SEED = dict(limit=0.8, Jz=52.87)      # Table 8.8 (free wake; its optimum reaches 64 %/60 %, inside ±80 %)
-_OPTS: dict = {}
-
-
-@lru_cache(maxsize=1)
-def _cfg(problem: str, elements, modes):
-    return load_config(problem, elements, modes)
-
-
-_ROTORS: dict = {}
-
-
-def _rotor(cfg, c):
-    key = (c["limit"], c["method"] == "ocp_free")
-    if key not in _ROTORS:
-        _ROTORS[key] = make_rotor(cfg, c)
-    return _ROTORS[key]
 
 
 def inputs_text(report: list) -> str:
@@ -53,25 +35,18 @@ def inputs_text(report: list) -> str:
                      f"{r['phase_deg']:.0f}°" for r in report)
 
 
-def evaluate(point: dict) -> dict:
-    """Run one case of the problem file and return its row."""
-    cfg = _cfg(_OPTS["problem"], _OPTS["elements"], _OPTS["modes"])
-    c = next(x for x in cfg["cases"] if x["name"] == point["case"])
-    sa = _rotor(cfg, c)
-    sa.baseline()
-    r = run_case(sa, c, print)
-    psi = 2 * np.pi * np.arange(8192) / 8192
-    peak = max(float(np.max(np.abs(ctl.evaluate(r.inputs[ctl.name], psi, 2 * np.pi)))) for ctl in sa.cr.controls)
-    row = dict(Jz=r.Jz, Ju=r.Ju, wall_s=r.wall_time_s, response_solves=r.response_solves,
-               iterations=r.info.get("iterations", ""), peak_modulation=peak,
-               limit_violation=sa.peak_violation(r.inputs), inputs=inputs_text(sa.inputs_report(r.inputs)))
-    # every row has the same keys (the CSV header is the first row's)
-    row.update(resolve_rel_diff=float("nan"), shooting_rel_diff=float("nan"), verified="")
-    if c["verify"]:
-        v = verify(sa, r)
-        row.update(resolve_rel_diff=v["resolve_rel_diff"], shooting_rel_diff=v.get("shooting_rel_diff", float("nan")),
-                   verified=str(v["verified"]))
-    return row
+def row_of(case, rec) -> dict:
+    """The table row of one case's record."""
+    row = dict(case=case.name, method=case.method, limit_percent=-1 if case.limit is None else round(100 * case.limit))
+    if not rec.ok:
+        return dict(row, error=rec.error)
+    peak = max(max(abs(v - 1.0) for v in rec.max_property_fraction.values()),
+               max(abs(1.0 - v) for v in rec.min_property_fraction.values()))
+    v = rec.verification or {}
+    return dict(row, Jz=rec.Jz, Ju=rec.Ju, wall_s=rec.wall_time_s, response_solves=rec.response_solves,
+                iterations=rec.solver.get("iterations") or 0, peak_modulation=peak, limit_violation=rec.peak_violation,
+                inputs=inputs_text(rec.inputs), resolve_rel_diff=v.get("resolve_rel_diff", float("nan")),
+                shooting_rel_diff=v.get("shooting_rel_diff", float("nan")), verified=str(v.get("verified", "")))
 
 
 def figure(rows: list, path: Path, caption: str):
@@ -113,15 +88,19 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--out", default=str(ROOT / "results" / "ch8_damping_limits"))
     args = ap.parse_args(argv)
-    _OPTS.update(problem=args.problem, elements=args.elements, modes=args.modes)
-    cfg = _cfg(args.problem, args.elements, args.modes)
+    problem = load_config(args.problem, args.elements, args.modes)
+    cfg = problem.config
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     grid, modes = cfg["grid"], cfg["model"]["mode_set"]
-    points = [dict(case=c["name"], method=c["method"], limit_percent=-1 if c["limit"] is None else round(100 * c["limit"]),
-                   elements=grid.n_elements, modes=modes) for c in cfg["cases"]]
     t0 = time.perf_counter()
-    rows = run_sweep(points, evaluate, out / "limits.csv", workers=args.workers)
+    pool = ProcessPoolExecutor(args.workers) if args.workers > 1 else None
+    try:
+        records = run_cases(problem, out=out, executor=pool)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    rows = [row_of(c, records[c.name]) for c in problem.cases]
     caption = (f"Ch. 8 flap + lag dampers 2,3/rev, μ = {cfg['mu']}, {modes}, {grid.n_elements} elements, "
                "Drees inflow (seed: free wake), Wu = 0")
     figure(rows, out / "jz_vs_limit.png", caption)

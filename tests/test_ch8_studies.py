@@ -17,15 +17,15 @@ LIMITS = ROOT / "problems" / "ch8_damping_limits.toml"
 
 
 def test_damping_limit_problem_has_one_case_per_method_and_limit():
-    cfg = load_config(LIMITS)
-    cases = {(c["method"], c["limit"]) for c in cfg["cases"]}
+    cfg = load_config(LIMITS).config
+    cases = {(c.method, c.limit) for c in cfg["cases"]}
     assert len(cases) == len(cfg["cases"])
-    limits = sorted({c["limit"] for c in cfg["cases"] if c["limit"] is not None})
+    limits = sorted({c.limit for c in cfg["cases"] if c.limit is not None})
     assert limits[0] == pytest.approx(0.2) and limits[-1] == pytest.approx(1.0) and len(limits) >= 4
     for L in limits:
         assert {("ocp", L), ("tmatrix_scaled", L)} <= cases
     assert ("ocp", None) in cases                       # the unconstrained optimum
-    assert all(c["spec"] == FLAP_LAG for c in cfg["cases"])
+    assert all(c.spec == FLAP_LAG for c in cfg["cases"])
     assert cfg["mu"] == pytest.approx(0.35) and cfg["model"]["mode_set"] == "4F/4L/2T"
 
 
@@ -41,19 +41,20 @@ def test_seed_tables_file_is_complete():
 
 
 def test_damper_variants():
-    cfg = load_config(ROOT / "problems" / "ch8_dampers.toml")
+    prob = load_config(ROOT / "problems" / "ch8_dampers.toml")
+    cfg = prob.config
     lag = next(d for d in cfg["devices"] if d.name == "lag_damper")
-    v = with_damper(cfg, "lag_damper", alpha_deg=5.0, offset_chords=0.5, size=1.5)
+    v = with_damper(prob, "lag_damper", alpha_deg=5.0, offset_chords=0.5, size=1.5).config
     new = next(d for d in v["devices"] if d.name == "lag_damper")
     assert new.alpha == pytest.approx(math.radians(5.0)) and new.offset == pytest.approx(0.5 * cfg["blade"].chord)
     assert new.damping == pytest.approx(1.5 * lag.damping)
-    assert next(d for d in cfg["devices"] if d.name == "lag_damper") is lag      # the original untouched
+    assert next(d for d in prob.config["devices"] if d.name == "lag_damper") == lag   # the original untouched
     # damper size: the first-lag modal damping ratio scales with C̄ (Table 8.1: 11 % at nominal)
-    z0, z1 = damping_of(cfg)["lag"], damping_of(with_damper(cfg, "lag_damper", size=1.5))["lag"]
+    z0, z1 = damping_of(prob)["lag"], damping_of(with_damper(prob, "lag_damper", size=1.5))["lag"]
     assert z0 == pytest.approx(0.11, rel=1e-6) and z1 / z0 == pytest.approx(1.5, rel=1e-3)
     # attachment station: a node is inserted there for the lag damper; the flap damper stays at 0.2R
     for L in (0.15, 0.25):
-        r = with_damper(cfg, "lag_damper", radius=L)
+        r = with_damper(prob, "lag_damper", radius=L).config
         nodes = r["blade"].props.nodes
         d = {x.name: x for x in r["devices"]}
         assert nodes[d["lag_damper"].node] == pytest.approx(L) and nodes[d["flap_damper"].node] == pytest.approx(0.2)
@@ -63,11 +64,14 @@ def test_damper_variants():
         f0 = rotating_modes(*_MK(cfg), cfg["blade"].fem.dofmap).select("2F/2L/2T").frequencies
         f1 = rotating_modes(*_MK(r), r["blade"].fem.dofmap).select("2F/2L/2T").frequencies
         np.testing.assert_allclose(f1, f0, rtol=2e-3)
-    assert with_damper(cfg, "lag_damper", radius=0.2)["blade"] is cfg["blade"]
+        # the other damper keeps its nominal C̄ (sizing pinned, not redone on the new mesh)
+        assert d["flap_damper"].damping == next(x for x in cfg["devices"] if x.name == "flap_damper").damping
+    same = with_damper(prob, "lag_damper", radius=0.2).config
+    np.testing.assert_array_equal(same["blade"].props.nodes, cfg["blade"].props.nodes)
     with pytest.raises(ValueError, match="inside the blade"):
-        with_damper(cfg, "lag_damper", radius=1.2)
+        with_damper(prob, "lag_damper", radius=1.2)
     with pytest.raises(ValueError, match="no damper"):
-        with_damper(cfg, "nothing", size=1.0)
+        with_damper(prob, "nothing", size=1.0)
 
 
 def _MK(cfg):
