@@ -30,9 +30,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from periodic_ocp.config import load_problem  # noqa: E402
-from periodic_ocp.core import CollocationGrid  # noqa: E402
-from periodic_ocp.studies.semi_active import make_rotor, read_problem  # noqa: E402
+from periodic_ocp.studies.problem import RotorProblem  # noqa: E402
+from periodic_ocp.studies.semi_active import make_rotor  # noqa: E402
 
 SEED_JZ = 52.87          # Table 8.8 (free wake)
 
@@ -76,11 +75,8 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
-    cfg = read_problem(load_problem(args.problem))
-    if args.elements:
-        g = cfg["grid"]
-        cfg["grid"] = CollocationGrid(args.elements, g.degree, g.scheme)
-    case = next(c for c in cfg["cases"] if c["method"] == "ocp")
+    cfg = RotorProblem.load(args.problem, {"grid.n_elements": args.elements} if args.elements else None).config
+    case = next(c for c in cfg["cases"] if c.method == "ocp")
     t0 = time.perf_counter()
     sa = make_rotor(cfg, case)
     t_setup = time.perf_counter() - t0
@@ -89,7 +85,7 @@ def main(argv=None) -> int:
     t_base = time.perf_counter() - t0
     grid = cfg["grid"]
     print(f"Ch. 8 flap+lag dampers, {cfg['model']['mode_set']}, {grid.n_elements} elements x {grid.degree}, "
-          f"mu = {cfg['mu']}, limit ±{100 * case['limit']:.0f} %; setup {t_setup:.1f} s, baseline trim {t_base:.1f} s",
+          f"mu = {cfg['mu']}, limit ±{100 * case.limit:.0f} %; setup {t_setup:.1f} s, baseline trim {t_base:.1f} s",
           flush=True)
 
     rows = []
@@ -123,7 +119,7 @@ def main(argv=None) -> int:
 
     for scaled in (True, False):
         t0 = time.perf_counter()
-        tm = sa.tmatrix(delta=case["delta"], scaled=scaled)
+        tm = sa.tmatrix(delta=case.delta, scaled=scaled)
         wall = time.perf_counter() - t0
         rows.append(dict(method=tm.method, Jz=tm.Jz, Ju=tm.Ju, wall_s=wall, iterations=None,
                          response_solves=tm.response_solves, violation=sa.peak_violation(tm.inputs)))
@@ -161,7 +157,7 @@ def write(out: Path, cfg, case, grid, rows, times, timing, args):
     load = os.getloadavg()[0]
     lines = [f"# OCP vs T-matrix vs non-gradient search: Ch. 8 flap + lag dampers (seed Table 8.8)", "",
              f"{cfg['model']['mode_set']} (10 modes), trim re-solved, Drees inflow (seed: free wake), "
-             f"2,3/rev flap and lag damping within ±{100 * case['limit']:.0f} % (§2.3.1), μ = {cfg['mu']}; "
+             f"2,3/rev flap and lag damping within ±{100 * case.limit:.0f} % (§2.3.1), μ = {cfg['mu']}; "
              f"{grid.n_elements} Legendre elements of degree {grid.degree}; OMP_NUM_THREADS="
              f"{os.environ.get('OMP_NUM_THREADS', 'unset')}, 2 shared cores (load average {load:.1f} at the end).  Seed Table 8.8: Jz = {SEED_JZ} "
              "(free wake).", "",

@@ -29,6 +29,7 @@ import json
 import sys
 import textwrap
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +46,8 @@ from periodic_ocp.rotor.semi_active import from_seed_form  # noqa: E402
 from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, contour_point, control_sweep_point,  # noqa: E402
                                                  fixed_input_rotor, load_config, multistart_point,
                                                  response_record, root_amplitudes, wrap_phase)
-from periodic_ocp.studies.semi_active import case_record, make_rotor, run_case, verify  # noqa: E402
+from periodic_ocp.studies.problem import RotorProblem  # noqa: E402
+from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
 from periodic_ocp.studies.sweep import read_rows, run_sweep  # noqa: E402
 
 HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
@@ -125,49 +127,21 @@ def log(msg):
 
 
 # -- the problem-file cases -----------------------------------------------------------------------
-def rotor_key(case):
-    return (tuple((k, tuple(v)) for k, v in case["spec"].items()), case["limit"], case["unconstrained"], case["Wu"],
-            case["method"] == "ocp_free", case["free_harmonics"])
-
-
-def run_cases(cfg, out: Path, n_elements: int, generations: int | None) -> dict:
-    """Every case of the problem file (cached in ``out/cases/NAME.json`` for this grid/generations)."""
-    (out / "cases").mkdir(parents=True, exist_ok=True)
-    rotors, recs = {}, {}
-    for i, case in enumerate(cfg["cases"], 1):
-        if generations and case["method"] == "ga":
-            case = dict(case, generations=generations)
-        path = out / "cases" / f"{case['name']}.json"
-        stamp = dict(n_elements=cfg["grid"].n_elements, generations=case["generations"] if case["method"] == "ga" else None)
-        if path.exists():
-            rec = json.loads(path.read_text())
-            if rec.get("stamp") == stamp:
-                recs[case["name"]] = rec
-                log(f"[{i}/{len(cfg['cases'])}] {case['name']}: done before (Jz = {rec['Jz']:.2f})")
-                continue
-        key = rotor_key(case)
-        if key not in rotors:
-            rotors[key] = make_rotor(cfg, case)
-        sa = rotors[key]
-        log(f"[{i}/{len(cfg['cases'])}] {case['name']}: {case['method']} {case['spec']} Wu = {case['Wu']} ...")
-        r = run_case(sa, case, log)
-        rec = case_record(sa, case, r)
-        rec["stamp"] = stamp
-        rec["hub_4p_pct_baseline"] = {k: 100.0 * v / rec["baseline_hub_4p_percent"][k]
-                                      for k, v in rec["hub_4p_percent"].items()}
-        rec["root_amplitudes"] = root_amplitudes(r.result).tolist()
-        rec["baseline_root_amplitudes"] = root_amplitudes(sa.baseline()).tolist()
-        rec["stiffness_limits"] = None if case["unconstrained"] else dict(floor=cfg["limits"]["stiffness_floor"],
-                                                                         cap=cfg["limits"]["stiffness_cap"])
-        rec["peak_violation"] = sa.peak_violation(r.inputs) if not case["unconstrained"] else None
-        rec["ocp_iterations"] = r.info.get("iterations")
-        if case["verify"]:
-            rec["verification"] = verify(sa, r)
-        path.write_text(json.dumps(rec, indent=1, default=float))
-        recs[case["name"]] = rec
-        log(f"    Jz = {rec['Jz']:.2f}, Ju = {rec['Ju']:.2f} ({rec['wall_time_s']:.1f} s, "
-            f"{rec['response_solves']} response solves)")
-    return recs
+def run_cases(problem: str, out: Path, n_elements: int, generations: int | None, workers: int = 1) -> dict:
+    """Every case of the problem file through the one runner (records in ``out/cases``, fingerprinted:
+    a change of grid or generations re-runs them)."""
+    changes = {"grid.n_elements": n_elements} if n_elements else {}
+    if generations:
+        for c in load_config(problem).cases:
+            if c.method == "ga":
+                changes[f"cases.{c.name}.generations"] = generations
+    rp = RotorProblem.load(problem, changes or None)
+    pool = ProcessPoolExecutor(workers) if workers > 1 else None
+    try:
+        return records_of(rp, out, log=log, executor=pool)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
 
 
 def seed_inputs_on_our_model(problem: str, n_elements: int) -> dict:
@@ -235,7 +209,7 @@ def hub_bars(group, recs, out: Path):
     x = np.arange(6)
     for i, n in enumerate(names):
         r = recs[n]
-        y = [r["hub_4p_pct_baseline"][k] for k in HUB]
+        y = [100.0 * r["hub_4p_percent"][k] / r["baseline_hub_4p_percent"][k] for k in HUB]
         lab = METHOD.get(r["method"], r["method"]) + (" (no limit)" if "unlimited" in n else "") + \
             f": Jz = {r['Jz']:.1f}" + (f", Ju = {r['Ju']:.1f}" if r["Ju"] else "")
         ax.bar(x + (i - (len(names) - 1) / 2) * w, y, w, label=lab)
@@ -378,7 +352,7 @@ def group_tables(group, recs, seeds_on_ours, mrows=()):
         r = recs[n]
         ratio = f"{r['J'] / best_ocp['J']:.2f}" if best_ocp else "—"
         wr = f"{r['wall_time_s'] / best_ocp['wall_time_s']:.1f}" if best_ocp else "—"
-        it = r.get("ocp_iterations") or (r["solver"].get("iterations") if r["method"] == "ocp" else None)
+        it = r["solver"].get("iterations") if r["method"] == "ocp" else None
         pv = r.get("peak_violation")
         lines.append(f"| {label(r, n)} | {r['Jz']:.2f} | {r['Ju']:.2f} | {r['J']:.2f} | {ratio} | {r['wall_time_s']:.1f} | "
                      f"{wr} | {r['response_solves'] if r['method'] != 'ocp' else '— (one NLP)'} | "
@@ -404,7 +378,7 @@ def root_tables(recs):
         r = recs.get(name)
         if not r:
             continue
-        R, R0 = np.array(r["root_amplitudes"]), np.array(r["baseline_root_amplitudes"])
+        R, R0 = np.array(r["root_amp"]), np.array(r["baseline_root_amp"])
         lines += [f"### {title}", "", "| load | 1/rev | 2/rev | 3/rev | 4/rev | 5/rev |", "|---|---|---|---|---|---|"]
         for i, k in enumerate(ROOT_LOADS):
             cells = [f"{seed[k][n]:+.1f} / {100 * (R[i, n] / R0[i, n] - 1):+.1f}" for n in range(5)]
@@ -460,7 +434,7 @@ def main(argv=None):
     cfg = load_config(problem, a.elements or None)
     if "cases" in parts:
         log("[cases] the problem file's cases (OCP, T-matrix, non-gradient)")
-        recs = run_cases(cfg, a.out, a.elements, a.generations or None)
+        recs = run_cases(problem, a.out, a.elements, a.generations or None, a.workers)
     else:
         recs = {p.stem: json.loads(p.read_text()) for p in sorted((a.out / "cases").glob("*.json"))}
     seeds_on_ours = seed_inputs_on_our_model(problem, a.elements)

@@ -25,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 from periodic_ocp.studies.stiffness_driver import (Report, add_arguments, interrupted, prepare,  # noqa: E402
                                                    run_param_sweep, sweep_section)
 from periodic_ocp.studies.stiffness_report import InputSet, root_change_table, set_records  # noqa: E402
-from periodic_ocp.studies.stiffness_study import run_cases  # noqa: E402
+from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
 
 PROBLEM = ROOT / "problems" / "ch6_dual_spring.toml"
 HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
@@ -106,9 +106,9 @@ def main(argv=None):
         ".  Our baseline is in each hub-load table ('ours: baseline')."])
     try:
         cfg = prepare(PROBLEM, a, out / "ch6_dual_spring")
-        only = None if a.only is None else {c["name"] for c in cfg["cases"]
-                                            if any(c["name"].startswith(p + "_") for p in a.only)}
-        records = run_cases(cfg, out / "ch6_dual_spring", only=only, run=not a.no_cases)
+        only = None if a.only is None else {c.name for c in cfg.cases
+                                            if any(c.name.startswith(p + "_") for p in a.only)}
+        records = records_of(cfg, out / "ch6_dual_spring", only=only, run=not a.no_cases)
         report.add_sets(SETS, records, FIGURES, out, CAPTION)
         fl = set_records(SETS[3], records)
         best = min((fl[lab] for lab in ("ocp", "ocp_tm") if lab in fl), key=lambda r: r["J"], default=None)

@@ -33,7 +33,7 @@ from periodic_ocp.studies.stiffness_driver import (Report, add_arguments, interr
                                                    run_param_sweep, sweep_section)
 from periodic_ocp.studies.stiffness_report import (InputSet, root_change_table, seed_jz, set_records,  # noqa: E402
                                                    stiffness_figure)
-from periodic_ocp.studies.stiffness_study import run_cases  # noqa: E402
+from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
 
 PROBLEMS = {"ch7": ROOT / "problems" / "ch7_single_spring.toml",
             "torsion2k": ROOT / "problems" / "ch7_torsion_2k.toml",
@@ -204,9 +204,9 @@ def main(argv=None):
             if key in a.skip:
                 continue
             cfg = prepare(PROBLEMS[key], a, out / PROBLEMS[key].stem)
-            only = None if a.only is None else {c["name"] for c in cfg["cases"]
-                                                if any(c["name"].startswith(p + "_") for p in a.only)}
-            recs = run_cases(cfg, out / PROBLEMS[key].stem, only=only, run=not a.no_cases)
+            only = None if a.only is None else {c.name for c in cfg.cases
+                                                if any(c.name.startswith(p + "_") for p in a.only)}
+            recs = records_of(cfg, out / PROBLEMS[key].stem, only=only, run=not a.no_cases)
             if key == "appI":
                 report.add(["## Appendix I: the Ch. 7 blade with Drees inflow, μ = 0.35, 2F/2L/2T (Tables I.1, I.2)", ""])
             elif key == "ch7":

@@ -30,9 +30,9 @@ def test_problem_files_parse_with_the_three_root_element_devices():
         assert cfg["mu"] == pytest.approx(0.30) and cfg["model"]["mode_set"] == "2F/2L/2T"
         assert cfg["grid"].n_elements == COARSE
     ch4 = load_config(CH4)
-    assert all(c["method"] == "fixed" for c in ch4["cases"]) and len(ch4["cases"]) == 9
+    assert all(c.method == "fixed" for c in ch4["cases"]) and len(ch4["cases"]) == 9
     ch5 = load_config(CH5)
-    assert {c["method"] for c in ch5["cases"]} == {"ocp", "tmatrix_scaled", "ga"}
+    assert {c.method for c in ch5["cases"]} == {"ocp", "tmatrix_scaled", "ga"}
     assert ch5["limits"]["stiffness_floor"] == 0.5 and ch5["limits"]["stiffness_cap"] == 0.5
 
 
@@ -95,7 +95,7 @@ def test_sweep_point_agrees_with_the_problem_file_runner(rotor):
     """The Ch. 4 sweep point (all 15 device harmonics as fixed inputs) and the runner's ``fixed``
     case of problems/ch4_sensitivity.toml (only 2/rev flap) are the same response."""
     cfg = load_config(CH4, COARSE)
-    case = next(c for c in cfg["cases"] if c["name"] == "flap2_240")
+    case = next(c for c in cfg["cases"] if c.name == "flap2_240")
     sa = make_rotor(cfg, case)
     r = run_case(sa, case, lambda m: None)
     pt = sensitivity_point(dict(problem=CH4, n_elements=COARSE, mu=0.30, family="flap", harmonic=2,
@@ -109,7 +109,7 @@ def test_sweep_point_agrees_with_the_problem_file_runner(rotor):
 
 def test_ch5_tiny_case_runs_and_the_ocp_is_not_worse_than_the_tmatrix():
     cfg = load_config(CH5, COARSE)
-    cases = {c["name"]: c for c in cfg["cases"]}
+    cases = {c.name: c for c in cfg["cases"]}
     sa = make_rotor(cfg, cases["f3_ocp"])
     oc = run_case(sa, cases["f3_ocp"], lambda m: None)
     tm = run_case(sa, cases["f3_tmatrix"], lambda m: None)

@@ -6,10 +6,11 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from periodic_ocp.config import ConfigError
+
 from periodic_ocp.studies.stiffness_driver import prepare
 from periodic_ocp.studies.stiffness_report import HUB, seed_jz
-from periodic_ocp.studies.stiffness_study import (load_config, override, problem_dict, root_amplitudes,
-                                                  run_cases)
+from periodic_ocp.studies.stiffness_study import load_config, problem_dict, records_of, root_amplitudes
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 FILES = ["ch6_dual_spring", "ch7_single_spring", "ch7_torsion_2k", "appI_single_spring_drees"]
@@ -21,15 +22,15 @@ SMALL = {"grid.n_elements": 24}  # the flap + lag optimum's time-marching check 
 def _sets(cfg):
     out = {}
     for c in cfg["cases"]:
-        prefix, _, label = next((c["name"][: len(c["name"]) - len(lab) - 1], "_", lab)
-                                for lab in sorted(LABELS, key=len, reverse=True) if c["name"].endswith("_" + lab))
+        prefix, _, label = next((c.name[: len(c.name) - len(lab) - 1], "_", lab)
+                                for lab in sorted(LABELS, key=len, reverse=True) if c.name.endswith("_" + lab))
         out.setdefault(prefix, {})[label] = c
     return out
 
 
 @pytest.mark.parametrize("name", FILES)
 def test_problem_files_parse_and_compare_like_for_like(name):
-    cfg = load_config(PROBLEMS / f"{name}.toml")
+    cfg = load_config(PROBLEMS / f"{name}.toml").config
     assert {d.name for d in cfg["devices"]} == {"flap", "lag", "torsion"}
     assert all(d.kind == "stiffness" for d in cfg["devices"])
     assert cfg["limits"]["stiffness_floor"] == pytest.approx(0.05)
@@ -38,26 +39,32 @@ def test_problem_files_parse_and_compare_like_for_like(name):
     for prefix, cases in sets.items():
         # every method of a set sees the same inputs, weight and limits (the like-for-like comparison)
         assert set(cases) == LABELS, prefix
-        specs = {tuple((k, tuple(v)) for k, v in c["spec"].items()) for c in cases.values()}
-        assert len(specs) == 1 and len({c["Wu"] for c in cases.values()}) == 1, prefix
-        assert not any(c["unconstrained"] for c in cases.values()), prefix
-        assert cases["ocp_tm"]["seed_with"] == "tmatrix_scaled" and cases["tm3"]["iterations"] == 3
-        assert cases["ocp"]["verify"] and cases["ga"]["population"] == 20
+        specs = {c.inputs for c in cases.values()}
+        assert len(specs) == 1 and len({c.Wu for c in cases.values()}) == 1, prefix
+        assert not any(c.unconstrained for c in cases.values()), prefix
+        assert cases["ocp_tm"].seed_with == "tmatrix_scaled" and cases["tm3"].iterations == 3
+        assert cases["ocp"].verify and cases["ga"].population == 20
 
 
 def test_torsion_2k_doubles_only_the_torsion_spring():
-    a = {d.name: d for d in load_config(PROBLEMS / "ch7_single_spring.toml")["devices"]}
-    b = {d.name: d for d in load_config(PROBLEMS / "ch7_torsion_2k.toml")["devices"]}
+    a = {d.name: d for d in load_config(PROBLEMS / "ch7_single_spring.toml").config["devices"]}
+    b = {d.name: d for d in load_config(PROBLEMS / "ch7_torsion_2k.toml").config["devices"]}
     assert b["torsion"].stiffness == pytest.approx(2 * a["torsion"].stiffness, rel=1e-12)
     for k in ("flap", "lag"):
         assert b[k].value == pytest.approx(a[k].value, rel=1e-12)
 
 
-def test_override_and_seed_jz_helpers():
-    d = override({"blade": {"root_element": {"EIy": 0.7}}, "flight": {"mu": 0.3}},
-                 {"blade.root_element.EIy": lambda v: 1.25 * v, "flight.mu": 0.25, "grid.n_elements": 12})
-    assert d["blade"]["root_element"]["EIy"] == pytest.approx(0.875) and d["flight"]["mu"] == 0.25
-    assert d["grid"]["n_elements"] == 12
+def test_with_overrides_revalidates_and_keeps_the_original():
+    p = load_config(PROBLEMS / "ch6_dual_spring.toml")
+    eiy = p.data["blade"]["root_element"]["EIy"]
+    q = p.with_overrides({"blade.root_element.EIy": lambda v: 1.25 * v, "flight.mu": 0.25, "grid.n_elements": 12})
+    assert q.data["blade"]["root_element"]["EIy"] == pytest.approx(1.25 * eiy) and q.config["mu"] == 0.25
+    assert q.config["grid"].n_elements == 12 and p.config["mu"] == pytest.approx(0.30)   # the original untouched
+    assert q.fingerprint != p.fingerprint and q.physics_fingerprint() != p.physics_fingerprint()
+    with pytest.raises(ConfigError, match=r"flight\.mu: must be < 0\.5"):
+        p.with_overrides({"flight.mu": 0.7})
+    with pytest.raises(ConfigError, match=r"grid\.n_elemnts: unknown key"):
+        p.with_overrides({"grid.n_elemnts": 12})
     base = dict(zip(HUB, [2.0, 1.0, 3.0, 4.0, 5.0, 6.0]))
     assert seed_jz(base, base) == pytest.approx(100.0)
     half = {k: v / 2 for k, v in base.items()}
@@ -80,7 +87,7 @@ def test_tiny_flap_lag_ocp_beats_scaled_tmatrix_and_resumes(tmp_path):
     inputs = {"flap": [2, 3], "lag": [2, 3]}
     cfg = load_config(PROBLEMS / "ch6_dual_spring.toml", SMALL, cases={
         "fl_ocp": dict(method="ocp", inputs=inputs), "fl_tm": dict(method="tmatrix_scaled", inputs=inputs)})
-    rec = run_cases(cfg, tmp_path, log=lambda m: None)
+    rec = records_of(cfg, tmp_path, log=lambda m: None)
     oc, tm = rec["fl_ocp"], rec["fl_tm"]
     assert oc["solver"]["status"] == "Solve_Succeeded"
     assert oc["Jz"] <= tm["Jz"], (oc["Jz"], tm["Jz"])
@@ -94,7 +101,7 @@ def test_tiny_flap_lag_ocp_beats_scaled_tmatrix_and_resumes(tmp_path):
         k = [2, 3].index(i["harmonic"])
         assert 100 * np.hypot(c[2 * k], c[2 * k + 1]) == pytest.approx(i["amplitude_percent"])
     # a second run finds the finished cases on disk and solves nothing
-    again = run_cases(cfg, tmp_path, log=lambda m: None)
+    again = records_of(cfg, tmp_path, log=lambda m: None)
     assert again["fl_ocp"]["Jz"] == oc["Jz"] and again["fl_ocp"]["case_wall_time_s"] == oc["case_wall_time_s"]
 
 
@@ -102,11 +109,11 @@ def test_stiffness_floor_holds_on_a_dense_grid_when_active(tmp_path):
     # unpenalised 3,4/rev torsion device: the optimiser drives K(ψ) onto the floor 0.05 K̄
     cfg = load_config(PROBLEMS / "ch6_dual_spring.toml", TINY, cases={
         "tor_ocp": dict(method="ocp", inputs={"torsion": [3, 4]}, verify=False)})
-    rec = run_cases(cfg, tmp_path, log=lambda m: None)["tor_ocp"]
+    rec = records_of(cfg, tmp_path, log=lambda m: None)["tor_ocp"]
     c = np.array(rec["coefficients"]["torsion"])
     psi = 2 * np.pi * np.arange(200_000) / 200_000
     K = 1 + c[0] * np.cos(3 * psi) + c[1] * np.sin(3 * psi) + c[2] * np.cos(4 * psi) + c[3] * np.sin(4 * psi)
-    floor, cap = cfg["limits"]["stiffness_floor"], cfg["limits"]["stiffness_cap"]
+    floor, cap = cfg.config["limits"]["stiffness_floor"], cfg.config["limits"]["stiffness_cap"]
     assert K.min() < floor + 1e-3                # the limit is active: the check below is not vacuous
     assert K.min() >= floor - 1e-9
     assert K.max() <= 1 + cap + 1e-9
@@ -121,10 +128,9 @@ def test_ocp_beats_every_controller_on_the_file_grid(tmp_path, name, prefix):
     data = problem_dict(PROBLEMS / f"{name}.toml")
     changes = {f"cases.{prefix}_ga.generations": 3}
     cfg = load_config(PROBLEMS / f"{name}.toml", changes)
-    cfg["cases"] = [c for c in cfg["cases"] if c["name"].startswith(prefix + "_") and
-                    c["name"][len(prefix) + 1:] in LABELS]
-    assert len(cfg["cases"]) == 5 and data["cases"]
-    rec = run_cases(cfg, tmp_path, log=lambda m: None)
+    only = {c.name for c in cfg.cases if c.name.startswith(prefix + "_") and c.name[len(prefix) + 1:] in LABELS}
+    assert len(only) == 5 and data["cases"]
+    rec = records_of(cfg, tmp_path, only=only, log=lambda m: None)
     J = {k[len(prefix) + 1:]: r["J"] for k, r in rec.items()}
     best = min(J["ocp"], J["ocp_tm"])
     for lab in ("tm", "tm3", "ga"):

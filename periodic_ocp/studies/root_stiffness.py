@@ -26,12 +26,11 @@ import numpy as np
 
 from ..core.fourier import harmonic_amplitudes
 
-from ..config import load_problem
-from ..core import CollocationGrid
 from ..rotor.fem import assemble
 from ..rotor.hub_loads import HUB_COMPONENTS
 from ..rotor.semi_active import SemiActiveRotor, device_inputs, from_seed_form
-from .semi_active import read_problem, rotor_args
+from .problem import RotorProblem
+from .semi_active import rotor_args
 
 __all__ = ["ROOT_LOADS", "FAMILY_DEVICE", "SENSITIVITY_HARMONICS", "load_config", "scaled_blade",
            "ReferencedRotor", "fixed_input_rotor", "single_harmonic_inputs", "root_amplitudes",
@@ -49,15 +48,14 @@ SENSITIVITY_HARMONICS = (1, 2, 3, 4, 5)
 
 # -- configuration ------------------------------------------------------------------------------
 def load_config(problem: str | Path, n_elements: int | None = None, mu: float | None = None) -> dict:
-    """:func:`~.semi_active.read_problem` of a problem file, optionally with another number of grid
-    elements (development runs) or advance ratio."""
-    cfg = read_problem(load_problem(problem))
+    """The validated configuration of a problem file (:class:`~.problem.RotorProblem`), optionally with
+    another number of grid elements (development runs) or advance ratio."""
+    changes = {}
     if n_elements is not None:
-        g = cfg["grid"]
-        cfg["grid"] = CollocationGrid(int(n_elements), g.degree, g.scheme)
+        changes["grid.n_elements"] = int(n_elements)
     if mu is not None:
-        cfg["mu"] = float(mu)
-    return cfg
+        changes["flight.mu"] = float(mu)
+    return RotorProblem.load(problem, changes or None).config
 
 
 def scaled_blade(cfg: dict, family: str, factor: float) -> dict:

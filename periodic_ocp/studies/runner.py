@@ -105,10 +105,11 @@ def _read_done(cdir: Path | None, problem: RotorProblem, case: Case) -> CaseReco
 
 def run_cases(problem: RotorProblem, cases: Iterable[Case] | None = None, *, out: Path | None = None,
               executor: Executor | None = None, log: Callable[[str], None] = print,
-              errors: str = "record") -> dict:
+              errors: str = "record", compute: bool = True) -> dict:
     """Run ``cases`` (default: the problem file's) on ``problem``; return ``{name: CaseRecord}`` in
     case order.  ``out``: resume from and write to ``out/cases``; ``executor``: run the model groups
-    in parallel on it (``None``: in this process, one model per group)."""
+    in parallel on it (``None``: in this process, one model per group); ``compute=False``: only read
+    the finished records (a report from what is on disk)."""
     if errors not in ("record", "raise"):
         raise ValueError(f"errors must be 'record' or 'raise', got {errors!r}")
     cases = list(problem.cases if cases is None else cases)
@@ -131,6 +132,8 @@ def run_cases(problem: RotorProblem, cases: Iterable[Case] | None = None, *, out
     n, done = len(cases), [len(records)]
     if records:
         log(f"{len(records)} of {n} cases already done (resumed from {cdir})")
+    if not compute:
+        return {name: records[name] for name in names if name in records}
 
     def finish(rec: CaseRecord):
         records[rec.name] = rec
