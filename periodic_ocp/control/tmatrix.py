@@ -45,6 +45,7 @@ __all__ = [
     "single_harmonic_peak",
     "grid_peak",
     "tmatrix_control",
+    "scale_to_bounds",
 ]
 
 
@@ -346,6 +347,22 @@ class TMatrixResult:
     n_evaluations: int = 0
     wall_time: float = 0.0
     info: dict = field(default_factory=dict)
+    history: list = field(default_factory=list)
+    status: int = 0
+    message: str = "T-matrix input computed"
+
+    # scipy.optimize.OptimizeResult names
+    @property
+    def x(self) -> np.ndarray:
+        return self.u
+
+    @property
+    def nfev(self) -> int:
+        return self.n_evaluations
+
+    @property
+    def success(self) -> bool:
+        return self.status == 0
 
     @property
     def T(self) -> np.ndarray:
@@ -357,27 +374,84 @@ class TMatrixResult:
 
 
 def tmatrix_control(z_of_u: Callable, u0, delta, W1=1.0, W2=0.0, *, peak: Callable | None = None,
-                    limit: float | None = None, central: bool = False,
-                    verify: bool = True) -> TMatrixResult:
-    """Off-line T-matrix controller: identify (Eq. 9.12), solve Eq. 9.7, scale (Eq. 9.10).
+                    limit: float | None = None, scale: Callable | None = None, iterations: int = 1,
+                    relinearise: bool = True, central: bool = False, verify: bool = True) -> TMatrixResult:
+    """The T-matrix controller on a plant ``z_of_u(u) -> z``: identify (Eq. 9.12 / 3.3), solve Eq. 9.7
+    (3.5), optionally iterate, scale to the limits (Eq. 9.10).  The one implementation used by the
+    isolator, the semi-active rotor and the flap rotor.
 
-    ``peak`` and ``limit`` go together: without them the input is not scaled.
+    ``iterations`` > 1: apply ``u``, then solve Eq. 9.7 again about it (``u = T̄ (z(u) − T u) ``,
+    identifying T again about ``u`` when ``relinearise``).  Limits: ``peak`` with ``limit`` scales by
+    ``limit / peak(u)`` (one-sided, |u(t)| ≤ limit, :func:`scale_to_limit`); ``scale(u) -> (u_scaled,
+    factor)`` any other rule, e.g. :func:`scale_to_bounds` for two-sided bounds on several signals.
+    ``verify``: evaluate the plant once more at the applied input (``z_achieved``).
     """
     t0 = time.perf_counter()
     if (peak is None) != (limit is None):
         raise ValueError("give both peak and limit to scale, or neither")
-    ident = identify_by_perturbation(z_of_u, u0, delta, central=central)
+    if scale is not None and peak is not None:
+        raise ValueError("give either peak/limit or scale, not both")
+    if int(iterations) < 1:
+        raise ValueError(f"iterations must be >= 1, got {iterations}")
+    calls = [0]
+
+    def plant(u):
+        calls[0] += 1
+        return z_of_u(u)
+
+    u = _as_vector(u0, "u0").copy()
+    ident, history = None, []
+    for k in range(int(iterations)):
+        if ident is None or relinearise:
+            ident = identify_by_perturbation(plant, u, delta, central=central)
+        z_now = np.asarray(plant(u), float) if k else ident.z0
+        u = optimal_input(ident.T, z_now, W1, W2, u0=u)
+        history.append(u.copy())
     gain = optimal_gain(ident.T, W1, W2)
-    u_raw = gain @ (ident.z0 - ident.T @ ident.u0)
-    u = u_raw.copy() if limit is None else scale_to_limit(u_raw, peak, limit)
-    nrm = np.linalg.norm(u_raw)
-    scale = float(np.linalg.norm(u) / nrm) if nrm > 0 else 1.0
+    u_raw = u
+    if scale is not None:
+        u, factor = scale(u_raw)
+        factor = float(factor)
+    else:
+        u = u_raw.copy() if limit is None else scale_to_limit(u_raw, peak, limit)
+        nrm = np.linalg.norm(u_raw)
+        factor = float(np.linalg.norm(u) / nrm) if nrm > 0 else 1.0
     z_pred = ident.z0 + ident.T @ (u - ident.u0)
-    n_eval = ident.n_evaluations
     z_ach = None
     if verify:
-        z_ach = np.asarray(z_of_u(u), dtype=float)
-        n_eval += 1
-    return TMatrixResult(u=u, u_unscaled=u_raw, scale=scale, gain=gain, identification=ident,
-                         z_predicted=z_pred, z_achieved=z_ach, n_evaluations=n_eval,
-                         wall_time=time.perf_counter() - t0)
+        z_ach = np.asarray(plant(u), dtype=float)
+    return TMatrixResult(u=u, u_unscaled=u_raw, scale=factor, gain=gain, identification=ident,
+                         z_predicted=z_pred, z_achieved=z_ach, n_evaluations=calls[0],
+                         wall_time=time.perf_counter() - t0, history=history)
+
+
+def scale_to_bounds(u, signals, n_grid: int = 4096, period: float = 2 * np.pi) -> tuple[np.ndarray, float]:
+    """"Scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor so that every signal lies within
+    its one- or two-sided bounds.
+
+    ``signals``: one ``(n_params, evaluate, lower, upper)`` per consecutive block of ``u``, with
+    ``evaluate(coef, t) -> values`` the signal (e.g. m(ψ) of a harmonic modulation) and ``lower`` /
+    ``upper`` its bounds (±inf: none).  The extremes are located on an ``n_grid`` grid and refined by
+    a bounded scalar search, so the scaled input touches its limit without exceeding it.  Returns
+    ``(u_scaled, factor)``.
+    """
+    u = _as_vector(u, "u")
+    s, k0 = 1.0, 0
+    t = period * np.arange(n_grid) / n_grid
+    h = period / n_grid
+    for n_params, evaluate, lower, upper in signals:
+        coef = u[k0:k0 + n_params]
+        k0 += n_params
+        m = evaluate(coef, t)
+        for sign, bound in ((1.0, upper), (-1.0, lower)):
+            if not np.isfinite(bound):
+                continue
+            k = int(np.argmax(sign * m))
+            r = minimize_scalar(lambda x: -sign * evaluate(coef, [x])[0], bounds=(t[k] - h, t[k] + h),
+                                method="bounded", options={"xatol": 1e-12})
+            extreme = sign * max(sign * m[k], -r.fun)  # the signed extreme value of the signal
+            if (sign > 0 and extreme > bound) or (sign < 0 and extreme < bound):
+                s = min(s, bound / extreme)
+    if k0 != u.size:
+        raise ValueError(f"the signals take {k0} coefficients, u has {u.size}")
+    return u * s, s

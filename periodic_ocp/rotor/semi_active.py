@@ -181,31 +181,13 @@ class SemiActiveRotor:
         return max([c.max_violation(inputs[c.name], 2 * np.pi, n_dense) for c in self.cr.controls] + [0.0])
 
     def scale_to_limits(self, u: np.ndarray) -> tuple[np.ndarray, float]:
-        """The seed's "scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor to the limits.
+        """The seed's "scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor to the device
+        limits (:func:`~periodic_ocp.control.tmatrix.scale_to_bounds` on every m_d(ψ))."""
+        from ..control.tmatrix import scale_to_bounds
 
-        The extremes of each modulation are located on a 4096-point grid and refined by a bounded
-        scalar search, so the scaled input touches its limit without exceeding it.
-        """
-        from scipy.optimize import minimize_scalar
-
-        ins = self.split(u)
-        s = 1.0
-        n = 4096
-        psi = 2 * np.pi * np.arange(n) / n
-        for c in self.cr.controls:
-            coef = ins[c.name]
-            m = c.evaluate(coef, psi, 2 * np.pi)
-            for sign, bound in ((1.0, c.upper), (-1.0, c.lower)):
-                if not np.isfinite(bound):
-                    continue
-                k = int(np.argmax(sign * m))
-                r = minimize_scalar(lambda t: -sign * c.evaluate(coef, [t], 2 * np.pi)[0],
-                                    bounds=(psi[k] - 2 * np.pi / n, psi[k] + 2 * np.pi / n), method="bounded",
-                                    options={"xatol": 1e-12})
-                extreme = sign * max(sign * m[k], -r.fun)  # the signed extreme value of m
-                if (sign > 0 and extreme > bound) or (sign < 0 and extreme < bound):
-                    s = min(s, bound / extreme)
-        return u * s, s
+        signals = [(c.n_params, (lambda coef, t, c=c: c.evaluate(coef, t, 2 * np.pi)), c.lower, c.upper)
+                   for c in self.cr.controls]
+        return scale_to_bounds(np.asarray(u, float), signals)
 
     def inputs_report(self, inputs: dict) -> list[dict]:
         out = []
@@ -293,86 +275,60 @@ class SemiActiveRotor:
         return out
 
     # -- the T-matrix controller (Eq. 3.3–3.5) ------------------------------------------------
-    def tmatrix(self, *, delta: float = 0.05, iterations: int = 1, scaled: bool = True,
-                relinearise: bool = True) -> ControlResult:
-        """The seed's T-matrix controller on the same model.
-
-        T is identified by perturbing each input by ``delta`` about the current inputs (Eq. 3.3),
-        trim re-solved each time; the input u = T̄ z (Eq. 3.5, W1 = I on the Jz-scaled z, W2 = 100 Wu)
-        is applied, optionally iterated (``iterations`` > 1: identify again about the new inputs if
-        ``relinearise``), and scaled down to the device limits (§9.2.2) when ``scaled``.
-        """
-        from ..control.tmatrix import identify_by_perturbation, optimal_input
-
-        t0 = time.perf_counter()
+    def plant(self, count: list | None = None):
+        """The plant ``u -> z`` of the controllers: the trimmed periodic response with the inputs
+        fixed, z = the Jz-scaled N/rev cos/sin hub loads (:func:`jz_vector`); repeated inputs are
+        answered from a cache (``count[0]`` counts calls)."""
         self.baseline()
-        solves = [0]
         cache = {}
 
         def z_of(u):
-            solves[0] += 1
+            if count is not None:
+                count[0] += 1
             key = tuple(np.round(u, 14))
             if key not in cache:
                 cache[key] = self.evaluate(self.split(u))
             return jz_vector(cache[key].hub_np, self.baseline_amp)
 
-        u = np.zeros(self.n_params)
-        ident = None
-        history = []
-        for k in range(iterations):
-            if ident is None or relinearise:
-                ident = identify_by_perturbation(z_of, u, delta)
-            z_now = z_of(u) if k else ident.z0
-            u = optimal_input(ident.T, z_now, np.eye(z_now.size), 100.0 * np.diag(self.Wu), u0=u)
-            history.append(u.copy())
-        u_unscaled = u.copy()
-        scale = 1.0
-        if scaled:
-            u, scale = self.scale_to_limits(u)
-        res = self.evaluate(self.split(u))
-        solves[0] += 1
+        return z_of
+
+    def tmatrix(self, *, delta: float = 0.05, iterations: int = 1, scaled: bool = True,
+                relinearise: bool = True) -> ControlResult:
+        """The seed's T-matrix controller (:func:`~periodic_ocp.control.tmatrix.tmatrix_control`) on
+        :meth:`plant`: T identified by perturbing each input by ``delta`` (Eq. 3.3), trim re-solved
+        each time; u = T̄ z (Eq. 3.5, W1 = I on the Jz-scaled z, W2 = 100 Wu), optionally iterated,
+        and scaled down to the device limits (§9.2.2) when ``scaled``."""
+        from ..control.tmatrix import tmatrix_control
+
+        t0 = time.perf_counter()
+        r = tmatrix_control(self.plant(), np.zeros(self.n_params), delta, 1.0, 100.0 * np.diag(self.Wu),
+                            iterations=iterations, relinearise=relinearise,
+                            scale=self.scale_to_limits if scaled else None, verify=False)
+        res = self.evaluate(self.split(r.u))
         method = "tmatrix_scaled" if scaled else "tmatrix"
-        return self.control_result(method, self.split(u), res, solves[0], time.perf_counter() - t0,
-                                   T=ident.T, scale=scale, unscaled=self.split(u_unscaled),
-                                   history=[h.tolist() for h in history])
+        return self.control_result(method, self.split(r.u), res, r.nfev + 1, time.perf_counter() - t0,
+                                   T=r.T, scale=r.scale, unscaled=self.split(r.u_unscaled),
+                                   history=[h.tolist() for h in r.history], status=r.status, message=r.message)
 
     # -- non-gradient search (§3.1.2) -----------------------------------------------------------
     def nongradient(self, *, population: int = 20, generations: int = 50, seed: int = 0,
                     bound: float | None = None, progress=None) -> ControlResult:
-        """Differential evolution (scipy; the seed's genetic algorithm of §3.1.2 with population 20)
-        on J(u) = Jz + Ju through trimmed response solves; candidates outside the device limits are
-        scaled down to them (as the seed scales its inputs)."""
-        from scipy.optimize import differential_evolution
+        """The non-gradient search (:func:`~periodic_ocp.control.search.nongradient_search`; the seed's
+        genetic algorithm of §3.1.2) on J(u) = Jz + Ju through trimmed response solves; candidates
+        outside the device limits are scaled down to them (as the seed scales its inputs)."""
+        from ..control.search import nongradient_search
 
         t0 = time.perf_counter()
         self.baseline()
         lim = bound if bound is not None else max(
             [abs(v) for i in self.inputs for v in (i.lower, i.upper) if np.isfinite(v)] + [1.0])
-        count = [0]
-        best = [np.inf, None]
 
         def J(u):
-            u, _ = self.scale_to_limits(np.asarray(u))
-            try:
-                res = self.evaluate(self.split(u))
-            except SolveError:
-                return 1e6
-            count[0] += 1
-            val = self.Jz(res) + self.Ju(self.split(u))
-            if val < best[0]:
-                best[0], best[1] = val, u.copy()
-            return val
+            return self.Jz(self.evaluate(self.split(u))) + self.Ju(self.split(u))
 
-        def cb(xk, convergence=None):
-            if progress:
-                progress(f"generation: best J = {best[0]:.3f} after {count[0]} response solves")
-
-        popsize = max(1, math.ceil(population / self.n_params))
-        # the uncontrolled rotor is in the initial population, so the search never ends above it
-        r = differential_evolution(J, [(-lim, lim)] * self.n_params, popsize=popsize, maxiter=generations,
-                                   seed=seed, polish=False, tol=1e-6, callback=cb, init="latinhypercube",
-                                   x0=np.zeros(self.n_params))
-        u = best[1] if best[1] is not None else self.scale_to_limits(r.x)[0]
-        res = self.evaluate(self.split(u))
-        return self.control_result("ga", self.split(u), res, count[0] + 1, time.perf_counter() - t0,
-                                   generations=int(r.nit), population=popsize * self.n_params)
+        r = nongradient_search(J, self.n_params, lim, population=population, generations=generations, seed=seed,
+                               transform=lambda u: self.scale_to_limits(u)[0], failures=(SolveError,),
+                               progress=progress)
+        res = self.evaluate(self.split(r.x))
+        return self.control_result("ga", self.split(r.x), res, r.nfev + 1, time.perf_counter() - t0,
+                                   generations=r.nit, population=r.population, status=r.status, message=r.message)

@@ -122,18 +122,17 @@ def _z(p: IsolatorParams, u) -> np.ndarray:
 
 
 def tmatrix_input(p: IsolatorParams, delta: float, limit: float | None):
-    """The seed's open-loop controller: identify T by perturbation (Eq. 9.12), u = T̄ z0 (Eq. 9.7)
-    with W1 = I, W2 = 0, then scale down to |u| ≤ limit (Eq. 9.10).  Returns (u, info)."""
-    from ..control.tmatrix import identify_by_perturbation, optimal_input, scale_to_limit
+    """The seed's open-loop controller (:func:`~periodic_ocp.control.tmatrix.tmatrix_control` on the
+    exact steady state): T by perturbation (Eq. 9.12), u = T̄ z0 (Eq. 9.7) with W1 = I, W2 = 0, then
+    scaled down to |u| ≤ limit (Eq. 9.10).  Returns (u, info)."""
+    from ..control.tmatrix import single_harmonic_peak, tmatrix_control
 
     t0 = time.perf_counter()
-    ident = identify_by_perturbation(lambda u: _z(p, u), np.zeros(2), delta)
-    u = optimal_input(ident.T, ident.z0, np.eye(2), np.zeros((2, 2)))
-    info = dict(T=ident.T, z0=ident.z0, unscaled=u.copy(), response_solves=ident.n_evaluations)
-    if limit is not None:
-        u = scale_to_limit(u, lambda c: float(np.hypot(c[0], c[1])), limit)
-    info["wall_time_s"] = time.perf_counter() - t0
-    return u, info
+    scaled = dict(peak=single_harmonic_peak, limit=limit) if limit is not None else {}
+    r = tmatrix_control(lambda u: _z(p, u), np.zeros(2), delta, 1.0, 0.0, verify=False, **scaled)
+    info = dict(T=r.T, z0=r.z0, unscaled=r.u_unscaled.copy(), response_solves=r.nfev,
+                wall_time_s=time.perf_counter() - t0)
+    return r.u, info
 
 
 def _amplitudes_from_coef(c: np.ndarray, F0: float) -> dict:

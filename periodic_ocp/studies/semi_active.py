@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from ..config import Table
+from ..control.verify import verify as check_answer
 from ..core.fourier import harmonic_amplitudes, harmonics_from_samples
 from ..core.shooting import periodic_orbit
 from ..rotor.semi_active import (ControlResult, SemiActiveRotor, device_inputs, from_seed_form)
@@ -94,37 +95,35 @@ def rotor_key(case: Case) -> tuple:
 
 
 def verify(sa: SemiActiveRotor, cr_res: ControlResult) -> dict:
-    """Independent checks of an answer: re-solve with the inputs fixed from a cold start (rigid-blade
-    trim, then response, then trim — not the path that produced it), Newton shooting by scipy time
-    marching, and the device limits on a dense azimuth grid."""
+    """Independent checks of an answer (:func:`~periodic_ocp.control.verify.verify`): re-solve with the
+    inputs fixed from a cold start (rigid-blade trim, then response, then trim — not the path that
+    produced it), Newton shooting by scipy time marching, and the device limits on a dense azimuth grid."""
     res = cr_res.result
-    again = sa.cr.solve_trim(fix_controls=cr_res.inputs)
-    a0, a1 = res.hub_np_amplitude(), again.hub_np_amplitude()
-    out = dict(resolve_rel_diff=float(np.max(np.abs(a1 - a0)) / np.max(a0)),
-               max_limit_violation=sa.peak_violation(cr_res.inputs))
     cr = sa.cr
     sol = res.solution
     p = sol.p
     ctrl = cr.controls
 
+    def resolve():
+        return cr.solve_trim(fix_controls=cr_res.inputs).hub_np_amplitude(), {}
+
     def u_of_t(t):
         return [float(c.evaluate(sol.controls[c.name], [t], 2 * np.pi)[0]) for c in ctrl]
 
-    try:
-        orb = periodic_orbit(cr.residual, 2 * np.pi, sol.x([0.0])[:, 0], u_of_t=u_of_t, p=p, n_samples=256,
-                             rtol=1e-9, atol=1e-11)
+    def shooting():
+        try:
+            orb = periodic_orbit(cr.residual, 2 * np.pi, sol.x([0.0])[:, 0], u_of_t=u_of_t, p=p, n_samples=256,
+                                 rtol=1e-9, atol=1e-11)
+        except RuntimeError as exc:
+            return None, {"shooting_error": str(exc)}
         U = np.array([u_of_t(t) for t in orb.t]).T.reshape(len(ctrl), -1)
         Y = np.array(cr.outputs.map(orb.t.size)(orb.t[None, :], orb.x, orb.xdot, U, np.tile(p[:, None], orb.t.size)))
         H = cr.N * harmonics_from_samples(Y[:6], [cr.N])
-        shoot = np.hypot(H[:, 0], H[:, 1])
-        out.update(shooting_rel_diff=float(np.max(np.abs(shoot - a0)) / np.max(a0)),
-                   floquet_max_abs=float(np.max(np.abs(orb.floquet_multipliers))),
-                   shooting_newton_iterations=orb.newton_iterations)
-    except RuntimeError as exc:
-        out["shooting_error"] = str(exc)
-    out["verified"] = bool(out["resolve_rel_diff"] < 0.01 and out.get("shooting_rel_diff", 1.0) < 0.01
-                           and out["max_limit_violation"] <= 1e-6)
-    return out
+        return np.hypot(H[:, 0], H[:, 1]), dict(floquet_max_abs=float(np.max(np.abs(orb.floquet_multipliers))),
+                                                shooting_newton_iterations=orb.newton_iterations)
+
+    return check_answer(res.hub_np_amplitude(), {"resolve": resolve, "shooting": shooting},
+                        violation=sa.peak_violation(cr_res.inputs))
 
 
 def run_case(sa: SemiActiveRotor, case: Case, log) -> ControlResult:

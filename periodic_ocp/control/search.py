@@ -1,0 +1,54 @@
+"""The non-gradient search of the seed (§3.1.2: a genetic algorithm, population 20) on any objective
+``J(u)``: scipy's differential evolution, the same for every plant.
+
+Candidates are mapped by ``transform`` before evaluation (e.g. scaled down to the device limits,
+as the seed scales its inputs); a candidate whose evaluation raises one of ``failures`` (a plant
+solve that did not converge) scores ``penalty``.  The uncontrolled input u = 0 is in the initial
+population, so the search never ends above it.  The result is a
+:class:`scipy.optimize.OptimizeResult` with ``x`` (the best *transformed* input seen), ``fun``,
+``nfev`` (successful evaluations), ``nit``, ``population``, ``status``, ``success``, ``message``.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import OptimizeResult, differential_evolution
+
+__all__ = ["nongradient_search"]
+
+
+def nongradient_search(J: Callable, n: int, bound: float, *, population: int = 20, generations: int = 50,
+                       seed: int = 0, transform: Callable | None = None, failures: tuple = (),
+                       penalty: float = 1e6, progress: Callable | None = None) -> OptimizeResult:
+    """Minimise ``J(transform(u))`` over the box |u_i| ≤ ``bound`` by differential evolution with
+    about ``population`` members (``popsize`` = ⌈population / n⌉ per dimension) for ``generations``."""
+    if n < 1 or not (bound > 0 and np.isfinite(bound)):
+        raise ValueError(f"need n >= 1 and a positive finite bound, got n = {n}, bound = {bound}")
+    tf = transform or (lambda u: u)
+    count = [0]
+    best = [np.inf, None]
+
+    def f(u):
+        u = tf(np.asarray(u))
+        try:
+            val = J(u)
+        except failures:
+            return penalty
+        count[0] += 1
+        if val < best[0]:
+            best[0], best[1] = val, u.copy()
+        return val
+
+    def cb(xk, convergence=None):
+        if progress:
+            progress(f"generation: best J = {best[0]:.3f} after {count[0]} response solves")
+
+    popsize = max(1, math.ceil(population / n))
+    r = differential_evolution(f, [(-bound, bound)] * n, popsize=popsize, maxiter=generations, seed=seed,
+                               polish=False, tol=1e-6, callback=cb, init="latinhypercube", x0=np.zeros(n))
+    x = best[1] if best[1] is not None else tf(r.x)
+    return OptimizeResult(x=x, fun=best[0], nfev=count[0], nit=int(r.nit), population=popsize * n,
+                          status=0 if best[1] is not None else 2, success=best[1] is not None,
+                          message=r.message if best[1] is not None else "every candidate failed")
