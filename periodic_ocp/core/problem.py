@@ -93,6 +93,30 @@ class Symbols:
         self.Xc = None
 
 
+@dataclass
+class Transcription:
+    """The NLP a :class:`PeriodicOCP` transcribes its declared problem into (built once, reused by
+    every solve): the CasADi NLP ``{x, f, g, p}``, variable bounds ``lbx``/``ubx``, constraint bounds
+    ``lbg``/``ubg``, the slices of each variable block (``wsl``: "X0", "Xc", "XD", "U", "Y", "A",
+    "p:NAME", "c:NAME") and constraint group (``gsl``), the number of Fourier accumulators ``nA``, the
+    output rows they project, the per-node function, and the IPOPT instances per option set."""
+
+    nlp: dict
+    lbx: np.ndarray
+    ubx: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    gsl: dict
+    wsl: dict
+    nA: int
+    out_rows: list
+    node: ca.Function
+    transcription_time_s: float
+    solvers: dict = field(default_factory=dict)
+    solver: object = None
+    jac_g: ca.Function | None = None
+
+
 class PeriodicOCP:
     """Periodic boundary-value / optimal-control problem on one period.
 
@@ -353,8 +377,8 @@ class PeriodicOCP:
             lo, hi = c.param_bounds()
             lbx[wsl[f"c:{c.name}"]] = lo
             ubx[wsl[f"c:{c.name}"]] = hi
-        self._built = dict(
-            solver=None, nlp={"x": w, "f": f, "g": gexpr, "p": pnlp}, lbx=lbx, ubx=ubx,
+        self._built = Transcription(
+            nlp={"x": w, "f": f, "g": gexpr, "p": pnlp}, lbx=lbx, ubx=ubx,
             lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), gsl=slices, wsl=wsl, nA=nA,
             out_rows=rows, node=node, transcription_time_s=time.perf_counter() - t0)
 
@@ -362,11 +386,11 @@ class PeriodicOCP:
     def _initial_w(self, initial) -> np.ndarray:
         b = self._built
         g = self.grid
-        w = np.zeros(b["lbx"].size)
+        w = np.zeros(b.lbx.size)
         for p in self.params:
-            w[b["wsl"][f"p:{p.name}"]] = as_column(p.initial, p.size, p.name)
+            w[b.wsl[f"p:{p.name}"]] = as_column(p.initial, p.size, p.name)
         for c in self.controls:
-            w[b["wsl"][f"c:{c.name}"]] = c.initial
+            w[b.wsl[f"c:{c.name}"]] = c.initial
         if initial is None:
             return w
         if isinstance(initial, Solution):
@@ -377,17 +401,17 @@ class PeriodicOCP:
             Xc = initial.x(g.t_nodes)
             for p in self.params:
                 if p.name in initial.params:
-                    w[b["wsl"][f"p:{p.name}"]] = initial.params[p.name]
+                    w[b.wsl[f"p:{p.name}"]] = initial.params[p.name]
             for c in self.controls:
                 if c.name in initial.controls and isinstance(c, HarmonicControl):
-                    w[b["wsl"][f"c:{c.name}"]] = initial.controls[c.name]
+                    w[b.wsl[f"c:{c.name}"]] = initial.controls[c.name]
         elif callable(initial):
             X0 = np.stack([np.asarray(initial(t), float).ravel() for t in g.t_start], axis=1)
             Xc = np.stack([np.asarray(initial(t), float).ravel() for t in g.t_nodes], axis=1)
         else:
             raise TypeError("initial must be None, a Solution or a callable t -> x")
-        w[b["wsl"]["X0"]] = X0.ravel(order="F")
-        w[b["wsl"]["Xc"]] = Xc.ravel(order="F")
+        w[b.wsl["X0"]] = X0.ravel(order="F")
+        w[b.wsl["Xc"]] = Xc.ravel(order="F")
         self._fill_lifted(w)
         return w
 
@@ -396,23 +420,23 @@ class PeriodicOCP:
         accumulators consistently with the states, parameters and control coefficients in ``w``."""
         b = self._built
         g, nx, N = self.grid, self.nx, self.grid.n_elements
-        X0 = w[b["wsl"]["X0"]].reshape(nx, N, order="F")
-        Xc = w[b["wsl"]["Xc"]].reshape(nx, N * g.degree, order="F")
+        X0 = w[b.wsl["X0"]].reshape(nx, N, order="F")
+        Xc = w[b.wsl["Xc"]].reshape(nx, N * g.degree, order="F")
         Z = np.concatenate([X0[:, :, None], Xc.reshape(nx, N, g.degree)], axis=2)  # (nx, N, d+1)
         XD = np.einsum("xkr,rj->xkj", Z, g.C).reshape(nx, -1) / g.h
-        w[b["wsl"]["XD"]] = XD.ravel(order="F")
+        w[b.wsl["XD"]] = XD.ravel(order="F")
         U = np.zeros((self.nu, g.n_nodes))
         for i, c in enumerate(self.controls):
-            U[i] = c.node_matrix(g) @ w[b["wsl"][f"c:{c.name}"]]
-        w[b["wsl"]["U"]] = U.ravel(order="F")
-        pvec = np.concatenate([w[b["wsl"][f"p:{p.name}"]] for p in self.params]) if self.params else np.zeros(0)
-        if b["out_rows"]:
-            _, Y, _ = b["node"](g.t_nodes[None, :], Xc, XD, U, pvec)
+            U[i] = c.node_matrix(g) @ w[b.wsl[f"c:{c.name}"]]
+        w[b.wsl["U"]] = U.ravel(order="F")
+        pvec = np.concatenate([w[b.wsl[f"p:{p.name}"]] for p in self.params]) if self.params else np.zeros(0)
+        if b.out_rows:
+            _, Y, _ = b.node(g.t_nodes[None, :], Xc, XD, U, pvec)
             Y = np.array(Y)
-            w[b["wsl"]["Y"]] = Y.ravel(order="F")
-            L = self._fourier_matrix(b["out_rows"])
-            contrib = (L @ Y.ravel(order="F")).reshape(b["nA"], N, order="F")
-            w[b["wsl"]["A"]] = np.cumsum(contrib, axis=1).ravel(order="F")
+            w[b.wsl["Y"]] = Y.ravel(order="F")
+            L = self._fourier_matrix(b.out_rows)
+            contrib = (L @ Y.ravel(order="F")).reshape(b.nA, N, order="F")
+            w[b.wsl["A"]] = np.cumsum(contrib, axis=1).ravel(order="F")
 
     def solve(self, *, initial=None, fix_params: dict | None = None, fix_controls: dict | None = None,
               disable: tuple = (), options: IpoptOptions | None = None, warm_multipliers: bool = False,
@@ -448,30 +472,29 @@ class PeriodicOCP:
         b = self._built
         options = options or IpoptOptions()
         key = repr(options)
-        solvers = b.setdefault("solvers", {})
-        if key not in solvers:
-            solvers[key] = NlpSolver(b["nlp"], options, self.name)
-        b["solver"] = solvers[key]
-        lbx, ubx = b["lbx"].copy(), b["ubx"].copy()
-        lbg, ubg = b["lbg"].copy(), b["ubg"].copy()
+        if key not in b.solvers:
+            b.solvers[key] = NlpSolver(b.nlp, options, self.name)
+        b.solver = b.solvers[key]
+        lbx, ubx = b.lbx.copy(), b.ubx.copy()
+        lbg, ubg = b.lbg.copy(), b.ubg.copy()
         w0 = self._initial_w(initial)
         fixed = [("p", "parameter", k, v) for k, v in (fix_params or {}).items()] + \
                 [("c", "control", k, v) for k, v in (fix_controls or {}).items()]
         for prefix, what, name, val in fixed:
-            sl = b["wsl"].get(f"{prefix}:{name}")
+            sl = b.wsl.get(f"{prefix}:{name}")
             if sl is None:
                 raise KeyError(f"unknown {what} {name!r}")
             lbx[sl] = ubx[sl] = w0[sl] = as_column(val, sl.stop - sl.start, name)
         for name in fix_controls or {}:
             # a given input is evaluated, not constrained: its path rows would only make the
             # problem infeasible when the input touches its limit
-            gp = b["gsl"].get(f"path:{name}")
+            gp = b.gsl.get(f"path:{name}")
             if gp is not None:
                 lbg[gp], ubg[gp] = -np.inf, np.inf
         if fix_params or fix_controls:
             self._fill_lifted(w0)
         for name in disable:
-            sl = b["gsl"].get(f"user:{name}")
+            sl = b.gsl.get(f"user:{name}")
             if sl is None:
                 raise KeyError(f"unknown constraint group {name!r}")
             lbg[sl], ubg[sl] = -np.inf, np.inf
@@ -486,7 +509,7 @@ class PeriodicOCP:
             raise KeyError(f"unknown problem data {sorted(unknown)}")
         pvals = [objective_weight] + [v for name, (n, d) in self._data.items()
                                       for v in (as_column(data[name], n, name) if name in data else d)]
-        res, stats = b["solver"].solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=pvals)
+        res, stats = b.solver.solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=pvals)
         sol = self._solution(res, stats, objective_weight)
         worst = max([c.max_violation(sol.controls[c.name], self.grid.period)
                      for c in self.controls if c.bounded and c.name not in (fix_controls or {})] + [0.0])
@@ -508,15 +531,15 @@ class PeriodicOCP:
         if self._built is None:
             self.build()
         b = self._built
-        if "jac_g" not in b:
-            b["jac_g"] = ca.Function("jac_g", [b["nlp"]["x"]], [ca.jacobian(b["nlp"]["g"], b["nlp"]["x"])])
+        if b.jac_g is None:
+            b.jac_g = ca.Function("jac_g", [b.nlp["x"]], [ca.jacobian(b.nlp["g"], b.nlp["x"])])
         from scipy.sparse import csc_matrix
         from scipy.sparse.linalg import splu
 
-        Jdm = b["jac_g"](sol._w)
+        Jdm = b.jac_g(sol._w)
         r, c = Jdm.sparsity().get_triplet()
         J = csc_matrix((np.array(Jdm.nonzeros()), (r, c)), shape=Jdm.shape)
-        wsl, gsl = b["wsl"], b["gsl"]
+        wsl, gsl = b.wsl, b.gsl
 
         def idx(sl):
             return np.arange(sl.start, sl.stop)
@@ -540,7 +563,7 @@ class PeriodicOCP:
         dW = -splu(Jd).solve(Ji)
         h = next(h for h in self._harm if h.name == of)
         N = self.grid.n_elements
-        nA = b["nA"]
+        nA = b.nA
         a_start = wsl["A"].start
         # accumulator layout: A is (nA, N) column-major; final column N-1
         pos = {v: i for i, v in enumerate(dep)}
@@ -551,13 +574,13 @@ class PeriodicOCP:
         b = self._built
         w = np.array(res["x"]).ravel()
         g, nx, N = self.grid, self.nx, self.grid.n_elements
-        X0 = w[b["wsl"]["X0"]].reshape(nx, N, order="F")
-        Xc = w[b["wsl"]["Xc"]].reshape(nx, N * g.degree, order="F")
-        A = w[b["wsl"]["A"]].reshape(b["nA"], N, order="F") if b["nA"] else np.zeros((0, N))
+        X0 = w[b.wsl["X0"]].reshape(nx, N, order="F")
+        Xc = w[b.wsl["Xc"]].reshape(nx, N * g.degree, order="F")
+        A = w[b.wsl["A"]].reshape(b.nA, N, order="F") if b.nA else np.zeros((0, N))
         coef = {h.name: A[h.offset:h.offset + h.size, -1].reshape(len(h.outputs), -1, order="F")
                 for h in self._harm}
-        params = {p.name: w[b["wsl"][f"p:{p.name}"]].copy() for p in self.params}
-        controls = {c.name: w[b["wsl"][f"c:{c.name}"]].copy() for c in self.controls}
+        params = {p.name: w[b.wsl[f"p:{p.name}"]].copy() for p in self.params}
+        controls = {c.name: w[b.wsl[f"c:{c.name}"]].copy() for c in self.controls}
         return Solution(problem=self, grid=g, X0=X0, Xc=Xc, params=params, controls=controls,
                         coef=coef, objective=float(res["f"]) / objective_weight if objective_weight else 0.0,
                         stats=stats, _w=w,
