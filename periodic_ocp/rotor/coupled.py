@@ -103,17 +103,20 @@ class CoupledRotor:
     harmonics_report : highest rotating harmonic reported for root loads and tip response
     psi_offset : azimuth of the solved blade at rotor azimuth ψ = 0 (2πm/N solves blade m instead of
         the reference blade; the hub loads must not change — a test of the single-blade analysis)
+    objective : the declared objective (e.g. :class:`~.objective.VibrationObjective`), or None (a
+        pure trim / periodic-response problem)
     """
 
     def __init__(self, fem, devices, rotor: RotorData, aero: SectionAero, inflow: InflowModel, mu: float, *,
                  mode_set: str = "2F/2L/2T", grid: CollocationGrid | None = None, controls=(),
                  nonlinear: bool = True, n_gauss: int = 4, harmonics_report: int = 5,
-                 options: IpoptOptions | None = None, psi_offset: float = 0.0):
+                 options: IpoptOptions | None = None, psi_offset: float = 0.0, objective=None):
         if not 0.0 <= mu < 0.5:
             raise ValueError(f"advance ratio must be in [0, 0.5), got {mu}")
         self.fem, self.devices, self.rotor, self.aero, self.inflow, self.mu = fem, list(devices), rotor, aero, inflow, float(mu)
         self.grid = grid or CollocationGrid(36, 3, "legendre")
         self.controls = list(controls)
+        self.objective = objective
         self.N = rotor.n_blades
         self.K = max(harmonics_report, self.N + 1)
         self.options = options or IpoptOptions(expand=False)
@@ -177,6 +180,8 @@ class CoupledRotor:
 
         ocp.add_constraint("trim", trim_eq, 0.0, 0.0)
         ocp.add_constraint("inflow", inflow_eq, 0.0, 0.0)
+        if self.objective is not None:
+            self.objective.declare(ocp, [c.name for c in self.controls])
         self.ocp = ocp
 
     # -- initial guess ---------------------------------------------------------------------------
@@ -192,8 +197,9 @@ class CoupledRotor:
 
     # -- solving ---------------------------------------------------------------------------------
     def solve_trim(self, *, initial: Solution | None = None, fix_controls: dict | None = None,
-                   options: IpoptOptions | None = None, objective_weight: float | None = None) -> RotorResult:
-        """Trimmed periodic response (and, with an objective set on ``self.ocp``, the optimum).
+                   options: IpoptOptions | None = None, objective_weight: float = 0.0) -> RotorResult:
+        """Trimmed periodic response: a feasibility solve unless ``objective_weight`` > 0 asks for the
+        optimum of the declared objective (the caller says which; it is never inferred).
 
         Without ``initial``: rigid-blade trim, then the periodic response at that trim (square NLP),
         then the coupled problem warm-started from it.
@@ -209,9 +215,6 @@ class CoupledRotor:
                                   options=_response_options(opts), objective_weight=0.0)
             info["response_iterations"] = resp.stats.iterations
             initial = resp
-        if objective_weight is None:  # every input fixed: a feasibility problem
-            fixed = fix_controls is not None and set(fix_controls) >= {c.name for c in self.controls}
-            objective_weight = 0.0 if fixed else 1.0
         sol = self.ocp.solve(initial=initial, fix_controls=fix_controls, options=opts,
                              objective_weight=objective_weight)
         info["coupled_iterations"] = sol.stats.iterations

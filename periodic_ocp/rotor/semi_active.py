@@ -28,11 +28,11 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import casadi as ca
 import numpy as np
 
 from ..core import HarmonicControl, IpoptOptions, Solution, SolveError
 from .coupled import CoupledRotor, RotorResult
+from .objective import VibrationObjective
 
 __all__ = ["DeviceInput", "SemiActiveRotor", "seed_form", "from_seed_form", "ControlResult", "jz_vector"]
 
@@ -152,14 +152,14 @@ class SemiActiveRotor:
         else:
             controls = [HarmonicControl(i.device, list(i.harmonics), i.lower, i.upper, coef_bound=5.0)
                         for i in self.inputs]
-        self.cr = CoupledRotor(controls=controls, **rotor_args)
-        self.n_params = sum(c.n_params for c in self.cr.controls)
+        self.n_params = sum(c.n_params for c in controls)
         W = np.asarray(Wu, float).ravel()
         self.Wu = np.full(self.n_params, W.item()) if W.size == 1 else W
         if self.Wu.size != self.n_params:
             raise ValueError(f"Wu: expected 1 or {self.n_params} weights, got {self.Wu.size}")
+        self.objective = VibrationObjective(tuple(self.Wu.tolist()))
+        self.cr = CoupledRotor(controls=controls, objective=self.objective, **rotor_args)
         self._baseline: RotorResult | None = None
-        self._declare_objective()
 
     # -- inputs ---------------------------------------------------------------------------------
     def split(self, u: np.ndarray) -> dict:
@@ -215,25 +215,10 @@ class SemiActiveRotor:
         u = self.flat(inputs)
         return float(100.0 * np.sum(self.Wu * u**2))
 
-    def _declare_objective(self):
-        """J = Jz + Ju on the NLP, with the baseline normalisation as problem data (so the baseline
-        solve and the OCP share one NLP and one IPOPT instance)."""
-        names = [c.name for c in self.cr.controls]
-        ocp = self.cr.ocp
-        ocp.add_data("jz_weight", 6, 1.0)   # (100/6) N² / |h0|² per component
-        ocp.add_data("wu", self.n_params, self.Wu)
-
-        def J(s):
-            c = s.coef["hub"]
-            jz = ca.dot(s.q["jz_weight"], c[:, 1] ** 2 + c[:, 2] ** 2)
-            u = ca.vertcat(*[s.c[n] for n in names])
-            return jz + 100.0 * ca.dot(s.q["wu"], u**2)
-
-        ocp.set_objective(J)
-
     @property
     def objective_data(self) -> dict:
-        return {"jz_weight": (100.0 / 6.0) * self.cr.N**2 / self.baseline_amp**2, "wu": self.Wu}
+        """The declared objective's data for this rotor: Jz normalised by :attr:`baseline_amp`."""
+        return self.objective.data(self.cr.N, self.baseline_amp)
 
     # -- evaluation on the model ----------------------------------------------------------------
     def evaluate(self, inputs: dict, initial: Solution | None = None, retrim: bool = True) -> RotorResult:
