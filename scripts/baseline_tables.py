@@ -20,6 +20,7 @@ sys.path.insert(0, str(ROOT))
 
 from periodic_ocp.config import load_problem  # noqa: E402
 from periodic_ocp.studies.rotor import run as run_rotor  # noqa: E402
+from periodic_ocp.studies.report import HUB, ROOT_LOADS  # noqa: E402
 
 FILES = {
     "ch4_baseline": "Table 4.1 (Drees, 2F/2L/2T, μ = 0.30)",
@@ -28,8 +29,6 @@ FILES = {
     "ch7_baseline": "Table 7.2 (seed: free wake; ours: Drees; 4F/4L/2T, μ = 0.30)",
     "ch8_baseline": "Table 8.2 (seed: free wake; ours: Drees; 4F/4L/2T, μ = 0.35)",
 }
-HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
-ROOT_LOADS = ("Sr", "Sx", "Sz", "Mphi", "Mbeta", "Mzeta")
 
 
 def fmt(v, digits=4):

@@ -42,112 +42,29 @@ import matplotlib.pyplot as plt  # noqa: E402
 from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, load_config, sensitivity_point,  # noqa: E402
                                                  verified_sensitivity_point)
 from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
+from periodic_ocp.studies.report import HUB, ROOT_LABEL, seed_tables  # noqa: E402
 
-HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 MU = 0.30                                     # Ch. 4 intro
 NAMES = {"flap": "flap", "lag": "lag", "torsion": "torsion"}
 SYMBOL = {"flap": "ΔEIβ", "lag": "ΔEIζ", "torsion": "ΔGJ"}
 
-# -- the seed's sweeps (§4.1): family, harmonic, amplitude [% of baseline], figure, quoted optima ---
-SWEEPS = [
-    ("flap", 1, 15.0, "Fig. 4.1", [225]),
-    ("flap", 2, 15.0, "Fig. 4.2", [240]),
-    ("flap", 3, 15.0, "Fig. 4.3", [0, 45]),
-    ("flap", 4, 5.0, "§4.1.1 (no figure)", []),
-    ("flap", 5, 5.0, "§4.1.1 (no figure)", []),
-    ("lag", 1, 15.0, "§4.1.2 (no figure)", []),
-    ("lag", 2, 15.0, "Fig. 4.4", [90]),
-    ("lag", 3, 5.0, "Fig. 4.5", [135, 225]),
-    ("lag", 4, 5.0, "§4.1.2 (no figure)", []),
-    ("lag", 5, 5.0, "Fig. 4.7", [180, 200]),
-    ("torsion", 1, 15.0, "§4.1.3 (no figure)", []),
-    ("torsion", 2, 15.0, "§4.1.3 (no figure)", []),
-    ("torsion", 3, 15.0, "Fig. 4.8", [315, 360]),
-    ("torsion", 4, 15.0, "Fig. 4.9", [90, 135]),
-    ("torsion", 5, 15.0, "§4.1.3 (no figure)", []),
-]
+# -- the seed's numbers (problems/data/ch4_seed_tables.toml, each entry with its table) --------------
+_SEED = seed_tables("ch4")
+#: §4.1 sweeps: (family, harmonic, amplitude [% of baseline], figure, quoted optimal phases)
+SWEEPS = [(s["family"], s["harmonic"], s["amplitude"], s["figure"], s["optima"]) for s in _SEED["sweeps"]]
 FIGURE_FILE = {"Fig. 4.1": "fig4_1", "Fig. 4.2": "fig4_2", "Fig. 4.3": "fig4_3", "Fig. 4.4": "fig4_4",
                "Fig. 4.5": "fig4_5", "Fig. 4.7": "fig4_7", "Fig. 4.8": "fig4_8", "Fig. 4.9": "fig4_9"}
 # the seed's §4.1 statements, one per sweep (Figs. 4.1–4.9 and the text of §4.1.1–4.1.3)
-STATEMENTS = {
-    ("flap", 1): "Fx, Fy virtually insensitive; Fz −20 % near 225°; moments mildly sensitive (≤ −10 % at 225°)",
-    ("flap", 2): "Fz −70 % near 240°; Fx, Fy little sensitivity; Mx, My +15–20 % at 240°",
-    ("flap", 3): "~0°: Fx, Fy −70 %, Fz −40 %, My −15 %, Mx +20 %, Mz unchanged; ~45°: Mx −60 %, My −85 %, "
-                 "forces −30 %, Mz +25 %",
-    ("flap", 4): "Fz more than +200 % at every phase (overdriven)",
-    ("flap", 5): "Mx, My up to −60 %, but a phase lowering Mx raises My by as much and vice versa",
-    ("lag", 1): "relatively insensitive: reductions ≤ 5–7 %",
-    ("lag", 2): "~90°: Fx −20 %, Fy −30 %, Mz −20 %",
-    ("lag", 3): "225°: Fz −40 % (nothing worse); 135°: Mz −85 %; 135–225°: Fz and Mz both down; in-plane insensitive",
-    ("lag", 4): "~40 % variations of all forces and Mz; phases lowering Fx raise Fy and vice versa",
-    ("lag", 5): "~180°: Mz virtually eliminated, forces +10–20 %; 200°: Mz −85 % without adverse forces; "
-                "Mx, My insensitive",
-    ("torsion", 1): "little influence: reductions ≤ 5–7 %",
-    ("torsion", 2): "little influence: reductions ≤ 5–7 %",
-    ("torsion", 3): "Fz −15 % at 315–360°; in-plane forces and moments insensitive",
-    ("torsion", 4): "Fz −20 % at 90–135°; Fx, Fy and moments insensitive",
-    ("torsion", 5): "Fz ≤ −8 %; other loads even less sensitive",
-}
+STATEMENTS = {(s["family"], s["harmonic"]): s["statement"] for s in _SEED["sweeps"]}
 # Fig. 4.6: 3/rev lag at 2, 5, 10, 15 % (Fig. 4.6a, §4.1.2); Fig. 4.6b adds 2/rev lag (amplitudes ours)
 AMPLITUDES = {("lag", 3): [1.0, 2.0, 3.0, 5.0, 7.5, 10.0, 15.0], ("lag", 2): [2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0]}
 FIG46A = [2.0, 5.0, 10.0, 15.0]              # Fig. 4.6a / §4.1.2
 MUS = [0.25, 0.30, 0.35]                     # Fig. 4.15 / §4.4 (3/rev lag, 5 %)
 
-# Table 4.2 (seed): variation, the seed's optimal phase, its decreases (targets) and increases [%]
-TABLE_4_2 = [
-    dict(case="flap2_240", family="flap", n=2, amp=15.0, phase=240.0, dec={"Fz": "70"}, inc={"Mx": "20", "My": "10"}),
-    dict(case="flap3_0", family="flap", n=3, amp=15.0, phase=0.0, dec={"Fx": "60", "Fy": "60", "Fz": "40"},
-         inc={"Mx": "20"}),
-    dict(case="flap3_45", family="flap", n=3, amp=15.0, phase=45.0,
-         dec={"Mx": "60", "My": "80", "Fx": "30", "Fy": "30", "Fz": "30"}, inc={"Mz": "25"}),
-    dict(case="lag2_90", family="lag", n=2, amp=15.0, phase=90.0, dec={"Fx": "20–30", "Fy": "20–30", "Mz": "20"},
-         inc={"others": "≤ 10 (***)"}),
-    dict(case="lag3_135", family="lag", n=3, amp=5.0, phase=135.0, dec={"Mz": "80"}, inc={"others": "≤ 10 (***)"}),
-    dict(case="lag3_225", family="lag", n=3, amp=5.0, phase=225.0, dec={"Fz": "40"}, inc={"others": "≤ 10 (***)"}),
-    dict(case="lag5_200", family="lag", n=5, amp=5.0, phase=200.0, dec={"Mz": "80"}, inc={"others": "≤ 10 (***)"}),
-    dict(case="torsion3_320", family="torsion", n=3, amp=15.0, phase=320.0, dec={"Fz": "15"},
-         inc={"others": "≤ 10 (***)"}),
-    dict(case="torsion4_100", family="torsion", n=4, amp=15.0, phase=100.0, dec={"Fz": "20"},
-         inc={"others": "≤ 10 (***)"}),
-]
-# Table 4.1a (seed): baseline 4/rev hub loads, % Fz0 (5940 lb) and % Mz0 (5244 ft·lb)
-TABLE_4_1A = {"Fx": 1.0937, "Fy": 1.0910, "Fz": 0.7258, "Mx": 8.3085, "My": 8.6632, "Mz": 6.5129}
-# Tables 4.3a–4.5b (seed): change of the 1…5/rev root-load amplitudes [% of baseline] at the points
-ROOT_TABLES = {
-    "flap2_240": ("Table 4.3a", {
-        "Sr": [-0.28, -3.63, -1.52, -4.84, 12.45], "Sx": [-0.24, 8.86, -16.2, 0.89, -11.67],
-        "Sz": [1.44, 8.31, 12.69, -73.49, -63.48], "Mphi": [0.67, 0.55, 3.26, 11.25, -22.11],
-        "Mbeta": [-0.41, 42.26, 17.86, -34.22, -39.83], "Mzeta": [-0.26, -11.42, 14.33, 1.69, -5.75]}),
-    "flap3_45": ("Table 4.3b", {
-        "Sr": [0.14, -5.52, -9.02, 87.89, -64.65], "Sx": [0.0, -6.96, -6.46, 36.37, 30.09],
-        "Sz": [1.29, -3.26, -23.66, -31.33, 133.68], "Mphi": [0.14, -0.94, -20.6, 22.62, 18.05],
-        "Mbeta": [-0.23, -6.25, -72.72, -2.86, 367.45], "Mzeta": [0.0, 7.33, 18.65, 24.02, 64.89]}),
-    "lag2_90": ("Table 4.4a", {
-        "Sr": [4.48, -1.26, -15.31, -20.98, 95.95], "Sx": [5.31, -0.36, -43.88, -21.13, 98.19],
-        "Sz": [-1.16, 0.21, -3.13, -3.31, -0.87], "Mphi": [-0.09, 0.13, -59.47, -60.93, 5.01],
-        "Mbeta": [0.23, -0.15, -7.07, 0.95, 4.49], "Mzeta": [6.49, 13.21, 207.14, -19.34, 164.77]}),
-    "lag3_135": ("Table 4.4b", {
-        "Sr": [-0.13, 2.41, 2.25, -38.37, 40.71], "Sx": [-0.14, 5.96, 6.66, -72.63, -23.89],
-        "Sz": [-0.06, -0.17, -0.04, 6.03, -37.89], "Mphi": [-0.03, -0.04, -18.84, 99.69, 276.22],
-        "Mbeta": [0.04, -0.58, 0.27, 11.96, -41.53], "Mzeta": [-0.18, 9.96, -12.53, -86.7, -13.28]}),
-    "lag3_225": ("Table 4.4c", {
-        "Sr": [0.13, 2.74, 0.21, 57.1, 90.58], "Sx": [0.16, 8.64, -4.31, 25.05, 45.32],
-        "Sz": [-0.09, 0.38, -1.83, -39.29, -26.8], "Mphi": [-0.01, 0.5, 3.21, 75.73, 64.85],
-        "Mbeta": [0.05, 0.66, -1.5, -42.49, -26.06], "Mzeta": [0.2, 31.78, 33.99, 7.66, 80.77]}),
-    "lag5_200": ("Table 4.4d", {
-        "Sr": [-0.01, 0.14, 0.2, -22.76, 563.21], "Sx": [0.0, 0.27, -0.5, -60.42, 579.04],
-        "Sz": [0.03, 0.14, -0.96, 5.56, -73.41], "Mphi": [0.0, 0.1, -25.93, 111.85, 304.38],
-        "Mbeta": [0.02, 0.12, -1.08, 16.78, -86.93], "Mzeta": [-0.01, -0.11, 4.27, -75.04, 784.53]}),
-    "torsion3_320": ("Table 4.5a", {
-        "Sr": [0.0, 0.26, -0.8, -1.84, 32.47], "Sx": [0.0, 0.57, -2.53, -2.88, -6.29],
-        "Sz": [-0.05, 0.19, -2.4, -15.83, 6.78], "Mphi": [0.03, -0.54, -22.91, 258.13, 586.79],
-        "Mbeta": [-0.05, 0.14, -2.48, -18.77, 9.8], "Mzeta": [0.0, 0.27, -5.48, -2.97, -8.7]}),
-    "torsion4_100": ("Table 4.5b", {
-        "Sr": [0.04, 0.18, -0.53, -0.14, -37.26], "Sx": [0.01, 0.18, -0.64, -1.24, -11.76],
-        "Sz": [0.08, 0.2, -0.45, -20.88, -2.47], "Mphi": [0.17, 0.41, -32.68, 295.43, 1958.34],
-        "Mbeta": [0.07, 0.35, -0.56, -25.26, -1.28], "Mzeta": [0.04, 0.72, -4.02, -1.44, -12.35]}),
-}
-ROOT_LABEL = {"Sr": "Sr", "Sx": "Sx", "Sz": "Sz", "Mphi": "Mφ", "Mbeta": "Mβ", "Mzeta": "Mζ"}
+TABLE_4_2 = _SEED["table_4_2"]          # Table 4.2: variation, optimal phase, decreases / increases [%]
+TABLE_4_1A = {k: _SEED["table_4_1a"][k] for k in HUB}   # Table 4.1a: % Fz0 (5940 lb), % Mz0 (5244 ft·lb)
+#: Tables 4.3a–4.5b: change of the 1…5/rev root-load amplitudes [% of baseline] at the points
+ROOT_TABLES = {k: (t["source"], {r: t[r] for r in ROOT_LOADS}) for k, t in _SEED["root_tables"].items()}
 
 
 # -- points ---------------------------------------------------------------------------------------

@@ -45,32 +45,22 @@ import matplotlib.pyplot as plt  # noqa: E402
 from periodic_ocp.rotor.semi_active import from_seed_form  # noqa: E402
 from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, contour_point, control_sweep_point,  # noqa: E402
                                                  fixed_input_rotor, load_config, multistart_point,
-                                                 response_record, root_amplitudes, wrap_phase)
+                                                 response_record, wrap_phase)
 from periodic_ocp.studies.problem import RotorProblem  # noqa: E402
 from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
 from periodic_ocp.studies.sweep import read_rows, run_sweep  # noqa: E402
+from periodic_ocp.studies.report import HUB, ROOT_LABEL, seed_tables  # noqa: E402
 
-HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 DEV = {"flap_root": "flap", "lag_root": "lag"}
 METHOD = {"ocp": "OCP", "tmatrix_scaled": "T-matrix", "tmatrix": "T-matrix (unscaled)", "ga": "non-gradient (DE)",
           "ocp_free": "OCP free-form"}
 
-# -- the seed's optima: {(device, harmonic): (ΔEI [% of baseline], φ [deg])}, Jz --------------------
-SEED = {
-    "f3": dict(source="§5.1 (gradient)", Jz=35.0, note="§5.1: 65 % reduction of Jz",
-               inputs={("flap_root", 3): (10.75, 22.5)}),
-    "f23l3": dict(source="Table 5.2 (gradient)", Jz=8.92,
-                  inputs={("flap_root", 2): (23, -111), ("flap_root", 3): (15, 31), ("lag_root", 3): (8, 42)}),
-    "fl23_G": dict(source="Table 5.3a (gradient)", Jz=7.34,
-                   inputs={("flap_root", 2): (22, -102), ("flap_root", 3): (14, 48), ("lag_root", 2): (31, 45),
-                           ("lag_root", 3): (8, 47)}),
-    "fl23_NG": dict(source="Table 5.3b (non-gradient)", Jz=3.55,
-                    inputs={("flap_root", 2): (23, -125), ("flap_root", 3): (14, 27), ("lag_root", 2): (9, 66),
-                            ("lag_root", 3): (7, 41)}),
-    "fl23w_G": dict(source="Table 5.3c (gradient, Wu = I)", Jz=None, note="Jz not printed (§5.3: \"virtually unchanged\")",
-                    inputs={("flap_root", 2): (18, -108), ("flap_root", 3): (13, 37), ("lag_root", 2): (15, 59),
-                            ("lag_root", 3): (6, 44)}),
-}
+# -- the seed's numbers (problems/data/ch5_seed_tables.toml, each entry with its table) --------------
+_SEED = seed_tables("ch5")
+#: the seed's optima: {(device, harmonic): (ΔEI [% of baseline], φ [deg])}, Jz (None: not printed)
+SEED = {k: dict(source=o["source"], Jz=o.get("Jz"), **({"note": o["note"]} if "note" in o else {}),
+                inputs={(i["device"], i["harmonic"]): (i["amplitude_percent"], i["phase_deg"]) for i in o["inputs"]})
+        for k, o in _SEED["optima"].items()}
 GROUPS = [
     dict(key="f3", title="§5.1: optimal 3/rev flap stiffness variation, Wu = 0 (Fig. 5.1, 5.2)",
          cases=["f3_ocp", "f3_tmatrix", "f3_ga"], seeds=["f3"], fig="fig5_2",
@@ -88,17 +78,7 @@ GROUPS = [
          seed_text="§5.3: the penalty halves the 2/rev lag input (31 → 15 %), Jz virtually unchanged"),
 ]
 # Tables 5.1 and 5.4 (seed): change of the 1…5/rev root-load amplitudes [% of baseline]
-ROOT_TABLES = {
-    "f3_ocp": ("Table 5.1 (optimal 3/rev flap)", {
-        "Sr": [-0.03, -3.35, -19.73, 24.45, -38.55], "Sx": [-0.12, -2.13, -62.01, -17.08, -33.41],
-        "Sz": [0.7, -1.94, -61.32, -30.92, 59.58], "Mphi": [0.09, -1.2, -12.75, -27.71, -14.74],
-        "Mbeta": [-0.02, -3.83, -50.76, 11.19, 231.91], "Mzeta": [-0.11, 4.72, -55.01, -26.62, -3.01]}),
-    "fl23w_ocp": ("Table 5.4 (optimal 2,3/rev flap and lag, Wu = I)", {
-        "Sr": [1.62, -11.57, -34.6, -65.57, 160.51], "Sx": [2.04, 0.77, -22.39, -86.37, 194.45],
-        "Sz": [1.75, 5.6, -26.26, -60.63, 77.53], "Mphi": [0.58, -2.06, -50.34, 112.65, 66.93],
-        "Mbeta": [-0.28, 43.44, -83.15, 25.06, 167.71], "Mzeta": [2.12, -18.61, 40.85, -76.33, 254.16]}),
-}
-ROOT_LABEL = {"Sr": "Sr", "Sx": "Sx", "Sz": "Sz", "Mphi": "Mφ", "Mbeta": "Mβ", "Mzeta": "Mζ"}
+ROOT_TABLES = {k: (t["source"], {r: t[r] for r in ROOT_LOADS}) for k, t in _SEED["root_tables"].items()}
 # Figs. 5.6–5.9 (§5.4–5.5): blade stiffness factors (uniform over the span) and advance ratios (ours)
 SWEEP_SPEC = "flap_root:2,3;lag_root:2,3"
 SWEEPS = {

@@ -26,9 +26,9 @@ from periodic_ocp.studies.stiffness_driver import (Report, add_arguments, interr
                                                    run_param_sweep, sweep_section)
 from periodic_ocp.studies.stiffness_report import InputSet, root_change_table, set_records  # noqa: E402
 from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
+from periodic_ocp.studies.report import HUB  # noqa: E402
 
 PROBLEM = ROOT / "problems" / "ch6_dual_spring.toml"
-HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 
 #: Table 6.2a: baseline 4/rev hub loads, % Fz0 (5943 lb) / % Mz0 (5222 ft·lb), Drees, μ = 0.30
 SEED_BASELINE = dict(Fx=0.8519, Fy=0.8774, Fz=0.7428, Mx=9.9448, My=10.1842, Mz=3.6279)

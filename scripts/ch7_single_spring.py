@@ -38,7 +38,6 @@ from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
 PROBLEMS = {"ch7": ROOT / "problems" / "ch7_single_spring.toml",
             "torsion2k": ROOT / "problems" / "ch7_torsion_2k.toml",
             "appI": ROOT / "problems" / "appI_single_spring_drees.toml"}
-HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 FREE_WAKE = "seed: FREE-WAKE inflow; ours: Drees inflow, μ = 0.30, 4F/4L/2T"
 
 #: Table 7.2a: baseline 4/rev hub loads (free wake, μ = 0.30), % Fz0 (5914 lb) / % Mz0 (4878 ft·lb)

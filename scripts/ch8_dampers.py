@@ -34,7 +34,6 @@ import argparse
 import json
 import sys
 import time
-import tomllib
 from functools import lru_cache
 from pathlib import Path
 
@@ -43,16 +42,16 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from periodic_ocp.rotor.coupled import ROOT_LOADS  # noqa: E402
 from periodic_ocp.rotor.device_loads import load_paths  # noqa: E402
 from periodic_ocp.rotor.hub_loads import HUB_COMPONENTS  # noqa: E402
 from periodic_ocp.rotor.semi_active import jz_vector  # noqa: E402
 from periodic_ocp.studies.dampers import (FLAP_LAG, LAG, case, damping_of, load_changes, load_config,  # noqa: E402
-                                          md_table, rotor, with_damper, with_mu)
+                                          rotor, with_damper, with_mu)
+from periodic_ocp.studies.report import inputs_text, md_table, seed_tables  # noqa: E402
 from periodic_ocp.studies.semi_active import run_case, verify  # noqa: E402
 from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
 
-SEED = tomllib.loads((ROOT / "problems" / "data" / "ch8_seed_tables.toml").read_text())
+SEED = seed_tables("ch8")
 CONFIGS = {"lag": LAG, "flap_lag": FLAP_LAG}
 SWEEPS = {"alpha_deg": [0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0],        # Fig. 8.7: 0-40 deg
           "offset_chords": [0.2, 0.4, 0.7, 1.0, 1.4],                     # Fig. 8.8: 0.2c-1.4c
@@ -82,11 +81,6 @@ def _nominal_amp(point: dict):
     return _table_rotor(*_model(point), "flap_lag").baseline_amp
 
 
-def _inputs_text(report: list) -> str:
-    return "; ".join(f"{r['device'].replace('_damper', '')} {r['harmonic']}/rev {r['amplitude_percent']:.0f}% "
-                     f"{r['phase_deg']:.0f}°" for r in report)
-
-
 def _history(sa, res, n=180) -> dict:
     lp = load_paths(sa.cr, res, n=n)
     return {k: dict(m=np.round(h.modulation, 5).tolist(), F=np.round(h.force, 7).tolist()) for k, h in lp.dampers.items()}
@@ -110,7 +104,7 @@ def evaluate_method(point: dict) -> dict:
                 effort=100.0 * float(np.sum(sa.flat(inputs) ** 2)),
                 limit_violation=sa.peak_violation(inputs), verified=str(extra.get("verified", "")),
                 shooting_rel_diff=extra.get("shooting_rel_diff", float("nan")),
-                inputs=_inputs_text(sa.inputs_report(inputs)),
+                inputs=inputs_text(sa.inputs_report(inputs)),
                 hub_json=json.dumps(res.hub_np_percent()),
                 loads_json=json.dumps(load_paths(sa.cr, res).amplitudes()),
                 history_json=json.dumps(_history(sa, res)))
@@ -131,7 +125,7 @@ def evaluate_sweep(point: dict) -> dict:
     return dict(Jz_uncontrolled=jz(sa.baseline()), Jz_optimal=jz(oc.result), Jz_own=oc.Jz,
                 effort=100.0 * float(np.sum(sa.flat(oc.inputs) ** 2)), limit_violation=sa.peak_violation(oc.inputs),
                 zeta_lag=zeta["lag"], zeta_flap=zeta["flap"], iterations=oc.info["iterations"],
-                wall_s=time.perf_counter() - t0, inputs=_inputs_text(sa.inputs_report(oc.inputs)))
+                wall_s=time.perf_counter() - t0, inputs=inputs_text(sa.inputs_report(oc.inputs)))
 
 
 # -- report -----------------------------------------------------------------------------------------
@@ -181,7 +175,7 @@ def tables_report(rows: list, caption: str, out: Path, generations: int, force_u
             ver = f"{r['verified']} (shooting {100 * r['shooting_rel_diff']:.2g} %)" if m == "ocp" else ""
             body.append([label, f"{r['Jz']:.2f}", f"{r['wall_s']:.1f}", cost, f"{r['effort']:.0f}", r["inputs"], ver])
         body.append([f"seed Table {tabs[0]} (free wake)", f"{s['Jz']:.2f}", "", "", "",
-                     _inputs_text(s["inputs"]), ""])
+                     inputs_text(s["inputs"]), ""])
         text += [f"## {title}", "", caption + ".  Limits ±80 % (§2.3.1), Wu = 0; effort = 100 Σ(ΔC/C̄)².", "",
                  md_table(["method", "Jz", "wall [s]", "iterations / response solves", "effort", "inputs ΔC sin(nψ+φ)",
                            "verified"], body), ""]

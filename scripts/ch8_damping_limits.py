@@ -23,16 +23,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from periodic_ocp.studies.dampers import load_config, md_table  # noqa: E402
+from periodic_ocp.studies.dampers import load_config  # noqa: E402
+from periodic_ocp.studies.report import inputs_text, md_table  # noqa: E402
 from periodic_ocp.studies.runner import run_cases  # noqa: E402
 
 SEED = dict(limit=0.8, Jz=52.87)      # Table 8.8 (free wake; its optimum reaches 64 %/60 %, inside ±80 %)
-
-
-def inputs_text(report: list) -> str:
-    """'flap_damper 2/rev 33% 7°; …' from SemiActiveRotor.inputs_report."""
-    return "; ".join(f"{r['device'].replace('_damper', '')} {r['harmonic']}/rev {r['amplitude_percent']:.0f}% "
-                     f"{r['phase_deg']:.0f}°" for r in report)
 
 
 def row_of(case, rec) -> dict:

@@ -19,6 +19,7 @@ from ..rotor.device_loads import load_paths, percent_change
 from ..rotor.devices import Damper, damping_ratios
 from .case import Case
 from .problem import RotorProblem
+from .report import md_table
 from .semi_active import ADAPTER
 
 __all__ = ["load_config", "case", "with_damper", "with_mu", "rotor", "load_tables", "load_changes",
@@ -141,11 +142,3 @@ def load_changes(new: dict, base: dict) -> dict:
     """% change of every entry of :func:`load_tables` against the baseline's (Tables 8.4–8.7)."""
     return {grp: {k: percent_change(v, base[grp][k]).tolist() for k, v in rows.items()}
             for grp, rows in new.items()}
-
-
-def md_table(header: list, rows: list) -> str:
-    """A Markdown table (cells formatted by the caller; ``|`` escaped)."""
-    esc = lambda s: str(s).replace("|", "\\|")  # noqa: E731
-    out = ["| " + " | ".join(esc(h) for h in header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(esc(c) for c in r) + " |" for r in rows]
-    return "\n".join(out)

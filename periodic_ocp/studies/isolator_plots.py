@@ -6,13 +6,7 @@ from pathlib import Path
 import numpy as np
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from .report import pyplot as _pyplot  # noqa: E402
 
 
 def _label(name: str, rec: dict) -> str:

@@ -29,6 +29,7 @@ from ..core.fourier import harmonic_amplitudes
 from ..rotor.fem import assemble
 from ..rotor.hub_loads import HUB_COMPONENTS
 from ..rotor.semi_active import SemiActiveRotor, device_inputs, from_seed_form
+from ..rotor.coupled import ROOT_LOADS  # rotating root loads, Table 4.1b rows
 from .problem import RotorProblem
 from .semi_active import rotor_args
 
@@ -37,8 +38,6 @@ __all__ = ["ROOT_LOADS", "FAMILY_DEVICE", "SENSITIVITY_HARMONICS", "load_config"
            "response_record", "sensitivity_point", "verified_sensitivity_point", "contour_point", "optimal_control_rotor",
            "frequencies", "control_sweep_point", "multistart_point", "parse_spec"]
 
-#: rotating root loads in the order of RotorResult.root_harmonics (Table 4.1b rows)
-ROOT_LOADS = ("Sr", "Sx", "Sz", "Mphi", "Mbeta", "Mzeta")
 #: device names of data/blade_uniform_root_element.toml by stiffness family (Eq. 2.12)
 FAMILY_DEVICE = {"flap": "flap_root", "lag": "lag_root", "torsion": "torsion_root"}
 FAMILY_PROPERTY = {"flap": "EIy", "lag": "EIz", "torsion": "GJ"}

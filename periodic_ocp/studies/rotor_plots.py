@@ -9,13 +9,7 @@ from ..rotor.coupled import ROOT_LOADS
 from ..rotor.hub_loads import HUB_COMPONENTS
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from .report import pyplot as _pyplot  # noqa: E402
 
 
 def plot_case(out: Path, name: str, cr, res, rec: dict, n: int) -> list[str]:

@@ -20,7 +20,7 @@ __all__ = ["METHODS", "HUB", "ROOT", "InputSet", "set_records", "inputs_table", 
 #: case-name suffix -> label in the tables
 METHODS = {"ocp": "OCP", "ocp_tm": "OCP, T-matrix start", "tm": "T-matrix (1 step, scaled)",
            "tm3": "T-matrix (3 steps, scaled)", "ga": "non-gradient (DE)"}
-HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+from .report import HUB  # noqa: E402
 ROOT = ("Sr", "Sx", "Sz", "Mφ", "Mβ", "Mζ")
 
 
@@ -197,13 +197,7 @@ def _wrap(text: str, width: int = 95) -> str:
     return textwrap.fill(text, width)
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from .report import pyplot as _pyplot  # noqa: E402
 
 
 def bar_figure(path: Path, s: InputSet, recs: dict, caption: str) -> Path:

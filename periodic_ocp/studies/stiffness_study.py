@@ -21,6 +21,7 @@ import numpy as np
 
 from ..core.fourier import harmonic_amplitudes
 from .problem import RotorProblem
+from .report import HUB
 from .semi_active import make_rotor, run_case
 
 __all__ = ["problem_dict", "load_config", "root_amplitudes", "records_of", "sweep_point", "jz_against"]
@@ -86,12 +87,12 @@ def sweep_point(point: dict) -> dict:
     sa = make_rotor(cfg, cfg["cases"][0])
     base = sa.baseline()
     out = dict(setup_s=time.perf_counter() - t0, Fz0=base.Fz0, Mz0=base.Mz0)
-    out.update({f"base_{k}": v for k, v in zip(_HUB, base.hub_np_amplitude())})
+    out.update({f"base_{k}": v for k, v in zip(HUB, base.hub_np_amplitude())})
     for name, case in zip(("ocp", "tm"), cfg["cases"]):
         r = run_case(sa, case, lambda m: None)
         out.update({f"{name}_Jz": r.Jz, f"{name}_Ju": r.Ju, f"{name}_J": r.J, f"{name}_s": r.wall_time_s,
                     f"{name}_solves": r.response_solves, f"{name}_violation": sa.peak_violation(r.inputs)})
-        out.update({f"{name}_{k}": v for k, v in zip(_HUB, r.result.hub_np_amplitude())})
+        out.update({f"{name}_{k}": v for k, v in zip(HUB, r.result.hub_np_amplitude())})
         if name == "ocp":
             out["ocp_status"] = r.info.get("status", "")
         out[f"{name}_inputs"] = " ".join(f"{i['device']}{i['harmonic']}:{i['amplitude_percent']:.1f}%@{i['phase_deg']:.0f}"
@@ -99,10 +100,9 @@ def sweep_point(point: dict) -> dict:
     return out
 
 
-_HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 
 
 def jz_against(row: dict, prefix: str, ref: dict) -> float:
     """Jz of the amplitudes ``row[prefix_Fx…]`` against the reference amplitudes ``ref[base_Fx…]``
     (the seed's figures normalise every point by the nominal configuration's baseline, Jz = 100)."""
-    return float((100.0 / 6.0) * sum((row[f"{prefix}_{k}"] / ref[f"base_{k}"]) ** 2 for k in _HUB))
+    return float((100.0 / 6.0) * sum((row[f"{prefix}_{k}"] / ref[f"base_{k}"]) ** 2 for k in HUB))
