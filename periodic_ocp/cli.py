@@ -1,7 +1,8 @@
 """Command line: ``periodic-ocp run [PROBLEM] --out DIR`` and ``periodic-ocp modes PROBLEM --out DIR``.
 
 Exit status: 0 success; 2 a bad problem file or bad arguments (one line on stderr naming the key);
-3 a solver that did not converge (status, iterations and residual on stderr).
+3 a solver that did not converge (status, iterations and residual on stderr); 1 any other failure
+(one line; ``--debug`` shows the traceback).
 """
 from __future__ import annotations
 
@@ -64,6 +65,7 @@ def _run(problem: Table, out: Path, kind: str) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="periodic-ocp", description=__doc__.splitlines()[0])
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an unexpected error")
     sub = parser.add_subparsers(dest="command", required=True)
     p_run = sub.add_parser("run", help="solve a problem file (default: the built-in Ch. 9 isolator study)")
     p_run.add_argument("problem", nargs="?", help="TOML problem file")
@@ -93,6 +95,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # anything else: one line (the traceback with --debug), never a silent number
+        if args.debug:
+            raise
+        msg = str(exc).splitlines()[0] if str(exc) else ""
+        print(f"error: {type(exc).__name__}: {msg} (run with --debug for the traceback)", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -20,6 +20,7 @@ Section data (γ, a, Cd0, Cd2, Cm, c/R, tip Mach) come from ``[rotor]`` (Table H
 from __future__ import annotations
 
 from ..config import Table
+from ..core.ipopt_options import check_ipopt_option
 from ..core import CollocationGrid, IpoptOptions
 from .airloads import SectionAero
 from .inflow import inflow_model
@@ -78,6 +79,10 @@ def read_solver(t: Table) -> IpoptOptions:
             v = raw._get(k, None)
             if not isinstance(v, (int, float, str)) or isinstance(v, bool):
                 raise raw.error(k, f"expected a number or a string, got {v!r}")
+            try:  # against IPOPT's own option list, before any solve
+                check_ipopt_option(k, v)
+            except ValueError as exc:
+                raise raw.error(k, str(exc).split(": ", 1)[1]) from None
             extra[k] = v
         raw.done()
     o = IpoptOptions(linear_solver=t.str("linear_solver", "mumps", choices=("mumps", "spral")),
