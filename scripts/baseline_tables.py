@@ -54,10 +54,10 @@ def tables_for(name: str, caption: str, summary: dict, rows: list) -> list[str]:
         hub = ref.get("hub_4p_percent", {})
         for k in HUB:
             r = hub.get(k)
-            out.append(f"| {k}4p | {fmt(r['seed']) if r else '—'} | {rec['hub_4p_percent'][k]:.4f} | "
+            out.append(f"| {k}4p | {fmt(r['seed']) if r else '—'} | {rec['hub_Np_percent'][k]:.4f} | "
                        f"{fmt(r['ratio'], 3) if r else '—'} |")
             rows.append(dict(study=name, case=case, quantity=f"{k}4p", harmonic=4, seed=r["seed"] if r else "",
-                             ours=rec["hub_4p_percent"][k], ratio=r["ratio"] if r else ""))
+                             ours=rec["hub_Np_percent"][k], ratio=r["ratio"] if r else ""))
         rl = ref.get("root_load_harmonics")
         units = ref.get("root_load_units", "fraction")
         key = "root_load_harmonics" if units == "fraction" else "root_load_harmonics_nondim"

@@ -189,7 +189,7 @@ def hub_bars(group, recs, out: Path):
     x = np.arange(6)
     for i, n in enumerate(names):
         r = recs[n]
-        y = [100.0 * r["hub_4p_percent"][k] / r["baseline_hub_4p_percent"][k] for k in HUB]
+        y = [100.0 * r["hub_Np_percent"][k] / r["baseline_hub_Np_percent"][k] for k in HUB]
         lab = METHOD.get(r["method"], r["method"]) + (" (no limit)" if "unlimited" in n else "") + \
             f": Jz = {r['Jz']:.1f}" + (f", Ju = {r['Ju']:.1f}" if r["Ju"] else "")
         ax.bar(x + (i - (len(names) - 1) / 2) * w, y, w, label=lab)

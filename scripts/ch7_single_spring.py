@@ -150,7 +150,7 @@ def fig7_5(out: Path, records: dict, records_2k: dict) -> list[str]:
         r = recs_all.get(f"{name}_ocp")
         if r is None:
             continue
-        bars.append((r["baseline_hub_4p_percent"]["Fz"], r["hub_4p_percent"]["Fz"]))
+        bars.append((r["baseline_hub_Np_percent"]["Fz"], r["hub_Np_percent"]["Fz"]))
         labels.append(lab)
     if not bars:
         return []

@@ -95,7 +95,7 @@ def test_csv_is_flat_with_the_same_columns(all_methods, tmp_path):
     for row in rows:
         assert not any(v.startswith(("{", "[")) for v in row.values())    # no JSON in a cell
     assert float(rows[2]["Jz"]) == recs["ocp"].Jz
-    assert float(rows[2]["hub_4p_percent_Fz"]) == recs["ocp"].hub_4p_percent["Fz"]
+    assert float(rows[2]["hub_Np_percent_Fz"]) == recs["ocp"].hub_Np_percent["Fz"]
     assert "lag_damper 2/rev" in rows[2]["inputs"]
     assert CaseRecord.from_dict(json.loads(json.dumps(recs["ocp"].to_dict()))) == recs["ocp"]
 
@@ -121,7 +121,7 @@ def test_spawned_workers_give_the_serial_numbers(tiny_damper_problem):
     with ProcessPoolExecutor(1, mp_context=mp.get_context("spawn")) as pool:
         par = run_cases(tiny_damper_problem, cases, executor=pool, log=lambda m: None)
     for k in serial:
-        assert par[k].hub_4p_amp == pytest.approx(serial[k].hub_4p_amp, rel=1e-9, abs=1e-14)
+        assert par[k].hub_Np_amp == pytest.approx(serial[k].hub_Np_amp, rel=1e-9, abs=1e-14)
 
 
 def test_runs_on_a_dask_local_cluster(tiny_damper_problem):
@@ -132,4 +132,4 @@ def test_runs_on_a_dask_local_cluster(tiny_damper_problem):
             distributed.Client(cluster) as client:
         recs = run_cases(tiny_damper_problem, cases, executor=client.get_executor(), log=lambda m: None)
     assert all(r.ok for r in recs.values()), {k: r.error for k, r in recs.items()}
-    assert recs["p0"].hub_4p_amp == pytest.approx(serial["p0"].hub_4p_amp, rel=1e-9, abs=1e-14)
+    assert recs["p0"].hub_Np_amp == pytest.approx(serial["p0"].hub_Np_amp, rel=1e-9, abs=1e-14)

@@ -51,6 +51,11 @@ class RotorDataError(ValueError):
         self.message = message
 
 
+#: relative tolerance of the solidity and air-density consistency checks: Table H.1 itself is
+#: consistent to 2 % (σ = 0.1 against Nc/πR = 0.1019; ρ̄ = 14.75 against 14.52, module docstring)
+SOLIDITY_TOLERANCE = 0.05
+
+
 @dataclass(frozen=True)
 class RotorData:
     """Table H.1 (main rotor, tail rotor, horizontal tail, fuselage, weight) plus marked assumptions.
@@ -144,6 +149,20 @@ class RotorData:
             raise RotorDataError("chord", f"c/R must be < 1, got {self.chord}")
         if self.n_blades < 2:
             raise RotorDataError("n_blades", f"the hub-load summation needs N >= 2, got {self.n_blades}")
+        # the blade count is data: N enters ρ̄ = γN/(3aσ) (the air the rotor, fuselage and tails see)
+        # through N/σ.  Held fixed when N changes: the blade (c/R, γ, a), so σ must follow Nc/πR —
+        # otherwise a new N silently changes the air density.
+        geo = self.geometric_solidity
+        if abs(geo - self.solidity) > SOLIDITY_TOLERANCE * self.solidity:
+            raise RotorDataError(
+                "n_blades", f"N = {self.n_blades} with c/R = {self.chord:g} gives the solidity Nc/πR = {geo:.4g}, "
+                f"not σ = {self.solidity:g} ({100 * abs(geo / self.solidity - 1):.0f} % off): ρ̄ = γN/(3aσ) would "
+                f"change with N; give rotor.solidity = {geo:.4g} (the blade held fixed)")
+        rb, rd = self.rho_bar, self.rho_bar_dimensional
+        if abs(rb - rd) > SOLIDITY_TOLERANCE * rd:
+            raise RotorDataError(
+                "lock_number", f"ρ̄ = γN/(3aσ) = {rb:.4g} disagrees with ρπR²/m0 = {rd:.4g} from the air density "
+                f"({100 * abs(rb / rd - 1):.0f} % off): check lock_number, n_blades, solidity, lift_slope")
 
     # --- units ------------------------------------------------------------------------------------
     @property
@@ -322,5 +341,7 @@ def read_rotor_data(problem: Table) -> RotorData:
         t.done()
     try:
         return RotorData(**values)
-    except RotorDataError as exc:  # cross-field checks not covered by the readers
-        raise ConfigError(f"{problem.source}: {exc}") from None
+    except RotorDataError as exc:  # cross-field checks not covered by the readers: name the file's key
+        where = next((f"{table}.{key}" for table, schema in _SCHEMA.items() for key, field_name, _, _ in schema
+                      if field_name == exc.field), exc.field)
+        raise ConfigError(f"{problem.source}: {where}: {exc.message}") from None

@@ -2,7 +2,7 @@
 
 Every record has every field (``None`` where it does not apply), whichever method, model adapter or
 chapter produced it; :meth:`CaseRecord.to_dict` is the JSON form, :meth:`CaseRecord.csv_row` the flat
-form (nested values become columns ``hub_4p_percent_Fx``, ``root_amp_Sr_2`` …; a list of inputs
+form (nested values become columns ``hub_Np_percent_Fx``, ``root_amp_Sr_2`` …; a list of inputs
 becomes one text cell in the seed's ΔP_n sin(nψ + φ_n) form — never JSON in a cell).
 
 Units: hub loads in % of the steady thrust Fz0 and torque Mz0 (``*_percent``) and nondimensional
@@ -46,10 +46,10 @@ class CaseRecord:
     # hub loads at the N_b/rev harmonic
     n_blades: int | None = None
     harmonic: int | None = None
-    hub_4p_percent: dict | None = None
-    baseline_hub_4p_percent: dict | None = None
-    hub_4p_amp: list | None = None
-    baseline_hub_4p_amp: list | None = None
+    hub_Np_percent: dict | None = None
+    baseline_hub_Np_percent: dict | None = None
+    hub_Np_amp: list | None = None
+    baseline_hub_Np_amp: list | None = None
     Fz0: float | None = None
     Mz0: float | None = None
     baseline_Fz0: float | None = None

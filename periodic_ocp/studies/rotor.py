@@ -15,7 +15,8 @@ Problem file (with ``include = ["data/rotor_table_h1.toml"]`` for Table H.1):
 ``[output]``                   ``figures`` (true), ``n_samples`` (360 per revolution)
 
 Summary: ``cases`` (and, for one case, the same keys at the top level): ``trim`` (deg), ``Fz0_lb``,
-``Mz0_ftlb``, ``hub_steady``, ``hub_4p_percent``, ``hub_4p`` (nondimensional cos/sin),
+``Mz0_ftlb``, ``hub_steady``, ``n_blades`` and ``harmonic`` (= N), ``hub_Np_percent`` (the N/rev hub loads in
+% Fz0 / % Mz0), ``hub_Np`` (nondimensional cos/sin),
 ``root_load_harmonics`` (amplitudes 1…5/rev in the seed's Table 4.1b form, fractions of Fz0/Mz0) and
 ``root_load_harmonics_nondim``, ``tip_response_harmonics``, ``energy_method_torque_ftlb``,
 ``solver``, ``wall_time_s``, ``reference`` (the seed's numbers and ours/seed).
@@ -112,8 +113,9 @@ def case_record(cfg: dict, cr: CoupledRotor, res: RotorResult, mu: float) -> dic
         inflow=dict(zip(cr.inflow.state_names, res.inflow.tolist())),
         Fz0_lb=Fz0 * F, Mz0_ftlb=Mz0 * Mu, C_T=C_T, C_T_over_sigma=C_T / rotor.solidity,
         hub_steady=dict(zip(HUB_COMPONENTS, res.hub_steady.tolist())),
-        hub_4p_percent=res.hub_np_percent(),
-        hub_4p={k: {"cos": float(res.hub_np[i, 0]), "sin": float(res.hub_np[i, 1])} for i, k in enumerate(HUB_COMPONENTS)},
+        n_blades=cr.N, harmonic=cr.N,
+        hub_Np_percent=res.hub_np_percent(),
+        hub_Np={k: {"cos": float(res.hub_np[i, 0]), "sin": float(res.hub_np[i, 1])} for i, k in enumerate(HUB_COMPONENTS)},
         root_load_harmonics={k: frac[i].tolist() for i, k in enumerate(ROOT_LOADS)},
         root_load_harmonics_nondim={k: root[i].tolist() for i, k in enumerate(ROOT_LOADS)},
         root_load_note="amplitudes at 1..5/rev at the blade root (hub offset), rotating frame; "
@@ -136,9 +138,9 @@ def compare(rec: dict, ref: dict | None) -> dict | None:
     for k in ("Fz0_lb", "Mz0_ftlb"):
         if k in ref:
             out[k] = dict(seed=ref[k], ours=rec[k], ratio=rec[k] / ref[k])
-    if "hub_4p_percent" in ref:
-        out["hub_4p_percent"] = {k: dict(seed=v, ours=rec["hub_4p_percent"][k],
-                                         ratio=rec["hub_4p_percent"][k] / v if v else None)
+    if "hub_4p_percent" in ref and rec["n_blades"] == 4:  # the seed's rotor is four-bladed
+        out["hub_4p_percent"] = {k: dict(seed=v, ours=rec["hub_Np_percent"][k],
+                                         ratio=rec["hub_Np_percent"][k] / v if v else None)
                                  for k, v in ref["hub_4p_percent"].items()}
     if "root_load_harmonics" in ref:
         key = "root_load_harmonics" if ref["root_load_units"] == "fraction" else "root_load_harmonics_nondim"
@@ -172,9 +174,9 @@ def run(problem: Table, out: Path, log) -> dict:
         rec["reference"] = compare(rec, c["reference"])
         rec["wall_time_s"] = time.perf_counter() - t0
         cases[name] = rec
-        h = rec["hub_4p_percent"]
+        h = rec["hub_Np_percent"]
         log(f"[{i}/{len(cfg['cases'])}] {name}: mu = {c['mu']:.3f}, Fz0 = {rec['Fz0_lb']:.0f} lb, "
-            f"Mz0 = {rec['Mz0_ftlb']:.0f} ft·lb, 4/rev hub loads [% Fz0, % Mz0] "
+            f"Mz0 = {rec['Mz0_ftlb']:.0f} ft·lb, {rec['harmonic']}/rev hub loads [% Fz0, % Mz0] "
             + " ".join(f"{k} {v:.3f}" for k, v in h.items()) + f" ({rec['wall_time_s']:.1f} s)")
         log("    trim: " + ", ".join(f"{k[:-4]} {v:.3f}°" for k, v in rec["trim"].items() if k.endswith("_deg")))
         if cfg["figures"]:

@@ -50,7 +50,7 @@ def plot_case(out: Path, name: str, cr, res, rec: dict, n: int) -> list[str]:
 
     fig, ax = plt.subplots(figsize=(7, 3.8))
     x = np.arange(6)
-    ours = [rec["hub_4p_percent"][k] for k in HUB_COMPONENTS]
+    ours = [rec["hub_Np_percent"][k] for k in HUB_COMPONENTS]
     ref = (rec.get("reference") or {}).get("hub_4p_percent")
     ax.bar(x - 0.2 if ref else x, ours, 0.4, label="ours (Drees)")
     if ref:
@@ -61,7 +61,7 @@ def plot_case(out: Path, name: str, cr, res, rec: dict, n: int) -> list[str]:
     ax.legend()
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
-    f = out / f"{name}_hub_4p.png"
+    f = out / f"{name}_hub_Np.png"
     fig.savefig(f, dpi=110)
     plt.close(fig)
     files.append(f.name)

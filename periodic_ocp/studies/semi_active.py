@@ -23,7 +23,7 @@ Problem file (with ``include`` of ``data/rotor_table_h1.toml`` and a blade data 
                       (one device; the Ch. 4 sensitivity points)
     ``verify``        re-solve with the inputs fixed and shoot in time (default true for OCP cases)
 
-Summary ``cases``: ``method``, ``Jz``, ``Ju``, ``J``, ``hub_4p_percent``, ``inputs`` (list of {device,
+Summary ``cases``: ``method``, ``Jz``, ``Ju``, ``J``, ``hub_Np_percent``, ``inputs`` (list of {device,
 harmonic, amplitude_percent, phase_deg}, the seed's ΔX sin(nψ + φ) form), ``limit``, ``solver``
 (status, iterations), ``wall_time_s``, ``response_solves`` (controllers), ``verification``.
 """
@@ -168,8 +168,8 @@ def case_record(sa: SemiActiveRotor, case: Case, r: ControlResult, wall: float |
     rec = CaseRecord(
         name=case.name, kind="semi_active", method=r.method, Jz=r.Jz, Ju=r.Ju, J=r.J,
         n_blades=sa.cr.N, harmonic=sa.cr.N,
-        hub_4p_percent=res.hub_np_percent(), baseline_hub_4p_percent=base.hub_np_percent(),
-        hub_4p_amp=res.hub_np_amplitude().tolist(), baseline_hub_4p_amp=base.hub_np_amplitude().tolist(),
+        hub_Np_percent=res.hub_np_percent(), baseline_hub_Np_percent=base.hub_np_percent(),
+        hub_Np_amp=res.hub_np_amplitude().tolist(), baseline_hub_Np_amp=base.hub_np_amplitude().tolist(),
         Fz0=res.Fz0, Mz0=res.Mz0, baseline_Fz0=base.Fz0, baseline_Mz0=base.Mz0,
         root_amp=harmonic_amplitudes(res.root_harmonics, 5).tolist(),
         baseline_root_amp=harmonic_amplitudes(base.root_harmonics, 5).tolist(),

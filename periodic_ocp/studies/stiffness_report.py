@@ -120,8 +120,8 @@ def hub_table(s: InputSet, recs: dict) -> list[str]:
         sep += "---|"
     out = [head + " |", sep]
     for k in HUB:
-        row = f"| {k}4p | {r0['baseline_hub_4p_percent'][k]:.4f} | " + " | ".join(
-            f"{recs[lab]['hub_4p_percent'][k]:.4f} ({100 * recs[lab]['hub_4p_amp'][HUB.index(k)] / r0['baseline_hub_4p_amp'][HUB.index(k)]:.0f} %)"
+        row = f"| {k}4p | {r0['baseline_hub_Np_percent'][k]:.4f} | " + " | ".join(
+            f"{recs[lab]['hub_Np_percent'][k]:.4f} ({100 * recs[lab]['hub_Np_amp'][HUB.index(k)] / r0['baseline_hub_Np_amp'][HUB.index(k)]:.0f} %)"
             for lab in labs)
         if s.seed_hub:
             b, h = s.seed_baseline_hub[k], s.seed_hub[k]
@@ -211,9 +211,9 @@ def bar_figure(path: Path, s: InputSet, recs: dict, caption: str) -> Path:
     w = 0.8 / (len(labs) + 1)
     fig, ax = plt.subplots(figsize=(8, 4.2))
     r0 = next(iter(recs.values()))
-    base = np.array(r0["baseline_hub_4p_amp"])
+    base = np.array(r0["baseline_hub_Np_amp"])
     for j, lab in enumerate(labs):
-        pct = 100 * np.array(recs[lab]["hub_4p_amp"]) / base
+        pct = 100 * np.array(recs[lab]["hub_Np_amp"]) / base
         ax.bar(x + (j - len(labs) / 2) * w, pct, w, label=f"ours: {METHODS[lab]} (Jz = {recs[lab]['Jz']:.1f})")
     j = len(labs)
     if s.seed_hub:
