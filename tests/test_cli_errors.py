@@ -44,3 +44,29 @@ def test_unexpected_error_is_one_line_and_exit_1(tmp_path, capsys, monkeypatch):
     assert err.count("\n") == 1 and "RuntimeError: something broke" in err and "--debug" in err
     with pytest.raises(RuntimeError, match="something broke"):
         cli.main(["--debug", "run", "--out", str(tmp_path)])
+
+
+def _isolator(tmp_path, system: str, case: str) -> Path:
+    f = tmp_path / "iso.toml"
+    f.write_text(f'kind = "isolator"\n[system]\n{system}\n[cases.c]\n{case}\n')
+    return f
+
+
+@pytest.mark.parametrize("system,case,fragment", [
+    ("K1_ratio = 1.2", 'device = "stiffness"\nmethod = "tmatrix_scaled"', "system.K1_ratio: 1.2: the spring"),
+    ("K1_ratio = 0.0", 'device = "stiffness"\nmethod = "tmatrix"\nunconstrained = true', "system.K1_ratio: the stiffness device"),
+    ("C0 = 0.0", 'device = "damper"\nmethod = "ocp_harmonic"', "system.C0: the damper device"),
+    ("C0 = 0.0\nK0 = 4.0", 'device = "stiffness"\nmethod = "passive"', "system.C0: 0 with Ω = √(K0/m) = 2"),
+])
+def test_degenerate_isolator_is_one_line_exit_2(tmp_path, capsys, system, case, fragment):
+    assert cli.main(["run", str(_isolator(tmp_path, system, case)), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and fragment in err, err
+
+
+def test_absurd_device_stiffness_is_refused(tmp_path, capsys):
+    f = tmp_path / "m.toml"
+    f.write_text(f'include = ["{PROBLEMS}/blade_single_spring.toml"]\n[devices.flap]\nstiffness = 1e12\n')
+    assert cli.main(["modes", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "devices.flap.stiffness" in err and "ill-conditioned" in err

@@ -200,6 +200,23 @@ def _stiffness(t: Table, blade: BladeData, family: str) -> float:
     return k * (7.0 * ref / (3.0 * l0) if torsion else 12.0 * ref / l0**3)
 
 
+#: a spring stiffer than this multiple of the root element's end stiffness is a rigid link that only
+#: ruins the conditioning of the stiffness matrix (assumption: double precision leaves ~1e-16 · 1e8 =
+#: 1e-8 relative accuracy in the modes at that ratio)
+MAX_STIFFNESS_RATIO = 1e8
+
+
+def _checked_stiffness(t: Table, blade: BladeData, family: str) -> float:
+    k = _stiffness(t, blade, family)
+    ref = {"flap": blade.EIy, "lag": blade.EIz, "torsion": blade.GJ}[family]
+    l0 = float(blade.props.lengths[0])
+    end = 7.0 * ref / (3.0 * l0) if family == "torsion" else 12.0 * ref / l0**3
+    if k > MAX_STIFFNESS_RATIO * end:
+        raise t.error("stiffness", f"{k:.3g} (nondimensional) is {k / end:.2g} times the root element's end "
+                                   f"stiffness: an ill-conditioned stiffness matrix (at most {MAX_STIFFNESS_RATIO:g} times)")
+    return k
+
+
 def _one_device(name: str, t: Table, blade: BladeData):
     typ = t.str("type", choices=DEVICE_TYPES)
     mod = _modulation(t)
@@ -209,19 +226,19 @@ def _one_device(name: str, t: Table, blade: BladeData):
                                    element=t.int("element", 0, ge=0, le=blade.props.n_elements - 1),
                                    modulation=mod, name=name)
     elif typ == "torsion_spring":
-        dev = TorsionSpring(node=_node(t, blade), stiffness=_stiffness(t, blade, "torsion"),
+        dev = TorsionSpring(node=_node(t, blade), stiffness=_checked_stiffness(t, blade, "torsion"),
                             modulation=mod, name=name)
     else:
         direction = t.str("direction", choices=("flap", "lag"))
         node = _node(t, blade)
         if typ == "dual_spring":
-            dev = DualSpring(direction, node, _stiffness(t, blade, direction), t.float("upsilon", ge=0.0),
+            dev = DualSpring(direction, node, _checked_stiffness(t, blade, direction), t.float("upsilon", ge=0.0),
                              mod, name)
         else:
             alpha = math.radians(t.float("alpha_deg", ge=-90.0, le=90.0))
             e = _offset(t, blade)
             if typ == "single_spring":
-                dev = SingleSpring(direction, node, _stiffness(t, blade, direction), alpha, e, mod, name)
+                dev = SingleSpring(direction, node, _checked_stiffness(t, blade, direction), alpha, e, mod, name)
             else:
                 if ("damping" in t) == ("target_damping_ratio" in t):
                     raise t.error("damping", "give exactly one of damping or target_damping_ratio")

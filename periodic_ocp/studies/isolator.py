@@ -57,6 +57,26 @@ def read_system(t: Table) -> IsolatorParams:
     return IsolatorParams(**p)
 
 
+def _check_system(problem: Table, p: IsolatorParams, cases: list) -> None:
+    """Degenerate systems the cases would meet, as one-line errors naming the key: a device without
+    authority (T-matrix Hessian singular), a spring or damper that goes negative within a case's limit
+    (K(u) = K0 (1 + K1/K0 u), C(u) = C0 (1 + C1/C0 u), |u| ≤ L, Eq. 9.8), and an undamped system driven
+    at its resonance Ω = √(K0/m) (no periodic steady state)."""
+    s = problem.table("system", {})
+    if p.C0 == 0 and abs(p.omega - np.sqrt(p.K0 / p.m)) <= 1e-6 * p.omega:
+        raise s.error("C0", f"0 with Ω = √(K0/m) = {p.omega:g}: an undamped system driven at resonance has no "
+                            "periodic steady state")
+    for c in cases:
+        key, ratio = ("K1_ratio", p.K1_ratio) if c["device"] == "stiffness" else ("C1_ratio", p.C1_ratio)
+        if c["method"] != "passive" and (ratio == 0 or (c["device"] == "damper" and p.C0 == 0)):
+            raise s.error(key if ratio == 0 else "C0", f"the {c['device']} device of case {c['name']!r} has no "
+                                                      "authority (its modulation changes nothing)")
+        L = c["limit"]
+        if c["device"] == "stiffness" and L is not None and 1.0 - p.K1_ratio * L <= 0.0:
+            raise s.error("K1_ratio", f"{p.K1_ratio:g}: the spring K0 (1 − K1/K0 · {L:g}) of case {c['name']!r} "
+                                      "goes negative within its limit")
+
+
 def read_grid(t: Table, period: float) -> CollocationGrid:
     g = CollocationGrid(t.int("n_elements", 60, ge=4, le=2000), t.int("degree", 3, ge=1, le=9),
                         t.str("scheme", "legendre", choices=("legendre", "radau")), period)
@@ -110,6 +130,7 @@ def read_problem(problem: Table) -> dict:
     cases = [read_case(n, t) for n, t in problem.named_tables("cases").items()]
     if not cases:
         raise problem.error("cases", "at least one case is needed")
+    _check_system(problem, system, cases)
     problem.done()
     return dict(title=title, system=system, grid=grid, solver=solver, delta=delta,
                 n_samples=n_samples, figures=figures, cases=cases)
