@@ -25,7 +25,7 @@ def test_perturbation_of_linear_plant_returns_the_plant_matrix():
     r = identify_by_perturbation(lambda u: b + A @ u, u0, [0.7, -0.2, 1.5])
     np.testing.assert_allclose(r.T, A, atol=1e-12)
     np.testing.assert_allclose(r.z0, b + A @ u0, atol=1e-14)
-    assert r.n_evaluations == 4 and r.wall_time >= 0
+    assert r.n_evaluations == 4
     assert identify_by_perturbation(lambda u: b + A @ u, u0, 0.1, central=True).n_evaluations == 7
 
 

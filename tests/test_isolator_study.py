@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from periodic_ocp.config import load_problem
+
 from periodic_ocp.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -23,15 +25,17 @@ def summary(tmp_path_factory):
 
 
 def test_default_problem_is_the_ch9_file():
-    from periodic_ocp.studies.isolator import default_problem_dict
+    from periodic_ocp.studies.isolator import DEFAULT_FILE, default_problem_dict
 
-    assert default_problem_dict() == tomllib.loads(PROBLEM.read_text())
+    # one copy of the data: the problem file is the packaged default (a link, not a copy)
+    assert PROBLEM.resolve() == DEFAULT_FILE.resolve()
+    assert default_problem_dict() == load_problem(PROBLEM).to_dict()
 
 
 def test_summary_schema(summary):
     assert summary["kind"] == "isolator"
     cases = summary["cases"]
-    assert set(tomllib.loads(PROBLEM.read_text())["cases"]) == set(cases)
+    assert set(load_problem(PROBLEM).to_dict()["cases"]) == set(cases)
     for name, c in cases.items():
         assert c["device"] in ("stiffness", "damper")
         assert c["method"] in ("passive", "tmatrix", "tmatrix_scaled", "ocp_harmonic", "ocp_free")

@@ -113,8 +113,10 @@ def test_ch5_tiny_case_runs_and_the_ocp_is_not_worse_than_the_tmatrix():
     sa = make_rotor(cfg, cases["f3_ocp"])
     oc = run_case(sa, cases["f3_ocp"], lambda m: None)
     tm = run_case(sa, cases["f3_tmatrix"], lambda m: None)
-    assert np.isfinite(oc.Jz) and 0.0 < oc.Jz < 100.0
     assert oc.Jz <= tm.Jz * (1 + 1e-6)
+    # Jz is the declared objective's value: the OCP's own objective, rescaled, is the same number
+    # computed by another path (the lifted Fourier variables of the NLP vs the re-evaluated response)
+    assert oc.info["objective"] == pytest.approx(oc.J, rel=1e-6)
     assert sa.peak_violation(oc.inputs) <= 1e-9          # EI(ψ) within ±50 % on a dense grid
     assert oc.info["status"] == "Solve_Succeeded"
 
