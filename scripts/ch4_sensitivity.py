@@ -42,7 +42,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, load_config, sensitivity_point,  # noqa: E402
                                                  verified_sensitivity_point)
 from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
-from periodic_ocp.studies.report import HUB, ROOT_LABEL, seed_tables  # noqa: E402
+from periodic_ocp.studies.report import HUB, ROOT_LABEL, seed_tables, save_figure  # noqa: E402
 
 MU = 0.30                                     # Ch. 4 intro
 NAMES = {"flap": "flap", "lag": "lag", "torsion": "torsion"}
@@ -130,9 +130,7 @@ def phase_figure(rows, family, n, amp, label, seed_phases, path, mu=MU):
         ax.legend(fontsize=8)
     fig.suptitle(f"{label} (ours): {n}/rev {NAMES[family]} stiffness, {SYMBOL[family]} = {amp:g} % of baseline, "
                  f"EI(ψ) = EI[1 + ΔEI sin({n}ψ + φ)], μ = {mu:.2f}, 2F/2L/2T, Drees", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, 110)
 
 
 def fig4_6(rows, best_amp, out):
@@ -148,9 +146,7 @@ def fig4_6(rows, best_amp, out):
            title="Fig. 4.6a (ours): 3/rev lag stiffness, μ = 0.30")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "fig4_6a.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "fig4_6a.png", 110)
 
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for n in (2, 3):
@@ -162,9 +158,7 @@ def fig4_6(rows, best_amp, out):
     ax.axhline(0.0, color="k", lw=0.8)
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "fig4_6b.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "fig4_6b.png", 110)
 
 
 def fig4_15(rows, best_mu, out):
@@ -199,9 +193,7 @@ def fig4_15(rows, best_mu, out):
     ax.set(ylabel="Mz4p [% Mz0 at that μ]", title="(b) hub torque with 3/rev lag, 5 %")
     ax.legend(fontsize=8)
     fig.suptitle("Fig. 4.15 (ours): vibration reduction at different advance ratios", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "fig4_15.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "fig4_15.png", 110)
 
 
 # -- tables ---------------------------------------------------------------------------------------

@@ -49,7 +49,7 @@ from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, contour_point, cont
 from periodic_ocp.studies.problem import RotorProblem  # noqa: E402
 from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
 from periodic_ocp.studies.sweep import read_rows, run_sweep  # noqa: E402
-from periodic_ocp.studies.report import HUB, ROOT_LABEL, seed_tables  # noqa: E402
+from periodic_ocp.studies.report import HUB, ROOT_LABEL, seed_tables, save_figure  # noqa: E402
 
 DEV = {"flap_root": "flap", "lag_root": "lag"}
 METHOD = {"ocp": "OCP", "tmatrix_scaled": "T-matrix", "tmatrix": "T-matrix (unscaled)", "ga": "non-gradient (DE)",
@@ -141,11 +141,18 @@ def seed_inputs_on_our_model(problem: str, n_elements: int) -> dict:
 
 
 # -- Fig. 5.1 -------------------------------------------------------------------------------------
-def contour(problem: str, n_elements: int, step: float, span: float, out: Path, workers: int) -> list[dict]:
+def contour_points(problem: str, n_elements: int, step: float, span: float) -> list[dict]:
     v = np.round(np.arange(-span, span + step / 2, step), 10)
-    pts = [dict(problem=problem, n_elements=n_elements, mu=0.30, family="flap", harmonic=3, cos=float(a), sin=float(b))
-           for a in v for b in v]
-    return run_sweep(pts, contour_point, out / "contour.csv", workers=workers, log=log)
+    return [dict(problem=problem, n_elements=n_elements, mu=0.30, family="flap", harmonic=3, cos=float(a), sin=float(b))
+            for a in v for b in v]
+
+
+def sweep_or_read(run: bool, title: str, points, evaluate, path: Path, a) -> list[dict]:
+    """Run the sweep (resumable) or, when this part is not computed, read its finished rows of this grid."""
+    if run:
+        log(title)
+        return run_sweep(points(), evaluate, path, workers=a.workers, log=log)
+    return [r for r in read_rows(path) if r.get("n_elements") == a.elements]
 
 
 def fig5_1(rows, recs, out: Path):
@@ -175,9 +182,7 @@ def fig5_1(rows, recs, out: Path):
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
-    fig.savefig(out / "fig5_1.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "fig5_1.png", 110)
 
 
 def hub_bars(group, recs, out: Path):
@@ -199,9 +204,7 @@ def hub_bars(group, recs, out: Path):
     ax.set_title(f"{group['fig'].replace('fig5_', 'Fig. 5.')} (ours): {group['title'].split(':')[0]}, μ = 0.30\n"
                  + textwrap.fill(f"seed {group['seed_text']}", 100), fontsize=8)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / f"{group['fig']}.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / f"{group['fig']}.png", 110)
 
 
 # -- Figs. 5.6–5.9 --------------------------------------------------------------------------------
@@ -418,24 +421,14 @@ def main(argv=None):
     else:
         recs = {p.stem: json.loads(p.read_text()) for p in sorted((a.out / "cases").glob("*.json"))}
     seeds_on_ours = seed_inputs_on_our_model(problem, a.elements)
-    if "multistart" in parts:
-        log("[multistart] OCP from random starts")
-        mrows = run_sweep(multistart_points(problem, a.elements), multistart_point, a.out / "multistart.csv",
-                          workers=a.workers, log=log)
-    else:
-        mrows = [r for r in read_rows(a.out / "multistart.csv") if r.get("n_elements") == a.elements]
-    if "contour" in parts:
-        log("[contour] Fig. 5.1 grid")
-        crow = contour(problem, a.elements, a.contour_step, a.contour_span, a.out, a.workers)
-    else:
-        crow = [r for r in read_rows(a.out / "contour.csv") if r.get("n_elements") == a.elements]
+    mrows = sweep_or_read("multistart" in parts, "[multistart] OCP from random starts",
+                          lambda: multistart_points(problem, a.elements), multistart_point, a.out / "multistart.csv", a)
+    crow = sweep_or_read("contour" in parts, "[contour] Fig. 5.1 grid",
+                         lambda: contour_points(problem, a.elements, a.contour_step, a.contour_span), contour_point,
+                         a.out / "contour.csv", a)
     fig5_1(crow, recs, a.out)
-    if "sweeps" in parts:
-        log("[sweeps] Figs. 5.6-5.9")
-        srows = run_sweep(sweep_points(problem, a.elements), control_sweep_point, a.out / "sweeps.csv",
-                          workers=a.workers, log=log)
-    else:
-        srows = [r for r in read_rows(a.out / "sweeps.csv") if r.get("n_elements") == a.elements]
+    srows = sweep_or_read("sweeps" in parts, "[sweeps] Figs. 5.6-5.9", lambda: sweep_points(problem, a.elements),
+                          control_sweep_point, a.out / "sweeps.csv", a)
     sweep_figures(srows, a.out)
     for g in GROUPS:
         hub_bars(g, recs, a.out)

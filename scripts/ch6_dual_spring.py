@@ -22,8 +22,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from periodic_ocp.studies.stiffness_driver import (Report, add_arguments, interrupted, prepare,  # noqa: E402
-                                                   run_param_sweep, sweep_section)
+from periodic_ocp.studies.stiffness_driver import (Report, add_arguments, prepare,  # noqa: E402
+                                                   run_param_sweep, run_report, sweep_section)
 from periodic_ocp.studies.stiffness_report import InputSet, root_change_table, set_records  # noqa: E402
 from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
 from periodic_ocp.studies.report import HUB  # noqa: E402
@@ -104,7 +104,8 @@ def main(argv=None):
         "objective J = Jz + Ju with Wu = 1 (Ju = 100 Wu uᵀu, our reading of Eq. 3.4; see the problem file)." + dev,
         f"Seed baseline (Table 6.2a, % Fz0 / % Mz0): " + ", ".join(f"{k} {v}" for k, v in SEED_BASELINE.items()) +
         ".  Our baseline is in each hub-load table ('ours: baseline')."])
-    try:
+
+    def steps():
         cfg = prepare(PROBLEM, a, out / "ch6_dual_spring")
         only = None if a.only is None else {c.name for c in cfg.cases
                                             if any(c.name.startswith(p + "_") for p in a.only)}
@@ -121,13 +122,8 @@ def main(argv=None):
             report.add(sweep_section(rows, nominal, xlabel, out / f"fig{n}.png", fig_id,
                                      "2,3/rev flap + lag, re-optimised at every point, Wu = 1 (Drees, 2F/2L/2T)",
                                      SEED_MARKS.get(fig_id), seed_text))
-        report.status = "complete" if not (a.no_cases or a.no_sweeps) else "regenerated from the finished cases and points"
-        report.write()
-    except KeyboardInterrupt:
-        interrupted(report)
-        return 130
-    print(f"wrote {out / 'tables.md'}")
-    return 0
+
+    return run_report(report, steps, a, out)
 
 
 if __name__ == "__main__":

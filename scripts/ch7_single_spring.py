@@ -29,11 +29,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from periodic_ocp.studies.stiffness_driver import (Report, add_arguments, interrupted, prepare,  # noqa: E402
-                                                   run_param_sweep, sweep_section)
+from periodic_ocp.studies.stiffness_driver import (Report, add_arguments, prepare,  # noqa: E402
+                                                   run_param_sweep, run_report, sweep_section)
 from periodic_ocp.studies.stiffness_report import (InputSet, root_change_table, seed_jz, set_records,  # noqa: E402
                                                    stiffness_figure)
 from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
+from periodic_ocp.studies.report import save_figure  # noqa: E402
 
 PROBLEMS = {"ch7": ROOT / "problems" / "ch7_single_spring.toml",
             "torsion2k": ROOT / "problems" / "ch7_torsion_2k.toml",
@@ -164,9 +165,7 @@ def fig7_5(out: Path, records: dict, records_2k: dict) -> list[str]:
                  fontsize=8)
     ax.legend(fontsize=8)
     ax.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "fig7_5.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "fig7_5.png", 110)
     lines = ["### Fig. 7.5: Fz4p with the three torsion cases (Tables 7.5a-c)", "", "![Fig. 7.5](fig7_5.png)", "",
              f"*fig7_5.png*: §7.4: 'only small improvements are possible'; {FREE_WAKE}.", "",
              "| case | Fz4p uncontrolled [% Fz0] | Fz4p OCP [% Fz0] | reduction [%] |", "|---|---|---|---|"]
@@ -194,7 +193,8 @@ def main(argv=None):
         "Eq. 3.4; the weights are in each problem file)." + dev,
         "Seed baseline (Table 7.2a, free wake, % Fz0 / % Mz0): " + ", ".join(f"{k} {v}" for k, v in SEED_BASELINE.items()) +
         ".  Our Drees baseline is in each hub-load table ('ours: baseline')."])
-    try:
+
+    def steps():
         records = records_2k = {}
         for key, sets, figs, caption, group in (
                 ("ch7", SETS_CH7, FIG_CH7, f"Drees inflow, μ = 0.30, 4F/4L/2T ({FREE_WAKE.split(';')[0]})", "Ch. 7"),
@@ -230,13 +230,8 @@ def main(argv=None):
             report.add(sweep_section(rows, nominal, xlabel, out / f"fig{n}.png", fig_id,
                                      "2,3/rev flap + lag, re-optimised at every point, Wu = 1 (ours Drees, 4F/4L/2T; "
                                      "seed free wake)", SEED_MARKS.get(fig_id), seed_text))
-        report.status = "complete" if not (a.no_cases or a.no_sweeps) else "regenerated from the finished cases and points"
-        report.write()
-    except KeyboardInterrupt:
-        interrupted(report)
-        return 130
-    print(f"wrote {out / 'tables.md'}")
-    return 0
+
+    return run_report(report, steps, a, out)
 
 
 if __name__ == "__main__":

@@ -47,7 +47,7 @@ from periodic_ocp.rotor.hub_loads import HUB_COMPONENTS  # noqa: E402
 from periodic_ocp.rotor.semi_active import jz_vector  # noqa: E402
 from periodic_ocp.studies.dampers import (FLAP_LAG, LAG, case, damping_of, load_changes, load_config,  # noqa: E402
                                           rotor, with_damper, with_mu)
-from periodic_ocp.studies.report import inputs_text, md_table, seed_tables  # noqa: E402
+from periodic_ocp.studies.report import inputs_text, md_table, seed_tables, save_figure  # noqa: E402
 from periodic_ocp.studies.semi_active import run_case, verify  # noqa: E402
 from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
 
@@ -237,9 +237,7 @@ def method_figure(by, config, path, caption, force_unit_lb: float):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle(caption, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, 120)
 
 
 def sweeps_report(rows: list, caption: str, out: Path) -> list:
@@ -270,9 +268,7 @@ def sweeps_report(rows: list, caption: str, out: Path) -> list:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
     fig.suptitle(caption, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "ch8_sweeps.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "ch8_sweeps.png", 120)
     return text + ["![sweeps](ch8_sweeps.png)", ""]
 
 
@@ -314,9 +310,7 @@ def mu_report(rows: list, caption: str, out: Path) -> list:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.suptitle(caption, fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "ch8_mu.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "ch8_mu.png", 120)
     return text
 
 

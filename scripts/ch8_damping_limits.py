@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from periodic_ocp.studies.dampers import load_config  # noqa: E402
-from periodic_ocp.studies.report import inputs_text, md_table  # noqa: E402
+from periodic_ocp.studies.report import inputs_text, md_table, save_figure  # noqa: E402
 from periodic_ocp.studies.runner import run_cases  # noqa: E402
 
 SEED = dict(limit=0.8, Jz=52.87)      # Table 8.8 (free wake; its optimum reaches 64 %/60 %, inside ±80 %)
@@ -70,9 +70,7 @@ def figure(rows: list, path: Path, caption: str):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7.5)
     ax.set_title(caption, fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    save_figure(fig, path, 130)
 
 
 def main(argv=None) -> int:

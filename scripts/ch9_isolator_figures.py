@@ -34,6 +34,7 @@ from periodic_ocp.core.fourier import harmonics_from_samples  # noqa: E402
 from periodic_ocp.isolator import (TABLE_9_1, harmonic_input, passive_transmissibility,  # noqa: E402
                                    periodic_steady_state, simulate)
 
+from periodic_ocp.studies.report import save_figure  # noqa: E402
 STIFF = TABLE_9_1
 DAMP = TABLE_9_1.with_device("damper")
 SEED_U = {"stiffness": np.array([1.8186, -2.1271]), "damper": np.array([-2.4527, -2.1057])}
@@ -103,9 +104,7 @@ def spectrum_bars(ax, ss, title):
 
 
 def save(fig, out, name):
-    fig.tight_layout()
-    fig.savefig(out / name, dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / name, 110)
 
 
 def conformal_T(z0, u):

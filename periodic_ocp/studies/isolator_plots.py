@@ -5,8 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-
-from .report import pyplot as _pyplot  # noqa: E402
+from .report import pyplot as _pyplot, save_figure
 
 
 def _label(name: str, rec: dict) -> str:
@@ -34,7 +33,7 @@ def plot_cases(cases: dict, system, out: Path) -> list[str]:
         ax.legend(fontsize=7, loc="upper right")
         ax.grid(alpha=0.3)
         f = out / f"isolator_{device}_support_force.png"
-        fig.tight_layout(); fig.savefig(f, dpi=120); plt.close(fig)
+        save_figure(fig, f, 120)
         files.append(f.name)
         # input
         fig, ax = plt.subplots(figsize=(7, 3.5))
@@ -49,7 +48,7 @@ def plot_cases(cases: dict, system, out: Path) -> list[str]:
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
         f = out / f"isolator_{device}_input.png"
-        fig.tight_layout(); fig.savefig(f, dpi=120); plt.close(fig)
+        save_figure(fig, f, 120)
         files.append(f.name)
         # spectrum
         fig, ax = plt.subplots(figsize=(7, 3.8))
@@ -65,6 +64,6 @@ def plot_cases(cases: dict, system, out: Path) -> list[str]:
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3, axis="y")
         f = out / f"isolator_{device}_spectrum.png"
-        fig.tight_layout(); fig.savefig(f, dpi=120); plt.close(fig)
+        save_figure(fig, f, 120)
         files.append(f.name)
     return files

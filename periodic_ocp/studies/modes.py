@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .report import save_figure
+
 from ..config import Table
 from ..rotor.blade_config import read_blade_and_devices
 from ..rotor.devices import Damper, damping_ratios, total_matrices
@@ -89,9 +91,7 @@ def _plot_shapes(path: Path, props, modes, title: str) -> None:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("radial station r/R [-]")
     axes[0].set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, 110)
 
 
 def _plot_fan(path: Path, speeds, fan, title: str) -> None:
@@ -121,9 +121,7 @@ def _plot_fan(path: Path, speeds, fan, title: str) -> None:
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, 110)
 
 
 def _read_reference(t: Table) -> dict | None:

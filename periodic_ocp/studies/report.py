@@ -46,10 +46,12 @@ def pyplot():
     return plt
 
 
-def save_figure(fig, path: Path, dpi: int = 110) -> Path:
-    """Save ``fig`` to ``path`` (directories made) and close it."""
+def save_figure(fig, path: Path, dpi: int = 110, tight: bool = True) -> Path:
+    """Lay out (``tight``), save ``fig`` to ``path`` (directories made) and close it."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    if tight:
+        fig.tight_layout()
     fig.savefig(path, dpi=dpi)
     pyplot().close(fig)
     return path

@@ -7,9 +7,7 @@ import numpy as np
 
 from ..rotor.coupled import ROOT_LOADS
 from ..rotor.hub_loads import HUB_COMPONENTS
-
-
-from .report import pyplot as _pyplot  # noqa: E402
+from .report import pyplot as _pyplot, save_figure
 
 
 def plot_case(out: Path, name: str, cr, res, rec: dict, n: int) -> list[str]:
@@ -29,10 +27,7 @@ def plot_case(out: Path, name: str, cr, res, rec: dict, n: int) -> list[str]:
     for ax in axes[-1]:
         ax.set_xlabel("azimuth ψ [deg]")
     fig.suptitle(f"{name}: blade root loads over one revolution (μ = {rec['mu']:.2f}; cf. Tables 4.1b, 6.2b)")
-    fig.tight_layout()
-    f = out / f"{name}_root_loads.png"
-    fig.savefig(f, dpi=110)
-    plt.close(fig)
+    f = save_figure(fig, out / f"{name}_root_loads.png", 110)
     files.append(f.name)
 
     fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
@@ -42,10 +37,7 @@ def plot_case(out: Path, name: str, cr, res, rec: dict, n: int) -> list[str]:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("azimuth ψ [deg]")
     fig.suptitle(f"{name}: blade tip response (μ = {rec['mu']:.2f}; cf. Table 8.2e)")
-    fig.tight_layout()
-    f = out / f"{name}_tip_response.png"
-    fig.savefig(f, dpi=110)
-    plt.close(fig)
+    f = save_figure(fig, out / f"{name}_tip_response.png", 110)
     files.append(f.name)
 
     fig, ax = plt.subplots(figsize=(7, 3.8))
@@ -60,9 +52,6 @@ def plot_case(out: Path, name: str, cr, res, rec: dict, n: int) -> list[str]:
     ax.set_title(f"{name}: 4/rev vibratory hub loads, μ = {rec['mu']:.2f}")
     ax.legend()
     ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    f = out / f"{name}_hub_Np.png"
-    fig.savefig(f, dpi=110)
-    plt.close(fig)
+    f = save_figure(fig, out / f"{name}_hub_Np.png", 110)
     files.append(f.name)
     return files

@@ -22,7 +22,7 @@ from .stiffness_report import (InputSet, bar_figure, hub_table, inputs_table, me
 from .stiffness_study import jz_against, load_config, problem_dict
 from .sweep import run_sweep
 
-__all__ = ["add_arguments", "prepare", "Report", "run_param_sweep", "sweep_section"]
+__all__ = ["add_arguments", "prepare", "Report", "run_param_sweep", "sweep_section", "run_report"]
 
 
 def add_arguments(ap: argparse.ArgumentParser, out_default: str) -> None:
@@ -198,6 +198,21 @@ def timed(label: str, fn, *a, **k):
     out = fn(*a, **k)
     print(f"{label}: {time.perf_counter() - t0:.0f} s", flush=True)
     return out
+
+
+def run_report(report: Report, steps, args, out: Path) -> int:
+    """Run a script's ``steps()`` (adding sections to ``report``), mark and write the report; Ctrl-C
+    keeps what finished.  Returns the exit status (0, or 130 when interrupted)."""
+    try:
+        steps()
+        report.status = ("complete" if not (args.no_cases or args.no_sweeps)
+                         else "regenerated from the finished cases and points")
+        report.write()
+    except KeyboardInterrupt:
+        interrupted(report)
+        return 130
+    print(f"wrote {out / 'tables.md'}")
+    return 0
 
 
 def interrupted(report: Report) -> None:

@@ -13,6 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .report import HUB, save_figure
+from .report import pyplot as _pyplot
+
 __all__ = ["METHODS", "HUB", "ROOT", "InputSet", "set_records", "inputs_table", "methods_table", "hub_table",
            "root_change_table", "summary_rows", "summary_table", "bar_figure", "sweep_figure",
            "stiffness_figure", "seed_jz"]
@@ -20,7 +23,6 @@ __all__ = ["METHODS", "HUB", "ROOT", "InputSet", "set_records", "inputs_table", 
 #: case-name suffix -> label in the tables
 METHODS = {"ocp": "OCP", "ocp_tm": "OCP, T-matrix start", "tm": "T-matrix (1 step, scaled)",
            "tm3": "T-matrix (3 steps, scaled)", "ga": "non-gradient (DE)"}
-from .report import HUB  # noqa: E402
 ROOT = ("Sr", "Sx", "Sz", "Mφ", "Mβ", "Mζ")
 
 
@@ -197,9 +199,6 @@ def _wrap(text: str, width: int = 95) -> str:
     return textwrap.fill(text, width)
 
 
-from .report import pyplot as _pyplot  # noqa: E402
-
-
 def bar_figure(path: Path, s: InputSet, recs: dict, caption: str) -> Path:
     """4/rev hub loads of each method as % of the uncontrolled rotor, with the seed's values (Table I.2)
     or the ranges its text states for the figure."""
@@ -232,9 +231,7 @@ def bar_figure(path: Path, s: InputSet, recs: dict, caption: str) -> Path:
     ax.set_title(_wrap(caption), fontsize=8)
     ax.legend(fontsize=7)
     ax.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, 110)
     return path
 
 
@@ -252,9 +249,7 @@ def sweep_figure(path: Path, xs, curves: dict, xlabel: str, caption: str, seed_m
     ax.set_title(_wrap(caption), fontsize=8)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, 110)
     return path
 
 
@@ -279,7 +274,5 @@ def stiffness_figure(path: Path, ours: dict, seed_inputs: list, caption: str) ->
     ax.set_title(_wrap(caption), fontsize=8)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, 110)
     return path
