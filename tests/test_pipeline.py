@@ -133,3 +133,19 @@ def test_runs_on_a_dask_local_cluster(tiny_damper_problem):
         recs = run_cases(tiny_damper_problem, cases, executor=client.get_executor(), log=lambda m: None)
     assert all(r.ok for r in recs.values()), {k: r.error for k, r in recs.items()}
     assert recs["p0"].hub_Np_amp == pytest.approx(serial["p0"].hub_Np_amp, rel=1e-9, abs=1e-14)
+
+
+def test_one_tmatrix_identification_serves_every_limit(tiny_damper_problem):
+    from periodic_ocp.studies.semi_active import ADAPTER
+
+    lag = {"lag_damper": [2, 3]}
+    cases = [Case.make("tmatrix", lag, None, name="raw"), Case.make("tmatrix_scaled", lag, 0.8, name="L80"),
+             Case.make("tmatrix_scaled", lag, 0.3, name="L30")]
+    p = tiny_damper_problem.with_overrides({"flight.mu": 0.3})          # a physics no other test has run
+    recs = run_cases(p, cases, log=lambda m: None)
+    assert recs["raw"].response_solves == 4 + 1 + 1                     # baseline + 4 perturbations + answer
+    assert recs["L80"].response_solves == 1 == recs["L30"].response_solves   # identification reused
+    # the same answer as a rotor of that limit identifying its own T (no reuse)
+    fresh = ADAPTER.build(p, cases[2]).tmatrix(delta=0.05, scaled=True)
+    assert fresh.response_solves == 6 and recs["L30"].Jz == pytest.approx(fresh.Jz, rel=1e-10)
+    assert recs["L30"].scale < recs["L80"].scale < 1.0

@@ -277,22 +277,31 @@ class SemiActiveRotor:
 
         return z_of
 
-    def tmatrix(self, *, delta: float = 0.05, iterations: int = 1, scaled: bool = True,
-                relinearise: bool = True) -> ControlResult:
-        """The seed's T-matrix controller (:func:`~periodic_ocp.control.tmatrix.tmatrix_control`) on
-        :meth:`plant`: T identified by perturbing each input by ``delta`` (Eq. 3.3), trim re-solved
-        each time; u = T̄ z (Eq. 3.5, W1 = I on the Jz-scaled z, W2 = 100 Wu), optionally iterated,
-        and scaled down to the device limits (§9.2.2) when ``scaled``."""
+    def identify_tmatrix(self, *, delta: float = 0.05, iterations: int = 1, relinearise: bool = True):
+        """The unscaled T-matrix answer (:func:`~periodic_ocp.control.tmatrix.tmatrix_control` on
+        :meth:`plant`): T identified by perturbing each input by ``delta`` (Eq. 3.3), trim re-solved each
+        time; u = T̄ z (Eq. 3.5, W1 = I on the Jz-scaled z, W2 = 100 Wu), optionally iterated.  It does
+        not depend on the device limits, so one identification serves every limit and scaling."""
         from ..control.tmatrix import tmatrix_control
 
+        return tmatrix_control(self.plant(), np.zeros(self.n_params), delta, 1.0, 100.0 * np.diag(self.Wu),
+                               iterations=iterations, relinearise=relinearise, verify=False)
+
+    def tmatrix(self, *, delta: float = 0.05, iterations: int = 1, scaled: bool = True,
+                relinearise: bool = True, identified=None) -> ControlResult:
+        """The seed's T-matrix controller: :meth:`identify_tmatrix` (or the given ``identified`` answer
+        of an equal rotor, e.g. the same inputs under another limit — then no identification solve is
+        counted) and, when ``scaled``, the scaling down to this rotor's device limits (§9.2.2)."""
         t0 = time.perf_counter()
-        r = tmatrix_control(self.plant(), np.zeros(self.n_params), delta, 1.0, 100.0 * np.diag(self.Wu),
-                            iterations=iterations, relinearise=relinearise,
-                            scale=self.scale_to_limits if scaled else None, verify=False)
-        res = self.evaluate(self.split(r.u))
+        fresh = identified is None
+        r = self.identify_tmatrix(delta=delta, iterations=iterations, relinearise=relinearise) if fresh else identified
+        u_raw = r.u_unscaled
+        u, scale = self.scale_to_limits(u_raw) if scaled else (u_raw.copy(), 1.0)
+        res = self.evaluate(self.split(u))
         method = "tmatrix_scaled" if scaled else "tmatrix"
-        return self.control_result(method, self.split(r.u), res, r.nfev + 1, time.perf_counter() - t0,
-                                   T=r.T, scale=r.scale, unscaled=self.split(r.u_unscaled),
+        return self.control_result(method, self.split(u), res, (r.nfev if fresh else 0) + 1, time.perf_counter() - t0,
+                                   T=r.T, scale=scale, unscaled=self.split(u_raw), identified=r,
+                                   reused_identification=not fresh,
                                    history=[h.tolist() for h in r.history], status=r.status, message=r.message)
 
     # -- non-gradient search (§3.1.2) -----------------------------------------------------------

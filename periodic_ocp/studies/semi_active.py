@@ -126,12 +126,23 @@ def verify(sa: SemiActiveRotor, cr_res: ControlResult) -> dict:
                         violation=sa.peak_violation(cr_res.inputs))
 
 
-def run_case(sa: SemiActiveRotor, case: Case, log) -> ControlResult:
+def run_case(sa: SemiActiveRotor, case: Case, log, identifications: dict | None = None) -> ControlResult:
+    """Run ``case``'s method on ``sa``.  ``identifications``: T-matrix answers by
+    (inputs, Wu, delta, iterations) shared by the cases of one problem — the identification does not
+    depend on the limits, so every limit and scaling reuses one (filled here)."""
     m = case.method
+    ids = {} if identifications is None else identifications
+
+    def tmatrix(iterations: int, scaled: bool) -> ControlResult:
+        key = (case.inputs, case.Wu, case.delta, iterations)
+        r = sa.tmatrix(delta=case.delta, iterations=iterations, scaled=scaled, identified=ids.get(key))
+        ids.setdefault(key, r.info["identified"])
+        return r
+
     if m in ("ocp", "ocp_free"):
         seed, t_seed, solves = None, 0.0, 0
         if case.seed_with == "tmatrix_scaled" and not sa.free_form:
-            tm = sa.tmatrix(delta=case.delta, scaled=True)
+            tm = tmatrix(1, True)
             seed, t_seed, solves = tm.inputs, tm.wall_time_s, tm.response_solves
         r = sa.solve_ocp(seed=seed)
         # the case's cost includes the T-matrix start it used
@@ -140,7 +151,7 @@ def run_case(sa: SemiActiveRotor, case: Case, log) -> ControlResult:
         r.info["seed_time_s"] = t_seed
         return r
     if m in ("tmatrix", "tmatrix_scaled"):
-        return sa.tmatrix(delta=case.delta, iterations=case.iterations, scaled=m == "tmatrix_scaled")
+        return tmatrix(case.iterations, m == "tmatrix_scaled")
     if m == "ga":
         return sa.nongradient(population=case.population, generations=case.generations, seed=case.seed,
                               bound=case.search_bound, progress=lambda msg: log("      " + msg))
@@ -195,6 +206,10 @@ class SemiActiveAdapter:
 
     kind = "semi_active"
 
+    def __init__(self):
+        #: T-matrix identifications of this process by problem physics (reused across limits)
+        self.identifications: dict = {}
+
     @staticmethod
     def group_key(problem, case: Case) -> tuple:
         return rotor_key(case)
@@ -205,10 +220,10 @@ class SemiActiveAdapter:
         sa.baseline()
         return sa
 
-    @staticmethod
-    def run(sa: SemiActiveRotor, problem, case: Case, log) -> CaseRecord:
+    def run(self, sa: SemiActiveRotor, problem, case: Case, log) -> CaseRecord:
         t0 = time.perf_counter()
-        r = run_case(sa, case, log)
+        ids = self.identifications.setdefault(problem.physics_fingerprint(), {})
+        r = run_case(sa, case, log, ids)
         rec = case_record(sa, case, r, time.perf_counter() - t0)
         if case.verify:
             rec.verification = verify(sa, r)
