@@ -26,46 +26,30 @@ from periodic_ocp.studies.stiffness_driver import (Report, add_arguments, prepar
                                                    run_param_sweep, run_report, sweep_section)
 from periodic_ocp.studies.stiffness_report import InputSet, root_change_table, set_records  # noqa: E402
 from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
-from periodic_ocp.studies.report import HUB  # noqa: E402
+from periodic_ocp.studies.report import HUB, seed_tables  # noqa: E402
 
 PROBLEM = ROOT / "problems" / "ch6_dual_spring.toml"
 
+_SEED = seed_tables("ch6")    # problems/data/ch6_seed_tables.toml: Tables 6.2a, 6.3-6.7
 #: Table 6.2a: baseline 4/rev hub loads, % Fz0 (5943 lb) / % Mz0 (5222 ft·lb), Drees, μ = 0.30
-SEED_BASELINE = dict(Fx=0.8519, Fy=0.8774, Fz=0.7428, Mx=9.9448, My=10.1842, Mz=3.6279)
-
+SEED_BASELINE = {k: _SEED["baseline"][k] for k in HUB}
+_S = _SEED["sets"]
 SETS = [
-    InputSet("flap", "2,3/rev flap device stiffness variation", "Table 6.3, Fig. 6.1 (§6.2)",
-             [("flap", 2, 19.0, -101.3), ("flap", 3, 17.0, 23.6)], 24.2,
-             # §6.2 text for Fig. 6.1: 55-60 % reduction in Fx, Fy; 75 % Fz; 45-50 % Mx, My; 30 % Mz
-             seed_remaining=dict(Fx=(40, 45), Fy=(40, 45), Fz=(25, 25), Mx=(50, 55), My=(50, 55), Mz=(70, 70))),
-    InputSet("lag", "2,3/rev lag device stiffness variation", "Table 6.4, Fig. 6.2 (§6.3)",
-             [("lag", 2, 34.0, 141.4), ("lag", 3, 6.0, -135.5)], 60.8,
-             # §6.3 text for Fig. 6.2: 30 % reductions in the hub forces, 40 % in Mz
-             seed_remaining=dict(Fx=(70, 70), Fy=(70, 70), Fz=(70, 70), Mz=(60, 60))),
-    InputSet("torsion", "3,4/rev torsion device stiffness variation", "Table 6.5, Fig. 6.3 (§6.4)",
-             [("torsion", 3, 15.0, -21.8), ("torsion", 4, 19.0, 102.5)], 91.3,
-             # §6.4 text for Fig. 6.3: only Fz4p is affected, reduced by 16 %
-             seed_remaining=dict(Fz=(84, 84)),
-             note="Table 6.5's title says '2, 3/rev'; its rows, Fig. 6.3 and §6.4 say 3,4/rev.  The Ch. 6 torsion "
-                  "frequencies (Table 6.1) are not reproduced by the torsion-spring model (RECONSTRUCTED_DATA.md)."),
-    InputSet("flaplag", "2,3/rev flap and lag device stiffness variations", "Table 6.6, Fig. 6.4 (§6.5)",
-             [("flap", 2, 23.0, -103.6), ("flap", 3, 20.0, 26.1), ("lag", 2, 11.0, 101.6), ("lag", 3, 7.0, 42.8)],
-             14.28,
-             # §6.5 text for Fig. 6.4: 55-75 % reductions in every component
-             seed_remaining={k: (25, 45) for k in HUB}),
-    InputSet("flaplag_wu0", "2,3/rev flap and lag, no input penalty (Wu = 0; not a seed case)",
-             "— (Table 6.6 inputs for orientation)",
-             [("flap", 2, 23.0, -103.6), ("flap", 3, 20.0, 26.1), ("lag", 2, 11.0, 101.6), ("lag", 3, 7.0, 42.8)],
-             None),
+    InputSet.from_seed("flap", "2,3/rev flap device stiffness variation", _S["flap"]),
+    InputSet.from_seed("lag", "2,3/rev lag device stiffness variation", _S["lag"]),
+    InputSet.from_seed("torsion", "3,4/rev torsion device stiffness variation", _S["torsion"],
+                       note="Table 6.5's title says '2, 3/rev'; its rows, Fig. 6.3 and §6.4 say 3,4/rev.  The Ch. 6 "
+                            "torsion frequencies (Table 6.1) are not reproduced by the torsion-spring model "
+                            "(RECONSTRUCTED_DATA.md)."),
+    InputSet.from_seed("flaplag", "2,3/rev flap and lag device stiffness variations", _S["flaplag"]),
+    InputSet.from_seed("flaplag_wu0", "2,3/rev flap and lag, no input penalty (Wu = 0; not a seed case)", _S["flaplag"],
+                       source="— (Table 6.6 inputs for orientation)", numbers=False),
 ]
 FIGURES = {"flap": ("fig6_1", "Fig. 6.1"), "lag": ("fig6_2", "Fig. 6.2"), "torsion": ("fig6_3", "Fig. 6.3"),
            "flaplag": ("fig6_4", "Fig. 6.4")}
 
 #: Table 6.7: change in the root-load harmonics (% of baseline) with the Table 6.6 inputs
-SEED_TABLE_6_7 = {
-    "Sr": [1.57, -14.95, -28.37, -0.03, -62.85], "Sx": [1.90, -3.57, -12.35, -75.73, -5.86],
-    "Sz": [2.11, 6.96, -43.96, -67.15, 155.78], "Mφ": [0.38, -2.49, -0.21, 209.88, 21.26],
-    "Mβ": [-0.31, 34.41, -56.79, 6.37, 360.60], "Mζ": [2.67, -8.44, -38.54, -59.47, -6.03]}
+SEED_TABLE_6_7 = {k: v for k, v in _SEED["table_6_7"].items() if k != "source"}
 
 #: Figs. 6.5-6.8: the swept parameter, its values, and the seed's text about the figure
 FACTORS = [0.75, 0.875, 1.0, 1.125, 1.25]       # §6.6: flexure stiffness varied by ±25 %

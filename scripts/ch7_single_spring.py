@@ -34,73 +34,52 @@ from periodic_ocp.studies.stiffness_driver import (Report, add_arguments, prepar
 from periodic_ocp.studies.stiffness_report import (InputSet, root_change_table, seed_jz, set_records,  # noqa: E402
                                                    stiffness_figure)
 from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
-from periodic_ocp.studies.report import save_figure  # noqa: E402
+from periodic_ocp.studies.report import HUB, save_figure, seed_tables  # noqa: E402
 
 PROBLEMS = {"ch7": ROOT / "problems" / "ch7_single_spring.toml",
             "torsion2k": ROOT / "problems" / "ch7_torsion_2k.toml",
             "appI": ROOT / "problems" / "appI_single_spring_drees.toml"}
 FREE_WAKE = "seed: FREE-WAKE inflow; ours: Drees inflow, μ = 0.30, 4F/4L/2T"
 
+_SEED = seed_tables("ch7")    # problems/data/ch7_seed_tables.toml: Tables 7.2a, 7.3-7.7, I.1, I.2
 #: Table 7.2a: baseline 4/rev hub loads (free wake, μ = 0.30), % Fz0 (5914 lb) / % Mz0 (4878 ft·lb)
-SEED_BASELINE = dict(Fx=1.1719, Fy=2.2419, Fz=2.6352, Mx=37.7587, My=40.2514, Mz=54.8682)
-_MINOR = (90, 110)  # "changes less than 10 %" / "no significant changes" in the text
-
+SEED_BASELINE = {k: _SEED["baseline"][k] for k in HUB}
+_S = _SEED["sets"]
+_FW = "Free-wake inflow in the seed."
 SETS_CH7 = [
-    InputSet("flap", "2,3/rev flap device stiffness variation (Wu = I)", "Table 7.3, Figs. 7.1, 7.2 (§7.2)",
-             [("flap", 2, 18.4, 44.4), ("flap", 3, 47.1, 140.8)], 69.25,
-             # §7.2 text for Fig. 7.1: 80 % reduction in Fx, 45 % in Fy, other changes under 10 %
-             seed_remaining=dict(Fx=(20, 20), Fy=(55, 55), Fz=_MINOR, Mx=_MINOR, My=_MINOR, Mz=_MINOR),
-             note="Free-wake inflow in the seed."),
-    InputSet("lag", "2,3/rev lag device stiffness variation (Wu = I)", "Table 7.4, Fig. 7.3 (§7.3)",
-             [("lag", 2, 36.8, 33.4), ("lag", 3, 14.3, -160.3)], 84.23,
-             # §7.3 text for Fig. 7.3: 45 % reduction in Fx, 25 % in Fy, no significant change in the others
-             seed_remaining=dict(Fx=(55, 55), Fy=(75, 75), Fz=_MINOR, Mx=_MINOR, My=_MINOR, Mz=_MINOR),
-             note="Free-wake inflow in the seed; §7.3: K between 53 % and 150 % of K̄."),
-    InputSet("torsion_a", "3,4/rev torsion device stiffness variation, Wu = 0.02 I", "Table 7.5a, Fig. 7.4 (§7.4)",
-             [("torsion", 3, 18.7, -176.1), ("torsion", 4, 46.8, 151.9)], None,
-             # §7.4 text for Fig. 7.4: under 5 % reduction in Fz, the others even less sensitive
-             seed_remaining=dict(Fz=(95, 100)), note="Free-wake inflow in the seed; no Jz printed."),
-    InputSet("torsion_b", "3,4/rev torsion device stiffness variation, Wu = 0.015 I", "Table 7.5b, Fig. 7.5 (§7.4)",
-             [("torsion", 3, 25.1, -179.3), ("torsion", 4, 60.8, 152.5)], None,
-             note="Free-wake inflow in the seed; no Jz printed."),
-    InputSet("flaplag", "2,3/rev flap and lag device stiffness variations (Wu = I)", "Table 7.6, Fig. 7.6 (§7.5)",
-             [("flap", 2, 5.5, 30.1), ("flap", 3, 43.5, 139.7), ("lag", 2, 32.2, 59.7), ("lag", 3, 8.9, 109.4)], 67.23,
-             # §7.5 text for Fig. 7.6: Fx virtually eliminated, Fy reduced by 55 %, minor changes elsewhere
-             seed_remaining=dict(Fx=(0, 5), Fy=(45, 45), Fz=_MINOR, Mx=_MINOR, My=_MINOR, Mz=_MINOR),
-             note="Free-wake inflow in the seed."),
-    InputSet("flaplag_wu0", "2,3/rev flap and lag, no input penalty (Wu = 0; not a seed case)",
-             "— (Table 7.6 inputs for orientation)",
-             [("flap", 2, 5.5, 30.1), ("flap", 3, 43.5, 139.7), ("lag", 2, 32.2, 59.7), ("lag", 3, 8.9, 109.4)], None),
+    InputSet.from_seed("flap", "2,3/rev flap device stiffness variation (Wu = I)", _S["flap"], note=_FW),
+    InputSet.from_seed("lag", "2,3/rev lag device stiffness variation (Wu = I)", _S["lag"],
+                       note="Free-wake inflow in the seed; §7.3: K between 53 % and 150 % of K̄."),
+    InputSet.from_seed("torsion_a", "3,4/rev torsion device stiffness variation, Wu = 0.02 I", _S["torsion_a"],
+                       note="Free-wake inflow in the seed; no Jz printed."),
+    InputSet.from_seed("torsion_b", "3,4/rev torsion device stiffness variation, Wu = 0.015 I", _S["torsion_b"],
+                       note="Free-wake inflow in the seed; no Jz printed."),
+    InputSet.from_seed("flaplag", "2,3/rev flap and lag device stiffness variations (Wu = I)", _S["flaplag"], note=_FW),
+    InputSet.from_seed("flaplag_wu0", "2,3/rev flap and lag, no input penalty (Wu = 0; not a seed case)", _S["flaplag"],
+                       source="— (Table 7.6 inputs for orientation)", numbers=False),
 ]
-SETS_2K = [InputSet("torsion_c", "3,4/rev torsion device at 2 Kφ, Wu = 0.015 I (amplitudes ΔKφ / 2Kφ)",
-                    "Table 7.5c, Fig. 7.5 (§7.4)", [("torsion", 3, 25.2, -175.5), ("torsion", 4, 59.7, 166.4)], None,
-                    note="Free-wake inflow in the seed; our baseline here is the 2 Kφ rotor.")]
+SETS_2K = [InputSet.from_seed("torsion_c", "3,4/rev torsion device at 2 Kφ, Wu = 0.015 I (amplitudes ΔKφ / 2Kφ)",
+                              _S["torsion_c"], note="Free-wake inflow in the seed; our baseline here is the 2 Kφ rotor.")]
 FIG_CH7 = {"flap": ("fig7_1", "Fig. 7.1"), "lag": ("fig7_3", "Fig. 7.3"), "torsion_a": ("fig7_4", "Fig. 7.4"),
            "flaplag": ("fig7_6", "Fig. 7.6")}
 
 #: Tables I.1 (inputs) and I.2 (4/rev hub loads, % Fz0 = 6042 lb / % Mz0 = 6556 ft·lb): Drees, μ = 0.35, 2F/2L/2T
-SEED_I2_BASE = dict(Fx=2.06, Fy=2.08, Fz=1.23, Mx=10.52, My=11.26, Mz=10.52)
-SEED_I2 = {"flap": dict(Fx=1.43, Fy=1.31, Fz=0.002, Mx=2.46, My=0.91, Mz=7.92),
-           "lag": dict(Fx=1.79, Fy=1.65, Fz=0.12, Mx=10.33, My=10.41, Mz=12.34),
-           "torsion": dict(Fx=2.06, Fy=2.07, Fz=1.21, Mx=10.51, My=11.22, Mz=10.46)}
-SEED_I1 = {"flap": [("flap", 2, 29.3, 143.6), ("flap", 3, 68.3, 36.9)],
-           "lag": [("lag", 2, 25.1, -74.4), ("lag", 3, 49.8, -167.1)],
-           "torsion": [("torsion", 3, 48.1, -8.3), ("torsion", 4, 42.0, 134.9)]}
+SEED_I2_BASE = {k: _SEED["appendix_i_baseline"][k] for k in HUB}
+SEED_I2 = {d: e["hub_4p_percent"] for d, e in _SEED["appendix_i"].items()}
 SETS_I = []
 for _d, _h in (("flap", "2,3/rev flap"), ("lag", "2,3/rev lag"), ("torsion", "3,4/rev torsion")):
     for _suffix, _wu in (("", "Wu = I"), ("_wu0", "Wu = 0")):
-        SETS_I.append(InputSet(f"{_d}{_suffix}", f"Appendix I: {_h} device, {_wu} (Drees, μ = 0.35, 2F/2L/2T)",
-                               "Tables I.1, I.2", SEED_I1[_d], seed_jz(SEED_I2[_d], SEED_I2_BASE), SEED_I2[_d], SEED_I2_BASE,
-                               note="Seed Jz computed from Table I.2 as (100/6) Σ (h/h0)² (two-digit table values). "
-                                    "Wu is not stated in Appendix I."))
+        _s = InputSet.from_seed(f"{_d}{_suffix}", f"Appendix I: {_h} device, {_wu} (Drees, μ = 0.35, 2F/2L/2T)",
+                                _SEED["appendix_i"][_d], seed_hub=SEED_I2[_d], seed_baseline_hub=SEED_I2_BASE,
+                                note="Seed Jz computed from Table I.2 as (100/6) Σ (h/h0)² (two-digit table values). "
+                                     "Wu is not stated in Appendix I.")
+        _s.seed_jz = seed_jz(SEED_I2[_d], SEED_I2_BASE)
+        SETS_I.append(_s)
 FIG_I = {"flap": ("figI_flap", "Table I.2 (flap)"), "lag": ("figI_lag", "Table I.2 (lag)"),
          "torsion": ("figI_torsion", "Table I.2 (torsion)")}
 
 #: Table 7.7: change in root-load harmonics (% of baseline) with the Table 7.6 inputs (free wake)
-SEED_TABLE_7_7 = {
-    "Sr": [-0.34, -4.20, 9.46, 10.27, 5.03], "Sx": [-0.47, -8.23, -40.02, 8.23, -0.14],
-    "Sz": [-0.61, 3.32, -23.42, -4.79, -10.87], "Mφ": [-0.36, -1.26, 7.10, 12.03, 9.61],
-    "Mβ": [-0.32, 0.67, -4.53, -14.70, -23.13], "Mζ": [-0.83, -28.53, -11.18, 5.60, 0.30]}
+SEED_TABLE_7_7 = {k: v for k, v in _SEED["table_7_7"].items() if k != "source"}
 
 FACTORS = [0.75, 0.875, 1.0, 1.125, 1.25]       # §7.6: flexure stiffness varied by up to ±25 %
 _S76 = "§7.6: 25-35 % reduction in Jz over the range (free wake); Ju rises slightly as the flap or lag flexure softens"

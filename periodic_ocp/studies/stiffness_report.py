@@ -53,6 +53,17 @@ class InputSet:
     seed_remaining: dict = field(default_factory=dict)
     note: str = ""
 
+    @classmethod
+    def from_seed(cls, name: str, title: str, entry: dict, *, source: str | None = None, numbers: bool = True,
+                  note: str = "", **kw) -> "InputSet":
+        """An input set from an entry of ``problems/data/ch*_seed_tables.toml`` (``inputs`` as
+        {device, harmonic, amplitude_percent, phase_deg}, optional ``Jz``, ``remaining_percent``);
+        ``numbers=False``: the seed's inputs for orientation only (no Jz, no stated reductions)."""
+        inputs = [(i["device"], i["harmonic"], i["amplitude_percent"], i["phase_deg"]) for i in entry["inputs"]]
+        rem = {k: tuple(v) for k, v in entry.get("remaining_percent", {}).items()} if numbers else {}
+        return cls(name, title, source or entry["source"], inputs, entry.get("Jz") if numbers else None,
+                   seed_remaining=rem, note=note, **kw)
+
 
 def seed_jz(hub: dict, base: dict) -> float:
     """(100/6) Σ (h/h0)² of two sets of 4/rev loads (e.g. the seed's Table I.2 columns)."""
