@@ -34,12 +34,14 @@ from periodic_ocp.core.fourier import harmonics_from_samples  # noqa: E402
 from periodic_ocp.isolator import (TABLE_9_1, harmonic_input, passive_transmissibility,  # noqa: E402
                                    periodic_steady_state, simulate)
 
-from periodic_ocp.studies.report import save_figure  # noqa: E402
+from periodic_ocp.studies.report import save_figure, seed_tables  # noqa: E402
+
 STIFF = TABLE_9_1
 DAMP = TABLE_9_1.with_device("damper")
-SEED_U = {"stiffness": np.array([1.8186, -2.1271]), "damper": np.array([-2.4527, -2.1057])}
-SEED_U_SCALED = np.array([0.6498, -0.7601])
-SEED_CLOSED = {45: np.array([-0.3097, -0.9508]), 90: np.array([-0.9265, -0.3762])}
+_SEED = seed_tables("ch9")    # problems/data/ch9_seed_tables.toml: §9.4.2.1, §9.4.2.2, §9.4.3.1
+SEED_U = {d: np.array(_SEED["tmatrix_input"][d]) for d in ("stiffness", "damper")}
+SEED_U_SCALED = np.array(_SEED["tmatrix_input_scaled"]["stiffness"])
+SEED_CLOSED = {deg: np.array(_SEED["closed_loop_input"][f"phase_{deg}"]) for deg in (45, 90)}
 COLUMNS = ["quantity", "source", "seed", "ours", "note"]
 
 
