@@ -30,3 +30,38 @@ def tiny_damper_problem() -> RotorProblem:
     }
     return RotorProblem.load(PROBLEMS / "ch8_dampers.toml",
                              {"grid.n_elements": 12, "model.mode_set": "2F/2L/1T", "cases": cases})
+
+
+@pytest.fixture(scope="session")
+def blade_and_devices():
+    """``blade_and_devices(name) -> (BladeData, devices)`` of ``problems/<name>``, read once per session."""
+    from periodic_ocp.config import load_problem
+    from periodic_ocp.rotor.blade_config import read_blade_and_devices
+
+    cache: dict = {}
+
+    def get(name: str):
+        if name not in cache:
+            cache[name] = read_blade_and_devices(load_problem(PROBLEMS / name))
+        return cache[name]
+
+    return get
+
+
+@pytest.fixture(scope="session")
+def lag_damper_rotor(blade_and_devices):
+    """The Ch. 8 blade (both Table 8.1 dampers) at μ = 0.35, 2F/2L/2T, 24 elements, Drees inflow, the
+    lag damper modulated at 2,3/rev within ±80 %; baseline solved."""
+    from periodic_ocp.core import CollocationGrid
+    from periodic_ocp.rotor.inflow import DreesInflow
+    from periodic_ocp.rotor.rotor_config import section_aero
+    from periodic_ocp.rotor.rotor_data import TABLE_H1
+    from periodic_ocp.rotor.semi_active import SemiActiveRotor, device_inputs
+
+    blade, devices = blade_and_devices("blade_dampers.toml")
+    aero = section_aero(TABLE_H1, root_cutout=0.04)
+    args = dict(fem=blade.fem, devices=devices, rotor=TABLE_H1, aero=aero, inflow=DreesInflow(), mu=0.35,
+                mode_set="2F/2L/2T", grid=CollocationGrid(24, 3))
+    sa = SemiActiveRotor(args, device_inputs(devices, {"lag_damper": [2, 3]}, damping_limit=0.8))
+    sa.baseline()
+    return sa

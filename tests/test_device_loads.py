@@ -1,32 +1,19 @@
 """Damper forces and flexbeam root loads (seed Eq. 2.33, 2.38–2.40): load-path accounting on a
 solved, modulated rotor."""
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from periodic_ocp.config import load_problem
-from periodic_ocp.core import CollocationGrid
-from periodic_ocp.rotor.blade_config import read_blade_and_devices
 from periodic_ocp.rotor.coupled import ROOT_LOADS
 from periodic_ocp.rotor.device_loads import damper_hub_path, harmonic_amplitudes, load_paths, percent_change
 from periodic_ocp.rotor.devices import Damper
-from periodic_ocp.rotor.inflow import DreesInflow
-from periodic_ocp.rotor.rotor_config import section_aero
-from periodic_ocp.rotor.rotor_data import TABLE_H1
-from periodic_ocp.rotor.semi_active import SemiActiveRotor, device_inputs, from_seed_form
+from periodic_ocp.rotor.semi_active import from_seed_form
 
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 @pytest.fixture(scope="module")
-def modulated():
+def modulated(lag_damper_rotor):
     """2F/2L/2T rotor at μ = 0.35 with both Table 8.1 dampers, lag damping 2,3/rev-modulated."""
-    blade, devices = read_blade_and_devices(load_problem(PROBLEMS / "blade_dampers.toml"))
-    aero = section_aero(TABLE_H1, root_cutout=0.04)
-    args = dict(fem=blade.fem, devices=devices, rotor=TABLE_H1, aero=aero, inflow=DreesInflow(), mu=0.35,
-                mode_set="2F/2L/2T", grid=CollocationGrid(24, 3))
-    sa = SemiActiveRotor(args, device_inputs(devices, {"lag_damper": [2, 3]}, damping_limit=0.8))
+    sa = lag_damper_rotor
     inputs = {"lag_damper": from_seed_form([29.0, 52.0], [80.0, -165.0])}   # Table 8.3's shape
     res = sa.evaluate(inputs)
     return sa, res, load_paths(sa.cr, res, n=240)

@@ -7,12 +7,10 @@ and Johnson's closed-form rigid flapping.
 import numpy as np
 import pytest
 
-from periodic_ocp.config import load_problem
 from periodic_ocp.core import CollocationGrid
 from periodic_ocp.core.fourier import harmonics_from_samples
 from periodic_ocp.core.shooting import periodic_orbit
 from periodic_ocp.rotor.airloads import SectionAero
-from periodic_ocp.rotor.blade_config import read_blade_and_devices
 from periodic_ocp.rotor.coupled import CoupledRotor
 from periodic_ocp.rotor.fem import assemble
 from periodic_ocp.rotor.inflow import DreesInflow, UniformInflow
@@ -20,17 +18,14 @@ from periodic_ocp.rotor.properties import BladeProperties
 from periodic_ocp.rotor.rotor_config import section_aero
 from periodic_ocp.rotor.rotor_data import TABLE_H1
 from periodic_ocp.rotor.vehicle import energy_method_torque
-from pathlib import Path
-
 from rotor_references import rigid_flapping
 
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 AERO = section_aero(TABLE_H1, root_cutout=0.04)
 
 
 @pytest.fixture(scope="module")
-def uniform_blade():
-    blade, devices = read_blade_and_devices(load_problem(PROBLEMS / "blade_uniform.toml"))
+def uniform_blade(blade_and_devices):
+    blade, devices = blade_and_devices("blade_uniform.toml")
     return blade.fem, devices
 
 

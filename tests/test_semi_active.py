@@ -1,20 +1,10 @@
 """The semi-active rotor OCP against the seed's T-matrix controller on the same model (issue 5)."""
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from periodic_ocp.config import load_problem
-from periodic_ocp.core import CollocationGrid
-from periodic_ocp.rotor.blade_config import read_blade_and_devices
-from periodic_ocp.rotor.inflow import DreesInflow
-from periodic_ocp.rotor.rotor_config import section_aero
-from periodic_ocp.rotor.rotor_data import TABLE_H1
-from periodic_ocp.rotor.semi_active import (SemiActiveRotor, device_inputs, from_seed_form, jz_vector,
-                                            seed_form)
+from periodic_ocp.rotor.semi_active import from_seed_form, jz_vector, seed_form
 from periodic_ocp.studies.semi_active import verify
 
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 def test_seed_form_round_trip_and_convention():
@@ -26,18 +16,6 @@ def test_seed_form_round_trip_and_convention():
     back = seed_form(c, [2, 3])
     assert back[0]["amplitude_percent"] == pytest.approx(15.0) and back[1]["amplitude_percent"] == pytest.approx(40.0)
     assert back[0]["phase_deg"] % 360 == pytest.approx(240.0) and back[1]["phase_deg"] == pytest.approx(-30.0)
-
-
-@pytest.fixture(scope="module")
-def lag_damper_rotor():
-    blade, devices = read_blade_and_devices(load_problem(PROBLEMS / "blade_dampers.toml"))
-    aero = section_aero(TABLE_H1, root_cutout=0.04)
-    args = dict(fem=blade.fem, devices=devices, rotor=TABLE_H1, aero=aero, inflow=DreesInflow(), mu=0.35,
-                mode_set="2F/2L/2T", grid=CollocationGrid(24, 3))
-    ins = device_inputs(devices, {"lag_damper": [2, 3]}, damping_limit=0.8)
-    sa = SemiActiveRotor(args, ins)
-    sa.baseline()
-    return sa
 
 
 def test_baseline_jz_is_100(lag_damper_rotor):
