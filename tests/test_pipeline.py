@@ -149,3 +149,39 @@ def test_one_tmatrix_identification_serves_every_limit(tiny_damper_problem):
     fresh = ADAPTER.build(p, cases[2]).tmatrix(delta=0.05, scaled=True)
     assert fresh.response_solves == 6 and recs["L30"].Jz == pytest.approx(fresh.Jz, rel=1e-10)
     assert recs["L30"].scale < recs["L80"].scale < 1.0
+
+
+def test_reports_build_from_runner_records(all_methods, tmp_path):
+    """The study scripts' report functions on the records the runner writes (small fixture records of
+    the tiny problem): every table has the methods' numbers, formatted from the same records."""
+    import importlib.util
+    from pathlib import Path
+
+    from periodic_ocp.studies.stiffness_report import (InputSet, bar_figure, hub_table, inputs_table,
+                                                       methods_table, set_records, summary_rows, summary_table)
+
+    recs, _, _ = all_methods
+    d = {f"lag_{lab}": recs[name].to_dict() for lab, name in (("ocp", "ocp"), ("tm", "tmatrix_scaled"), ("ga", "ga"))}
+    s = InputSet("lag", "2,3/rev lag damper", "Table 8.3", [("lag_damper", 2, 29.0, 80.0)], 52.87)
+    sr = set_records(s, d)
+    rows = methods_table(s, sr)
+    assert rows[2] == "| seed (Table 8.3) | 52.87 | — | — | — | — | — | — |"
+    assert rows[3].startswith(f"| OCP | {recs['ocp'].Jz:.2f} | 0.00 | {recs['ocp'].J:.2f} |")
+    assert f"scale {recs['tmatrix_scaled'].scale:.3f}" in rows[4]
+    inp = inputs_table(s, sr)
+    a = recs["ocp"].inputs[0]
+    assert f"{a['amplitude_percent']:.1f} % / {a['phase_deg']:.1f}°" in inp[2] and "29.0 % / 80.0°" in inp[2]
+    hub = hub_table(s, sr)
+    assert hub[2].startswith(f"| Fx4p | {recs['ocp'].baseline_hub_Np_percent['Fx']:.4f} |")
+    summary = summary_rows([s], d)
+    assert summary[0]["ocp_le_all"] is True and summary_table(summary)
+    assert bar_figure(tmp_path / "bars.png", s, sr, "tiny").stat().st_size > 0
+    # scripts/ch8_damping_limits.py: one table row per record
+    spec = importlib.util.spec_from_file_location("limits", Path(__file__).resolve().parents[1] / "scripts" /
+                                                  "ch8_damping_limits.py")
+    limits = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(limits)
+    row = limits.row_of(Case.make("ocp", {"lag_damper": [2, 3]}, 0.8, name="ocp"), recs["ocp"])
+    assert row["limit_percent"] == 80 and row["Jz"] == recs["ocp"].Jz
+    assert row["peak_modulation"] <= 0.8 + 1e-6
+    assert row["verified"] == "True" and "lag 2/rev" in row["inputs"]

@@ -109,7 +109,7 @@ def methods_table(s: InputSet, recs: dict) -> list[str]:
         if v:
             chk += f"; re-solve {v['resolve_rel_diff']:.1e}, shooting {v.get('shooting_rel_diff', float('nan')):.1e}, " \
                    f"limit viol. {v['max_limit_violation']:.1e}"
-        if "scale" in r:
+        if r.get("scale") is not None:
             chk += f"; scale {r['scale']:.3f}"
         rng = ", ".join(f"{d} {100 * r['min_property_fraction'][d]:.0f}–{100 * r['max_property_fraction'][d]:.0f} %"
                         for d in r["min_property_fraction"])
