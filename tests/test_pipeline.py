@@ -185,3 +185,28 @@ def test_reports_build_from_runner_records(all_methods, tmp_path):
     assert row["limit_percent"] == 80 and row["Jz"] == recs["ocp"].Jz
     assert row["peak_modulation"] <= 0.8 + 1e-6
     assert row["verified"] == "True" and "lag 2/rev" in row["inputs"]
+
+
+def test_an_interrupt_stops_the_runner_and_resume_completes(tiny_damper_problem, tmp_path, monkeypatch):
+    from periodic_ocp.studies import semi_active
+
+    cases = [Case.make("fixed", {"lag_damper": [2]}, 0.8, name=f"i{k}", amplitudes=[10.0 * k], phases=[0.0])
+             for k in range(1, 4)]
+    real = semi_active.run_case
+    calls = []
+
+    def interrupt_on_second(sa, case, log, ids=None):
+        calls.append(case.name)
+        if case.name == "i2" and calls.count("i2") == 1:
+            raise KeyboardInterrupt
+        return real(sa, case, log, ids)
+
+    monkeypatch.setattr(semi_active, "run_case", interrupt_on_second)
+    lines = []
+    with pytest.raises(KeyboardInterrupt):
+        run_cases(tiny_damper_problem, cases, out=tmp_path, log=lines.append)
+    assert lines[-1] == f"interrupted: 1 of 3 cases finished; their records are in {tmp_path / 'cases'}"
+    assert sorted(p.stem for p in (tmp_path / "cases").glob("*.json")) == ["i1"]
+    recs = run_cases(tiny_damper_problem, cases, out=tmp_path, log=lines.append)
+    assert calls == ["i1", "i2", "i2", "i3"]             # each finished point solved once
+    assert all(r.ok for r in recs.values())

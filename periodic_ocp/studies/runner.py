@@ -30,7 +30,10 @@ not a new runner:
     the one-line progress text of a finished case.
 
 A case that raises is recorded with ``error`` (``errors="record"``, the sweeps' default) or re-raised
-(``errors="raise"``, the CLI: a non-converged solve is exit status 3).
+(``errors="raise"``, the CLI: a non-converged solve is exit status 3); so are the cases of a worker that
+died.  An interrupt (Ctrl-C, or IPOPT's ``User_Requested_Stop``) is never a failed case: the runner
+cancels what has not started, says how many cases finished and where their records are, and
+re-raises ``KeyboardInterrupt`` (the CLI exits 130); the next run resumes from the records.
 """
 from __future__ import annotations
 
@@ -74,6 +77,8 @@ def _run_one(ad, models: dict, problem: RotorProblem, case: Case, log, errors: s
         rec = ad.run(models[key], problem, case, log)
         rec.setup_s = setup
     except Exception as exc:
+        if _interrupted(exc):   # an interrupted solve is an interrupt, never a failed case
+            raise KeyboardInterrupt(str(exc)) from exc
         if errors == "raise":
             raise
         rec = CaseRecord(name=case.name, kind=problem.kind, method=case.method,
@@ -81,6 +86,12 @@ def _run_one(ad, models: dict, problem: RotorProblem, case: Case, log, errors: s
     rec.problem = problem.source
     rec.fingerprint = case_fingerprint(problem, case)
     return rec
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """IPOPT's user-interrupt status (CasADi turns Ctrl-C inside a solve into it)."""
+    stats = getattr(exc, "attempts", None) or []
+    return any("User_Requested_Stop" in str(getattr(a, "status", "")) for a in stats)
 
 
 def run_group(problem: RotorProblem, cases: list, errors: str = "record") -> list:
@@ -143,16 +154,35 @@ def run_cases(problem: RotorProblem, cases: Iterable[Case] | None = None, *, out
         text = f"error: {rec.error}" if rec.error else ad.progress(rec)
         log(f"[{done[0]}/{n}] {rec.name}: {text}")
 
-    if executor is None:
-        models: dict = {}
-        for c in todo:
-            finish(_run_one(ad, models, problem, c, log, errors))
-    else:
-        groups: dict = {}
-        for c in todo:
-            groups.setdefault(ad.group_key(problem, c), []).append(c)
-        futures = [executor.submit(run_group, problem, g, errors) for g in groups.values()]
-        for fut in as_completed(futures):
-            for rec in fut.result():
-                finish(rec)
+    futures: dict = {}
+    try:
+        if executor is None:
+            models: dict = {}
+            for c in todo:
+                finish(_run_one(ad, models, problem, c, log, errors))
+        else:
+            groups: dict = {}
+            for c in todo:
+                groups.setdefault(ad.group_key(problem, c), []).append(c)
+            futures = {executor.submit(run_group, problem, g, errors): g for g in groups.values()}
+            for fut in as_completed(futures):
+                try:
+                    group = fut.result()
+                except KeyboardInterrupt:
+                    raise
+                except Exception as exc:   # a worker that died (or could not unpickle): its cases are errors
+                    if errors == "raise":
+                        raise
+                    group = [CaseRecord(name=c.name, kind=problem.kind, method=c.method, problem=problem.source,
+                                        fingerprint=case_fingerprint(problem, c),
+                                        error=f"worker failed: {type(exc).__name__}: {exc}"[:300])
+                             for c in futures[fut]]
+                for rec in group:
+                    finish(rec)
+    except KeyboardInterrupt:
+        for fut in futures:
+            fut.cancel()
+        where = f"; their records are in {cdir}" if cdir is not None else ""
+        log(f"interrupted: {done[0]} of {n} cases finished{where}")
+        raise
     return {name: records[name] for name in names}
