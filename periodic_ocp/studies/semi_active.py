@@ -23,9 +23,13 @@ Problem file (with ``include`` of ``data/rotor_table_h1.toml`` and a blade data 
                       (one device; the Ch. 4 sensitivity points)
     ``verify``        re-solve with the inputs fixed and shoot in time (default true for OCP cases)
 
-Summary ``cases``: ``method``, ``Jz``, ``Ju``, ``J``, ``hub_Np_percent``, ``inputs`` (list of {device,
-harmonic, amplitude_percent, phase_deg}, the seed's ΔX sin(nψ + φ) form), ``limit``, ``solver``
-(status, iterations), ``wall_time_s``, ``response_solves`` (controllers), ``verification``.
+Every case runs through :func:`~.runner.run_cases` with this module's model adapter (:data:`ADAPTER`:
+one :class:`SemiActiveRotor` per :func:`rotor_key`, one T-matrix identification per inputs and weight
+shared by every limit).  Summary ``cases``: one :class:`~.record.CaseRecord` per case (``method``,
+``Jz``, ``Ju``, ``J``, ``n_blades``, ``harmonic``, ``hub_Np_percent``, ``inputs`` as {device, harmonic,
+amplitude_percent, phase_deg} in the seed's ΔX sin(nψ + φ) form, ``limit``, ``solver`` (status,
+iterations), ``wall_time_s``, ``response_solves``, ``verification`` …), also in ``cases/*.json`` and
+``records.csv``.
 """
 from __future__ import annotations
 
