@@ -9,7 +9,7 @@ from periodic_ocp.rotor.coupled import CoupledRotor
 from periodic_ocp.rotor.devices import Modulation, RootElementStiffness
 from periodic_ocp.rotor.modal_basis import modal_basis
 from periodic_ocp.studies.root_stiffness import (FAMILY_DEVICE, fixed_input_rotor, load_config,
-                                                 optimal_control_rotor, scaled_blade, sensitivity_point,
+                                                 optimal_control_rotor, sensitivity_point,
                                                  single_harmonic_inputs)
 from periodic_ocp.studies.semi_active import make_rotor, rotor_args, run_case
 
@@ -49,7 +49,7 @@ def test_root_element_unit_matrix_is_the_element_stiffness_and_scales_with_the_b
     assert np.abs(U).max() > 0.0
     np.testing.assert_allclose(K2 - fem.K_elastic, U, atol=1e-12 * np.abs(U).max())
     # the baseline-stiffness sweeps scale the device with the blade (ΔEI stays a fraction of it)
-    lag08 = scaled_blade(cfg, "lag", 0.8)
+    lag08 = load_config(CH5, COARSE, family="lag", factor=0.8)
     np.testing.assert_allclose(dev.unit_matrix(lag08["blade"].fem), 0.8 * U, rtol=1e-12, atol=1e-15)
     f1 = modal_basis(fem, cfg["devices"], "2F/2L/2T", root_cutout=0.04)
     f2 = modal_basis(lag08["blade"].fem, cfg["devices"], "2F/2L/2T", root_cutout=0.04)

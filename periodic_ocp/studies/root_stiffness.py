@@ -17,7 +17,6 @@ Phase convention (DESIGN.md, Eq. 2.12): a harmonic ΔP sin(nψ + φ) has cos/sin
 """
 from __future__ import annotations
 
-import dataclasses
 import time
 from functools import lru_cache
 from pathlib import Path
@@ -26,14 +25,13 @@ import numpy as np
 
 from ..core.fourier import harmonic_amplitudes
 
-from ..rotor.fem import assemble
 from ..rotor.hub_loads import HUB_COMPONENTS
 from ..rotor.semi_active import SemiActiveRotor, device_inputs, from_seed_form
 from ..rotor.coupled import ROOT_LOADS  # rotating root loads, Table 4.1b rows
 from .problem import RotorProblem
 from .semi_active import rotor_args
 
-__all__ = ["ROOT_LOADS", "FAMILY_DEVICE", "SENSITIVITY_HARMONICS", "load_config", "scaled_blade",
+__all__ = ["ROOT_LOADS", "FAMILY_DEVICE", "SENSITIVITY_HARMONICS", "load_config",
            "ReferencedRotor", "fixed_input_rotor", "single_harmonic_inputs", "root_amplitudes",
            "response_record", "sensitivity_point", "verified_sensitivity_point", "contour_point", "optimal_control_rotor",
            "frequencies", "control_sweep_point", "multistart_point", "parse_spec"]
@@ -46,26 +44,22 @@ SENSITIVITY_HARMONICS = (1, 2, 3, 4, 5)
 
 
 # -- configuration ------------------------------------------------------------------------------
-def load_config(problem: str | Path, n_elements: int | None = None, mu: float | None = None) -> dict:
+def load_config(problem: str | Path, n_elements: int | None = None, mu: float | None = None,
+                family: str | None = None, factor: float = 1.0) -> dict:
     """The validated configuration of a problem file (:class:`~.problem.RotorProblem`), optionally with
-    another number of grid elements (development runs) or advance ratio."""
+    another number of grid elements (development runs), advance ratio, or the whole blade's ``family``
+    ("flap" EIy, "lag" EIz, "torsion" GJ) stiffness × ``factor`` (the baseline-stiffness sweeps of
+    §5.4, Figs. 5.6–5.8: a change of the blade data; the root-element devices take their unit matrices
+    from the blade, so ΔEI stays a fraction of the scaled baseline)."""
     changes = {}
     if n_elements is not None:
         changes["grid.n_elements"] = int(n_elements)
     if mu is not None:
         changes["flight.mu"] = float(mu)
+    if family is not None and factor != 1.0:
+        f = float(factor)
+        changes[f"blade.{FAMILY_PROPERTY[family]}"] = lambda v: [x * f for x in v] if isinstance(v, list) else v * f
     return RotorProblem.load(problem, changes or None).config
-
-
-def scaled_blade(cfg: dict, family: str, factor: float) -> dict:
-    """``cfg`` with the whole blade's flap (EIy), lag (EIz) or torsion (GJ) stiffness × ``factor``
-    (the baseline-stiffness sweeps of §5.4, Figs. 5.6–5.8).  The root-element devices take their unit
-    matrices from the blade, so ΔEI stays a fraction of the scaled baseline."""
-    if factor == 1.0:
-        return cfg
-    blade = cfg["blade"]
-    props = blade.props.with_fractions(**{FAMILY_PROPERTY[family]: float(factor)})
-    return dict(cfg, blade=dataclasses.replace(blade, props=props, fem=assemble(props)))
 
 
 #: Off-nominal sweeps (Figs. 5.6–5.9) report Jz on the nominal rotor's scale ("the vibration index
@@ -173,9 +167,7 @@ def optimal_control_rotor(problem: str, n_elements: int | None, spec: dict, Wu: 
     """The rotor of ``problem`` (limits of its ``[limits]``) with the blade's ``family`` stiffness ×
     ``factor`` at advance ratio ``mu``, inputs ``spec`` ({device: harmonics}) and weight Wu, Jz on the
     nominal rotor's scale (:class:`ReferencedRotor`)."""
-    cfg = load_config(problem, n_elements, mu)
-    if family is not None:
-        cfg = scaled_blade(cfg, family, factor)
+    cfg = load_config(problem, n_elements, mu, family, factor)
     lim = cfg["limits"]
     ins = device_inputs(cfg["devices"], spec, damping_limit=lim["damping"], stiffness_floor=lim["stiffness_floor"],
                         stiffness_cap=lim["stiffness_cap"])
