@@ -20,8 +20,9 @@ cos/sin coefficients, i.e. our Ju with Wu = I (the seed's Ju normalisation is ga
 the ±80 % limit bounds the inputs).
 
 Seed numbers: ``problems/data/ch8_seed_tables.toml`` (each with its table).  Results in
-``results/ch8_dampers/``: ``ch8_dampers.md`` and PNGs; every part's points in a resumable CSV (an
-interrupted run keeps its finished points; the grid and mode set are part of each row).
+``results/ch8_dampers/``: ``ch8_dampers.md`` and PNGs; the method cases through the one runner
+(``methods/cases/*.json``, fingerprinted, and the flat ``methods.csv``), the sweeps' points in
+resumable CSVs (the grid and mode set are part of each row); an interrupted run keeps what finished.
 
 Default run ≈ 15 min at 48 elements, 4F/4L/2T on 2 shared cores (non-gradient search 5 generations;
 ``--full``: 50, the low end of the seed's 50–200).  Development::
@@ -31,9 +32,9 @@ Default run ≈ 15 min at 48 elements, 4F/4L/2T on 2 shared cores (non-gradient 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from functools import lru_cache
 from pathlib import Path
 
@@ -48,7 +49,8 @@ from periodic_ocp.rotor.semi_active import jz_vector  # noqa: E402
 from periodic_ocp.studies.dampers import (FLAP_LAG, LAG, case, damping_of, load_changes, load_config,  # noqa: E402
                                           rotor, with_damper, with_mu)
 from periodic_ocp.studies.report import inputs_text, md_table, seed_tables, save_figure  # noqa: E402
-from periodic_ocp.studies.semi_active import run_case, verify  # noqa: E402
+from periodic_ocp.studies.record import write_csv  # noqa: E402
+from periodic_ocp.studies.runner import run_cases  # noqa: E402
 from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
 
 SEED = seed_tables("ch8")
@@ -87,27 +89,39 @@ def _history(sa, res, n=180) -> dict:
 
 
 # -- part 1: the method comparison and load tables -------------------------------------------------
-def evaluate_method(point: dict) -> dict:
-    sa = _table_rotor(*_model(point), point["config"])
-    m = point["method"]
-    if m == "baseline":
-        res, t, solves, inputs, extra = sa.baseline(), 0.0, 1, sa.zero(), {}
-        Jz = sa.Jz(res)
-        it = res.extra.get("iterations", "")
-    else:
-        c = case(m, CONFIGS[point["config"]], 0.8, generations=max(1, int(point["generations"])), population=20)
-        r = run_case(sa, c, lambda s: print(s, flush=True))
-        res, t, solves, inputs, Jz = r.result, r.wall_time_s, r.response_solves, r.inputs, r.Jz
-        it = r.info.get("iterations", "")
-        extra = verify(sa, r) if m == "ocp" else {}
-    return dict(Jz=Jz, wall_s=t, response_solves=solves, iterations=it,
-                effort=100.0 * float(np.sum(sa.flat(inputs) ** 2)),
-                limit_violation=sa.peak_violation(inputs), verified=str(extra.get("verified", "")),
-                shooting_rel_diff=extra.get("shooting_rel_diff", float("nan")),
-                inputs=inputs_text(sa.inputs_report(inputs)),
-                hub_json=json.dumps(res.hub_np_percent()),
-                loads_json=json.dumps(load_paths(sa.cr, res).amplitudes()),
-                history_json=json.dumps(_history(sa, res)))
+def method_rows(problem, generations: int, out: Path, executor=None) -> list:
+    """The methods of Tables 8.3–8.12 for both configurations through the one runner (records in
+    ``out/methods/cases``, resumable; ``out/methods.csv`` flat), and for the report the baseline and
+    every answer's response re-evaluated on the model for its load paths and damper histories."""
+    cases = [case(m, CONFIGS[c], 0.8, name=f"{c}_{m}", generations=generations, population=20)
+             for c in CONFIGS for m in ("ocp", "tmatrix_scaled", "ga")]
+    recs = run_cases(problem, cases, out=out / "methods", executor=executor)
+    write_csv(recs, out / "methods.csv")
+    rows = []
+    for config in CONFIGS:
+        sa = rotor(problem, case("ocp", CONFIGS[config], 0.8))
+        base = sa.baseline()
+        rows.append(_row(sa, config, "baseline", base, sa.zero(), Jz=sa.Jz(base), wall_s=0.0, response_solves=1,
+                         iterations=base.extra.get("iterations", "")))
+        for m in ("ocp", "tmatrix_scaled", "ga"):
+            r = recs[f"{config}_{m}"]
+            if not r.ok:
+                rows.append(dict(config=config, method=m, error=r.error))
+                continue
+            inputs = {k: np.asarray(v) for k, v in r.coefficients.items()}
+            v = r.verification or {}
+            rows.append(_row(sa, config, m, sa.evaluate(inputs), inputs, Jz=r.Jz, wall_s=r.wall_time_s,
+                             response_solves=r.response_solves, iterations=r.solver["iterations"] if m == "ocp" else "",
+                             verified=str(v.get("verified", "")), shooting_rel_diff=v.get("shooting_rel_diff", float("nan"))))
+    return rows
+
+
+def _row(sa, config: str, method: str, res, inputs: dict, **fields) -> dict:
+    fields.setdefault("verified", "")
+    fields.setdefault("shooting_rel_diff", float("nan"))
+    return dict(config=config, method=method, **fields, effort=100.0 * float(np.sum(sa.flat(inputs) ** 2)),
+                limit_violation=sa.peak_violation(inputs), inputs=inputs_text(sa.inputs_report(inputs)),
+                hub=res.hub_np_percent(), loads=load_paths(sa.cr, res).amplitudes(), history=_history(sa, res))
 
 
 # -- part 2 and 3: sweeps ---------------------------------------------------------------------------
@@ -141,8 +155,8 @@ def tables_report(rows: list, caption: str, out: Path, generations: int, force_u
     by = {(r["config"], r["method"]): r for r in rows}
     text = []
     base = by.get(("flap_lag", "baseline")) or by.get(("lag", "baseline"))
-    if base and "loads_json" in base:
-        L = json.loads(base["loads_json"])
+    if base and "loads" in base:
+        L = base["loads"]
         text += ["## Baseline rotor loads (Tables 8.2b–e)", "",
                  f"1–5/rev amplitudes, ours / seed (ratio); shears and damper forces in m0Ω²R², moments in m0Ω²R³, "
                  f"tip w, v in R, φ in rad.  {caption}.", ""]
@@ -156,7 +170,7 @@ def tables_report(rows: list, caption: str, out: Path, generations: int, force_u
                 body.append([k] + [f"{o:.2e} / {s:.2e} ({o / s:.2f})" if seed else f"{o:.2e}"
                                    for o, s in zip(ours, seed or [None] * 5)])
             text += [f"**{title}**", "", md_table(["", "1/rev", "2/rev", "3/rev", "4/rev", "5/rev"], body), ""]
-        hub = json.loads(base["hub_json"])
+        hub = base["hub"]
         text += ["**Table 8.2a: 4/rev hub loads, % of Fz0 / Mz0 (ours / seed)**", "",
                  md_table(list(HUB_COMPONENTS), [[f"{hub[k]:.3f} / {SEED['baseline']['hub_4p_percent'][k]:.3f}"
                                                    for k in HUB_COMPONENTS]]), ""]
@@ -180,9 +194,9 @@ def tables_report(rows: list, caption: str, out: Path, generations: int, force_u
                  md_table(["method", "Jz", "wall [s]", "iterations / response solves", "effort", "inputs ΔC sin(nψ+φ)",
                            "verified"], body), ""]
         oc, b = by.get((config, "ocp")), by.get((config, "baseline"))
-        if oc and b and "loads_json" in oc and "loads_json" in b:
-            ch = load_changes(json.loads(oc["loads_json"]), json.loads(b["loads_json"]))
-            hub, hub0 = json.loads(oc["hub_json"]), json.loads(b["hub_json"])
+        if oc and b and "loads" in oc and "loads" in b:
+            ch = load_changes(oc["loads"], b["loads"])
+            hub, hub0 = oc["hub"], b["hub"]
             text += [f"4/rev hub loads with the OCP optimum, % change from baseline: " +
                      ", ".join(f"{k} {100 * (hub[k] / hub0[k] - 1):+.0f}" for k in HUB_COMPONENTS) +
                      f".  Seed: {s['hub_note']}.  Below, harmonics that are small at baseline (most 4–5/rev ones "
@@ -209,7 +223,7 @@ def method_figure(by, config, path, caption, force_unit_lb: float):
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     oc, b = by[(config, "ocp")], by[(config, "baseline")]
-    h, h0 = json.loads(oc["history_json"]), json.loads(b["history_json"])
+    h, h0 = oc["history"], b["history"]
     unit = force_unit_lb            # m0Ω²R² in lb
     fl = "Figs. 8.1" if config == "lag" else "Fig. 8.11"
     for name, d in h.items():
@@ -224,11 +238,11 @@ def method_figure(by, config, path, caption, force_unit_lb: float):
     axes[1].set(xlabel="ψ [deg]", ylabel="damper force [lb]",
                 title="damper forces (" + ("Fig. 8.3" if config == "lag" else "Figs. 8.13, 8.14") + ")")
     x = np.arange(6)
-    hub0 = json.loads(b["hub_json"])
+    hub0 = b["hub"]
     for i, (m, lab) in enumerate((("ocp", "OCP"), ("tmatrix_scaled", "T-matrix scaled"), ("ga", "non-gradient"))):
         r = by.get((config, m))
-        if r and "hub_json" in r:
-            hub = json.loads(r["hub_json"])
+        if r and "hub" in r:
+            hub = r["hub"]
             axes[2].bar(x + (i - 1) * 0.27, [100 * (1 - hub[k] / hub0[k]) for k in HUB_COMPONENTS], 0.27, label=lab)
     axes[2].set_xticks(x, HUB_COMPONENTS)
     axes[2].set(ylabel="reduction in 4/rev hub load [% baseline]",
@@ -337,9 +351,12 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     text = [f"# Chapter 8: controllable orifice dampers", "", caption + ".", ""]
     if "tables" in args.only:
-        pts = [dict(config=c, method=m, **tag, generations=gens if m == "ga" else 0)
-               for c in CONFIGS for m in ("baseline", "ocp", "tmatrix_scaled", "ga")]
-        rows = run_sweep(pts, evaluate_method, out / "methods.csv", workers=args.workers)
+        pool = ProcessPoolExecutor(args.workers) if args.workers > 1 else None
+        try:
+            rows = method_rows(problem, gens, out, pool)
+        finally:
+            if pool is not None:
+                pool.shutdown(cancel_futures=True)
         text += tables_report(rows, caption, out, gens, cfg["rotor"].force_unit_lb)
     if "sweeps" in args.only:
         pts = [dict(parameter=p, value=v, **tag) for p, vals in SWEEPS.items() for v in vals]
