@@ -20,6 +20,7 @@ sys.path.insert(0, str(ROOT))
 
 from periodic_ocp.config import load_problem  # noqa: E402
 from periodic_ocp.studies.rotor import run as run_rotor  # noqa: E402
+from periodic_ocp.studies.report import HUB, ROOT_LOADS  # noqa: E402
 
 FILES = {
     "ch4_baseline": "Table 4.1 (Drees, 2F/2L/2T, μ = 0.30)",
@@ -28,8 +29,6 @@ FILES = {
     "ch7_baseline": "Table 7.2 (seed: free wake; ours: Drees; 4F/4L/2T, μ = 0.30)",
     "ch8_baseline": "Table 8.2 (seed: free wake; ours: Drees; 4F/4L/2T, μ = 0.35)",
 }
-HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
-ROOT_LOADS = ("Sr", "Sx", "Sz", "Mphi", "Mbeta", "Mzeta")
 
 
 def fmt(v, digits=4):
@@ -55,10 +54,10 @@ def tables_for(name: str, caption: str, summary: dict, rows: list) -> list[str]:
         hub = ref.get("hub_4p_percent", {})
         for k in HUB:
             r = hub.get(k)
-            out.append(f"| {k}4p | {fmt(r['seed']) if r else '—'} | {rec['hub_4p_percent'][k]:.4f} | "
+            out.append(f"| {k}4p | {fmt(r['seed']) if r else '—'} | {rec['hub_Np_percent'][k]:.4f} | "
                        f"{fmt(r['ratio'], 3) if r else '—'} |")
             rows.append(dict(study=name, case=case, quantity=f"{k}4p", harmonic=4, seed=r["seed"] if r else "",
-                             ours=rec["hub_4p_percent"][k], ratio=r["ratio"] if r else ""))
+                             ours=rec["hub_Np_percent"][k], ratio=r["ratio"] if r else ""))
         rl = ref.get("root_load_harmonics")
         units = ref.get("root_load_units", "fraction")
         key = "root_load_harmonics" if units == "fraction" else "root_load_harmonics_nondim"

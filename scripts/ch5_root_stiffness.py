@@ -29,6 +29,7 @@ import json
 import sys
 import textwrap
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -44,31 +45,22 @@ import matplotlib.pyplot as plt  # noqa: E402
 from periodic_ocp.rotor.semi_active import from_seed_form  # noqa: E402
 from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, contour_point, control_sweep_point,  # noqa: E402
                                                  fixed_input_rotor, load_config, multistart_point,
-                                                 response_record, root_amplitudes, wrap_phase)
-from periodic_ocp.studies.semi_active import case_record, make_rotor, run_case, verify  # noqa: E402
+                                                 response_record, wrap_phase)
+from periodic_ocp.studies.problem import RotorProblem  # noqa: E402
+from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
 from periodic_ocp.studies.sweep import read_rows, run_sweep  # noqa: E402
+from periodic_ocp.studies.report import HUB, ROOT_LABEL, seed_tables, save_figure  # noqa: E402
 
-HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 DEV = {"flap_root": "flap", "lag_root": "lag"}
 METHOD = {"ocp": "OCP", "tmatrix_scaled": "T-matrix", "tmatrix": "T-matrix (unscaled)", "ga": "non-gradient (DE)",
           "ocp_free": "OCP free-form"}
 
-# -- the seed's optima: {(device, harmonic): (ΔEI [% of baseline], φ [deg])}, Jz --------------------
-SEED = {
-    "f3": dict(source="§5.1 (gradient)", Jz=35.0, note="§5.1: 65 % reduction of Jz",
-               inputs={("flap_root", 3): (10.75, 22.5)}),
-    "f23l3": dict(source="Table 5.2 (gradient)", Jz=8.92,
-                  inputs={("flap_root", 2): (23, -111), ("flap_root", 3): (15, 31), ("lag_root", 3): (8, 42)}),
-    "fl23_G": dict(source="Table 5.3a (gradient)", Jz=7.34,
-                   inputs={("flap_root", 2): (22, -102), ("flap_root", 3): (14, 48), ("lag_root", 2): (31, 45),
-                           ("lag_root", 3): (8, 47)}),
-    "fl23_NG": dict(source="Table 5.3b (non-gradient)", Jz=3.55,
-                    inputs={("flap_root", 2): (23, -125), ("flap_root", 3): (14, 27), ("lag_root", 2): (9, 66),
-                            ("lag_root", 3): (7, 41)}),
-    "fl23w_G": dict(source="Table 5.3c (gradient, Wu = I)", Jz=None, note="Jz not printed (§5.3: \"virtually unchanged\")",
-                    inputs={("flap_root", 2): (18, -108), ("flap_root", 3): (13, 37), ("lag_root", 2): (15, 59),
-                            ("lag_root", 3): (6, 44)}),
-}
+# -- the seed's numbers (problems/data/ch5_seed_tables.toml, each entry with its table) --------------
+_SEED = seed_tables("ch5")
+#: the seed's optima: {(device, harmonic): (ΔEI [% of baseline], φ [deg])}, Jz (None: not printed)
+SEED = {k: dict(source=o["source"], Jz=o.get("Jz"), **({"note": o["note"]} if "note" in o else {}),
+                inputs={(i["device"], i["harmonic"]): (i["amplitude_percent"], i["phase_deg"]) for i in o["inputs"]})
+        for k, o in _SEED["optima"].items()}
 GROUPS = [
     dict(key="f3", title="§5.1: optimal 3/rev flap stiffness variation, Wu = 0 (Fig. 5.1, 5.2)",
          cases=["f3_ocp", "f3_tmatrix", "f3_ga"], seeds=["f3"], fig="fig5_2",
@@ -86,17 +78,7 @@ GROUPS = [
          seed_text="§5.3: the penalty halves the 2/rev lag input (31 → 15 %), Jz virtually unchanged"),
 ]
 # Tables 5.1 and 5.4 (seed): change of the 1…5/rev root-load amplitudes [% of baseline]
-ROOT_TABLES = {
-    "f3_ocp": ("Table 5.1 (optimal 3/rev flap)", {
-        "Sr": [-0.03, -3.35, -19.73, 24.45, -38.55], "Sx": [-0.12, -2.13, -62.01, -17.08, -33.41],
-        "Sz": [0.7, -1.94, -61.32, -30.92, 59.58], "Mphi": [0.09, -1.2, -12.75, -27.71, -14.74],
-        "Mbeta": [-0.02, -3.83, -50.76, 11.19, 231.91], "Mzeta": [-0.11, 4.72, -55.01, -26.62, -3.01]}),
-    "fl23w_ocp": ("Table 5.4 (optimal 2,3/rev flap and lag, Wu = I)", {
-        "Sr": [1.62, -11.57, -34.6, -65.57, 160.51], "Sx": [2.04, 0.77, -22.39, -86.37, 194.45],
-        "Sz": [1.75, 5.6, -26.26, -60.63, 77.53], "Mphi": [0.58, -2.06, -50.34, 112.65, 66.93],
-        "Mbeta": [-0.28, 43.44, -83.15, 25.06, 167.71], "Mzeta": [2.12, -18.61, 40.85, -76.33, 254.16]}),
-}
-ROOT_LABEL = {"Sr": "Sr", "Sx": "Sx", "Sz": "Sz", "Mphi": "Mφ", "Mbeta": "Mβ", "Mzeta": "Mζ"}
+ROOT_TABLES = {k: (t["source"], {r: t[r] for r in ROOT_LOADS}) for k, t in _SEED["root_tables"].items()}
 # Figs. 5.6–5.9 (§5.4–5.5): blade stiffness factors (uniform over the span) and advance ratios (ours)
 SWEEP_SPEC = "flap_root:2,3;lag_root:2,3"
 SWEEPS = {
@@ -125,49 +107,21 @@ def log(msg):
 
 
 # -- the problem-file cases -----------------------------------------------------------------------
-def rotor_key(case):
-    return (tuple((k, tuple(v)) for k, v in case["spec"].items()), case["limit"], case["unconstrained"], case["Wu"],
-            case["method"] == "ocp_free", case["free_harmonics"])
-
-
-def run_cases(cfg, out: Path, n_elements: int, generations: int | None) -> dict:
-    """Every case of the problem file (cached in ``out/cases/NAME.json`` for this grid/generations)."""
-    (out / "cases").mkdir(parents=True, exist_ok=True)
-    rotors, recs = {}, {}
-    for i, case in enumerate(cfg["cases"], 1):
-        if generations and case["method"] == "ga":
-            case = dict(case, generations=generations)
-        path = out / "cases" / f"{case['name']}.json"
-        stamp = dict(n_elements=cfg["grid"].n_elements, generations=case["generations"] if case["method"] == "ga" else None)
-        if path.exists():
-            rec = json.loads(path.read_text())
-            if rec.get("stamp") == stamp:
-                recs[case["name"]] = rec
-                log(f"[{i}/{len(cfg['cases'])}] {case['name']}: done before (Jz = {rec['Jz']:.2f})")
-                continue
-        key = rotor_key(case)
-        if key not in rotors:
-            rotors[key] = make_rotor(cfg, case)
-        sa = rotors[key]
-        log(f"[{i}/{len(cfg['cases'])}] {case['name']}: {case['method']} {case['spec']} Wu = {case['Wu']} ...")
-        r = run_case(sa, case, log)
-        rec = case_record(sa, case, r)
-        rec["stamp"] = stamp
-        rec["hub_4p_pct_baseline"] = {k: 100.0 * v / rec["baseline_hub_4p_percent"][k]
-                                      for k, v in rec["hub_4p_percent"].items()}
-        rec["root_amplitudes"] = root_amplitudes(r.result).tolist()
-        rec["baseline_root_amplitudes"] = root_amplitudes(sa.baseline()).tolist()
-        rec["stiffness_limits"] = None if case["unconstrained"] else dict(floor=cfg["limits"]["stiffness_floor"],
-                                                                         cap=cfg["limits"]["stiffness_cap"])
-        rec["peak_violation"] = sa.peak_violation(r.inputs) if not case["unconstrained"] else None
-        rec["ocp_iterations"] = r.info.get("iterations")
-        if case["verify"]:
-            rec["verification"] = verify(sa, r)
-        path.write_text(json.dumps(rec, indent=1, default=float))
-        recs[case["name"]] = rec
-        log(f"    Jz = {rec['Jz']:.2f}, Ju = {rec['Ju']:.2f} ({rec['wall_time_s']:.1f} s, "
-            f"{rec['response_solves']} response solves)")
-    return recs
+def run_cases(problem: str, out: Path, n_elements: int, generations: int | None, workers: int = 1) -> dict:
+    """Every case of the problem file through the one runner (records in ``out/cases``, fingerprinted:
+    a change of grid or generations re-runs them)."""
+    changes = {"grid.n_elements": n_elements} if n_elements else {}
+    if generations:
+        for c in load_config(problem).cases:
+            if c.method == "ga":
+                changes[f"cases.{c.name}.generations"] = generations
+    rp = RotorProblem.load(problem, changes or None)
+    pool = ProcessPoolExecutor(workers) if workers > 1 else None
+    try:
+        return records_of(rp, out, log=log, executor=pool)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
 
 
 def seed_inputs_on_our_model(problem: str, n_elements: int) -> dict:
@@ -187,11 +141,18 @@ def seed_inputs_on_our_model(problem: str, n_elements: int) -> dict:
 
 
 # -- Fig. 5.1 -------------------------------------------------------------------------------------
-def contour(problem: str, n_elements: int, step: float, span: float, out: Path, workers: int) -> list[dict]:
+def contour_points(problem: str, n_elements: int, step: float, span: float) -> list[dict]:
     v = np.round(np.arange(-span, span + step / 2, step), 10)
-    pts = [dict(problem=problem, n_elements=n_elements, mu=0.30, family="flap", harmonic=3, cos=float(a), sin=float(b))
-           for a in v for b in v]
-    return run_sweep(pts, contour_point, out / "contour.csv", workers=workers, log=log)
+    return [dict(problem=problem, n_elements=n_elements, mu=0.30, family="flap", harmonic=3, cos=float(a), sin=float(b))
+            for a in v for b in v]
+
+
+def sweep_or_read(run: bool, title: str, points, evaluate, path: Path, a) -> list[dict]:
+    """Run the sweep (resumable) or, when this part is not computed, read its finished rows of this grid."""
+    if run:
+        log(title)
+        return run_sweep(points(), evaluate, path, workers=a.workers, log=log)
+    return [r for r in read_rows(path) if r.get("n_elements") == a.elements]
 
 
 def fig5_1(rows, recs, out: Path):
@@ -221,9 +182,7 @@ def fig5_1(rows, recs, out: Path):
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
-    fig.savefig(out / "fig5_1.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "fig5_1.png", 110)
 
 
 def hub_bars(group, recs, out: Path):
@@ -235,7 +194,7 @@ def hub_bars(group, recs, out: Path):
     x = np.arange(6)
     for i, n in enumerate(names):
         r = recs[n]
-        y = [r["hub_4p_pct_baseline"][k] for k in HUB]
+        y = [100.0 * r["hub_Np_percent"][k] / r["baseline_hub_Np_percent"][k] for k in HUB]
         lab = METHOD.get(r["method"], r["method"]) + (" (no limit)" if "unlimited" in n else "") + \
             f": Jz = {r['Jz']:.1f}" + (f", Ju = {r['Ju']:.1f}" if r["Ju"] else "")
         ax.bar(x + (i - (len(names) - 1) / 2) * w, y, w, label=lab)
@@ -245,9 +204,7 @@ def hub_bars(group, recs, out: Path):
     ax.set_title(f"{group['fig'].replace('fig5_', 'Fig. 5.')} (ours): {group['title'].split(':')[0]}, μ = 0.30\n"
                  + textwrap.fill(f"seed {group['seed_text']}", 100), fontsize=8)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / f"{group['fig']}.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / f"{group['fig']}.png", 110)
 
 
 # -- Figs. 5.6–5.9 --------------------------------------------------------------------------------
@@ -378,7 +335,7 @@ def group_tables(group, recs, seeds_on_ours, mrows=()):
         r = recs[n]
         ratio = f"{r['J'] / best_ocp['J']:.2f}" if best_ocp else "—"
         wr = f"{r['wall_time_s'] / best_ocp['wall_time_s']:.1f}" if best_ocp else "—"
-        it = r.get("ocp_iterations") or (r["solver"].get("iterations") if r["method"] == "ocp" else None)
+        it = r["solver"].get("iterations") if r["method"] == "ocp" else None
         pv = r.get("peak_violation")
         lines.append(f"| {label(r, n)} | {r['Jz']:.2f} | {r['Ju']:.2f} | {r['J']:.2f} | {ratio} | {r['wall_time_s']:.1f} | "
                      f"{wr} | {r['response_solves'] if r['method'] != 'ocp' else '— (one NLP)'} | "
@@ -404,7 +361,7 @@ def root_tables(recs):
         r = recs.get(name)
         if not r:
             continue
-        R, R0 = np.array(r["root_amplitudes"]), np.array(r["baseline_root_amplitudes"])
+        R, R0 = np.array(r["root_amp"]), np.array(r["baseline_root_amp"])
         lines += [f"### {title}", "", "| load | 1/rev | 2/rev | 3/rev | 4/rev | 5/rev |", "|---|---|---|---|---|---|"]
         for i, k in enumerate(ROOT_LOADS):
             cells = [f"{seed[k][n]:+.1f} / {100 * (R[i, n] / R0[i, n] - 1):+.1f}" for n in range(5)]
@@ -460,28 +417,18 @@ def main(argv=None):
     cfg = load_config(problem, a.elements or None)
     if "cases" in parts:
         log("[cases] the problem file's cases (OCP, T-matrix, non-gradient)")
-        recs = run_cases(cfg, a.out, a.elements, a.generations or None)
+        recs = run_cases(problem, a.out, a.elements, a.generations or None, a.workers)
     else:
         recs = {p.stem: json.loads(p.read_text()) for p in sorted((a.out / "cases").glob("*.json"))}
     seeds_on_ours = seed_inputs_on_our_model(problem, a.elements)
-    if "multistart" in parts:
-        log("[multistart] OCP from random starts")
-        mrows = run_sweep(multistart_points(problem, a.elements), multistart_point, a.out / "multistart.csv",
-                          workers=a.workers, log=log)
-    else:
-        mrows = [r for r in read_rows(a.out / "multistart.csv") if r.get("n_elements") == a.elements]
-    if "contour" in parts:
-        log("[contour] Fig. 5.1 grid")
-        crow = contour(problem, a.elements, a.contour_step, a.contour_span, a.out, a.workers)
-    else:
-        crow = [r for r in read_rows(a.out / "contour.csv") if r.get("n_elements") == a.elements]
+    mrows = sweep_or_read("multistart" in parts, "[multistart] OCP from random starts",
+                          lambda: multistart_points(problem, a.elements), multistart_point, a.out / "multistart.csv", a)
+    crow = sweep_or_read("contour" in parts, "[contour] Fig. 5.1 grid",
+                         lambda: contour_points(problem, a.elements, a.contour_step, a.contour_span), contour_point,
+                         a.out / "contour.csv", a)
     fig5_1(crow, recs, a.out)
-    if "sweeps" in parts:
-        log("[sweeps] Figs. 5.6-5.9")
-        srows = run_sweep(sweep_points(problem, a.elements), control_sweep_point, a.out / "sweeps.csv",
-                          workers=a.workers, log=log)
-    else:
-        srows = [r for r in read_rows(a.out / "sweeps.csv") if r.get("n_elements") == a.elements]
+    srows = sweep_or_read("sweeps" in parts, "[sweeps] Figs. 5.6-5.9", lambda: sweep_points(problem, a.elements),
+                          control_sweep_point, a.out / "sweeps.csv", a)
     sweep_figures(srows, a.out)
     for g in GROUPS:
         hub_bars(g, recs, a.out)

@@ -20,8 +20,9 @@ cos/sin coefficients, i.e. our Ju with Wu = I (the seed's Ju normalisation is ga
 the ±80 % limit bounds the inputs).
 
 Seed numbers: ``problems/data/ch8_seed_tables.toml`` (each with its table).  Results in
-``results/ch8_dampers/``: ``ch8_dampers.md`` and PNGs; every part's points in a resumable CSV (an
-interrupted run keeps its finished points; the grid and mode set are part of each row).
+``results/ch8_dampers/``: ``ch8_dampers.md`` and PNGs; the method cases through the one runner
+(``methods/cases/*.json``, fingerprinted, and the flat ``methods.csv``), the sweeps' points in
+resumable CSVs (the grid and mode set are part of each row); an interrupted run keeps what finished.
 
 Default run ≈ 15 min at 48 elements, 4F/4L/2T on 2 shared cores (non-gradient search 5 generations;
 ``--full``: 50, the low end of the seed's 50–200).  Development::
@@ -31,10 +32,9 @@ Default run ≈ 15 min at 48 elements, 4F/4L/2T on 2 shared cores (non-gradient 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
-import tomllib
+from concurrent.futures import ProcessPoolExecutor
 from functools import lru_cache
 from pathlib import Path
 
@@ -43,16 +43,17 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from periodic_ocp.rotor.coupled import ROOT_LOADS  # noqa: E402
 from periodic_ocp.rotor.device_loads import load_paths  # noqa: E402
 from periodic_ocp.rotor.hub_loads import HUB_COMPONENTS  # noqa: E402
 from periodic_ocp.rotor.semi_active import jz_vector  # noqa: E402
 from periodic_ocp.studies.dampers import (FLAP_LAG, LAG, case, damping_of, load_changes, load_config,  # noqa: E402
-                                          md_table, rotor, with_damper, with_mu)
-from periodic_ocp.studies.semi_active import run_case, verify  # noqa: E402
+                                          rotor, with_damper, with_mu)
+from periodic_ocp.studies.report import inputs_text, md_table, seed_tables, save_figure  # noqa: E402
+from periodic_ocp.studies.record import write_csv  # noqa: E402
+from periodic_ocp.studies.runner import run_cases  # noqa: E402
 from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
 
-SEED = tomllib.loads((ROOT / "problems" / "data" / "ch8_seed_tables.toml").read_text())
+SEED = seed_tables("ch8")
 CONFIGS = {"lag": LAG, "flap_lag": FLAP_LAG}
 SWEEPS = {"alpha_deg": [0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0],        # Fig. 8.7: 0-40 deg
           "offset_chords": [0.2, 0.4, 0.7, 1.0, 1.4],                     # Fig. 8.8: 0.2c-1.4c
@@ -60,33 +61,26 @@ SWEEPS = {"alpha_deg": [0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0],        # Fig. 8
           "size": [0.7, 0.85, 1.0, 1.25, 1.5]}                             # Fig. 8.10: 70-150 %
 MUS = [0.30, 0.325, 0.35, 0.375]                                            # Fig. 8.16
 FIG = {"alpha_deg": "Fig. 8.7", "offset_chords": "Fig. 8.8", "radius": "Fig. 8.9", "size": "Fig. 8.10"}
-_OPTS: dict = {}
 
 
-# -- models (one per process, cached) -----------------------------------------------------------
+# -- models (built from the point's own fields, cached per process: spawn-safe) ---------------------
 @lru_cache(maxsize=1)
-def _cfg():
-    return load_config(_OPTS["problem"], _OPTS["elements"], _OPTS["modes"])
+def _problem(problem: str, elements, modes):
+    return load_config(problem, elements, modes)
 
 
-_ROTORS: dict = {}
+@lru_cache(maxsize=2)
+def _table_rotor(problem: str, elements, modes, config: str):
+    return rotor(_problem(problem, elements, modes), case("ocp", CONFIGS[config], 0.8))
 
 
-def _table_rotor(config: str):
-    if config not in _ROTORS:
-        _ROTORS[config] = rotor(_cfg(), case("ocp", CONFIGS[config], 0.8))
-    return _ROTORS[config]
+def _model(point: dict):
+    return point["problem"], point.get("elements") or None, point.get("modes") or None
 
 
-@lru_cache(maxsize=1)
-def _nominal_amp():
+def _nominal_amp(point: dict):
     """4/rev hub-load amplitudes of the uncontrolled nominal rotor (the sweeps' Jz = 100)."""
-    return _table_rotor("flap_lag").baseline_amp
-
-
-def _inputs_text(report: list) -> str:
-    return "; ".join(f"{r['device'].replace('_damper', '')} {r['harmonic']}/rev {r['amplitude_percent']:.0f}% "
-                     f"{r['phase_deg']:.0f}°" for r in report)
+    return _table_rotor(*_model(point), "flap_lag").baseline_amp
 
 
 def _history(sa, res, n=180) -> dict:
@@ -95,45 +89,57 @@ def _history(sa, res, n=180) -> dict:
 
 
 # -- part 1: the method comparison and load tables -------------------------------------------------
-def evaluate_method(point: dict) -> dict:
-    sa = _table_rotor(point["config"])
-    m = point["method"]
-    if m == "baseline":
-        res, t, solves, inputs, extra = sa.baseline(), 0.0, 1, sa.zero(), {}
-        Jz = sa.Jz(res)
-        it = res.extra.get("iterations", "")
-    else:
-        c = case(m, CONFIGS[point["config"]], 0.8, generations=_OPTS["generations"], population=20)
-        r = run_case(sa, c, lambda s: print(s, flush=True))
-        res, t, solves, inputs, Jz = r.result, r.wall_time_s, r.response_solves, r.inputs, r.Jz
-        it = r.info.get("iterations", "")
-        extra = verify(sa, r) if m == "ocp" else {}
-    return dict(Jz=Jz, wall_s=t, response_solves=solves, iterations=it,
-                effort=100.0 * float(np.sum(sa.flat(inputs) ** 2)),
-                limit_violation=sa.peak_violation(inputs), verified=str(extra.get("verified", "")),
-                shooting_rel_diff=extra.get("shooting_rel_diff", float("nan")),
-                inputs=_inputs_text(sa.inputs_report(inputs)),
-                hub_json=json.dumps(res.hub_np_percent()),
-                loads_json=json.dumps(load_paths(sa.cr, res).amplitudes()),
-                history_json=json.dumps(_history(sa, res)))
+def method_rows(problem, generations: int, out: Path, executor=None) -> list:
+    """The methods of Tables 8.3–8.12 for both configurations through the one runner (records in
+    ``out/methods/cases``, resumable; ``out/methods.csv`` flat), and for the report the baseline and
+    every answer's response re-evaluated on the model for its load paths and damper histories."""
+    cases = [case(m, CONFIGS[c], 0.8, name=f"{c}_{m}", generations=generations, population=20)
+             for c in CONFIGS for m in ("ocp", "tmatrix_scaled", "ga")]
+    recs = run_cases(problem, cases, out=out / "methods", executor=executor)
+    write_csv(recs, out / "methods.csv")
+    rows = []
+    for config in CONFIGS:
+        sa = rotor(problem, case("ocp", CONFIGS[config], 0.8))
+        base = sa.baseline()
+        rows.append(_row(sa, config, "baseline", base, sa.zero(), Jz=sa.Jz(base), wall_s=0.0, response_solves=1,
+                         iterations=base.extra.get("iterations", "")))
+        for m in ("ocp", "tmatrix_scaled", "ga"):
+            r = recs[f"{config}_{m}"]
+            if not r.ok:
+                rows.append(dict(config=config, method=m, error=r.error))
+                continue
+            inputs = {k: np.asarray(v) for k, v in r.coefficients.items()}
+            v = r.verification or {}
+            rows.append(_row(sa, config, m, sa.evaluate(inputs), inputs, Jz=r.Jz, wall_s=r.wall_time_s,
+                             response_solves=r.response_solves, iterations=r.solver["iterations"] if m == "ocp" else "",
+                             verified=str(v.get("verified", "")), shooting_rel_diff=v.get("shooting_rel_diff", float("nan"))))
+    return rows
+
+
+def _row(sa, config: str, method: str, res, inputs: dict, **fields) -> dict:
+    fields.setdefault("verified", "")
+    fields.setdefault("shooting_rel_diff", float("nan"))
+    return dict(config=config, method=method, **fields, effort=100.0 * float(np.sum(sa.flat(inputs) ** 2)),
+                limit_violation=sa.peak_violation(inputs), inputs=inputs_text(sa.inputs_report(inputs)),
+                hub=res.hub_np_percent(), loads=load_paths(sa.cr, res).amplitudes(), history=_history(sa, res))
 
 
 # -- part 2 and 3: sweeps ---------------------------------------------------------------------------
 def evaluate_sweep(point: dict) -> dict:
     """Uncontrolled and optimal Jz (normalised by the nominal rotor) of one variant."""
-    cfg, p, v = _cfg(), point["parameter"], point["value"]
+    nominal, p, v = _problem(*_model(point)), point["parameter"], point["value"]
     spec = LAG if p != "mu" else FLAP_LAG
-    var = with_mu(cfg, v) if p == "mu" else with_damper(cfg, "lag_damper", **{p: v})
+    var = with_mu(nominal, v) if p == "mu" else with_damper(nominal, "lag_damper", **{p: v})
     t0 = time.perf_counter()
     sa = rotor(var, case("ocp", spec, 0.8))
     oc = sa.solve_ocp()
-    ref = _nominal_amp()
+    ref = _nominal_amp(point)
     jz = lambda res: float(np.sum(jz_vector(res.hub_np, ref) ** 2))  # noqa: E731
     zeta = damping_of(var)
     return dict(Jz_uncontrolled=jz(sa.baseline()), Jz_optimal=jz(oc.result), Jz_own=oc.Jz,
                 effort=100.0 * float(np.sum(sa.flat(oc.inputs) ** 2)), limit_violation=sa.peak_violation(oc.inputs),
                 zeta_lag=zeta["lag"], zeta_flap=zeta["flap"], iterations=oc.info["iterations"],
-                wall_s=time.perf_counter() - t0, inputs=_inputs_text(sa.inputs_report(oc.inputs)))
+                wall_s=time.perf_counter() - t0, inputs=inputs_text(sa.inputs_report(oc.inputs)))
 
 
 # -- report -----------------------------------------------------------------------------------------
@@ -145,12 +151,12 @@ def _pair(ours, seed, fmt="{:+.0f}"):
     return f"{fmt.format(ours)} ({fmt.format(seed)})" if seed is not None else fmt.format(ours)
 
 
-def tables_report(rows: list, caption: str, out: Path) -> list:
+def tables_report(rows: list, caption: str, out: Path, generations: int, force_unit_lb: float) -> list:
     by = {(r["config"], r["method"]): r for r in rows}
     text = []
     base = by.get(("flap_lag", "baseline")) or by.get(("lag", "baseline"))
-    if base and "loads_json" in base:
-        L = json.loads(base["loads_json"])
+    if base and "loads" in base:
+        L = base["loads"]
         text += ["## Baseline rotor loads (Tables 8.2b–e)", "",
                  f"1–5/rev amplitudes, ours / seed (ratio); shears and damper forces in m0Ω²R², moments in m0Ω²R³, "
                  f"tip w, v in R, φ in rad.  {caption}.", ""]
@@ -164,7 +170,7 @@ def tables_report(rows: list, caption: str, out: Path) -> list:
                 body.append([k] + [f"{o:.2e} / {s:.2e} ({o / s:.2f})" if seed else f"{o:.2e}"
                                    for o, s in zip(ours, seed or [None] * 5)])
             text += [f"**{title}**", "", md_table(["", "1/rev", "2/rev", "3/rev", "4/rev", "5/rev"], body), ""]
-        hub = json.loads(base["hub_json"])
+        hub = base["hub"]
         text += ["**Table 8.2a: 4/rev hub loads, % of Fz0 / Mz0 (ours / seed)**", "",
                  md_table(list(HUB_COMPONENTS), [[f"{hub[k]:.3f} / {SEED['baseline']['hub_4p_percent'][k]:.3f}"
                                                    for k in HUB_COMPONENTS]]), ""]
@@ -174,7 +180,7 @@ def tables_report(rows: list, caption: str, out: Path) -> list:
         s = SEED[config]
         body = []
         for m, label in (("ocp", "OCP (joint trim + response + modulation)"), ("tmatrix_scaled", "T-matrix, scaled to ±80 %"),
-                         ("ga", f"non-gradient (DE), {_OPTS['generations']} generations")):
+                         ("ga", f"non-gradient (DE), {generations} generations")):
             r = by.get((config, m))
             if not r or not isinstance(r.get("Jz"), float):
                 body.append([label, "error: " + str((r or {}).get("error", "not run")), "", "", "", "", ""])
@@ -183,14 +189,14 @@ def tables_report(rows: list, caption: str, out: Path) -> list:
             ver = f"{r['verified']} (shooting {100 * r['shooting_rel_diff']:.2g} %)" if m == "ocp" else ""
             body.append([label, f"{r['Jz']:.2f}", f"{r['wall_s']:.1f}", cost, f"{r['effort']:.0f}", r["inputs"], ver])
         body.append([f"seed Table {tabs[0]} (free wake)", f"{s['Jz']:.2f}", "", "", "",
-                     _inputs_text(s["inputs"]), ""])
+                     inputs_text(s["inputs"]), ""])
         text += [f"## {title}", "", caption + ".  Limits ±80 % (§2.3.1), Wu = 0; effort = 100 Σ(ΔC/C̄)².", "",
                  md_table(["method", "Jz", "wall [s]", "iterations / response solves", "effort", "inputs ΔC sin(nψ+φ)",
                            "verified"], body), ""]
         oc, b = by.get((config, "ocp")), by.get((config, "baseline"))
-        if oc and b and "loads_json" in oc and "loads_json" in b:
-            ch = load_changes(json.loads(oc["loads_json"]), json.loads(b["loads_json"]))
-            hub, hub0 = json.loads(oc["hub_json"]), json.loads(b["hub_json"])
+        if oc and b and "loads" in oc and "loads" in b:
+            ch = load_changes(oc["loads"], b["loads"])
+            hub, hub0 = oc["hub"], b["hub"]
             text += [f"4/rev hub loads with the OCP optimum, % change from baseline: " +
                      ", ".join(f"{k} {100 * (hub[k] / hub0[k] - 1):+.0f}" for k in HUB_COMPONENTS) +
                      f".  Seed: {s['hub_note']}.  Below, harmonics that are small at baseline (most 4–5/rev ones "
@@ -206,19 +212,19 @@ def tables_report(rows: list, caption: str, out: Path) -> list:
                 text += [f"**Table {t}: change in harmonics, % of baseline — ours (seed)**", "",
                          md_table(["", "1/rev", "2/rev", "3/rev", "4/rev", "5/rev"], rows_), ""]
             text += [f"![{config}](ch8_{config}.png)", ""]
-            method_figure(by, config, out / f"ch8_{config}.png", caption)
+            method_figure(by, config, out / f"ch8_{config}.png", caption, force_unit_lb)
     return text
 
 
-def method_figure(by, config, path, caption):
+def method_figure(by, config, path, caption, force_unit_lb: float):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
     oc, b = by[(config, "ocp")], by[(config, "baseline")]
-    h, h0 = json.loads(oc["history_json"]), json.loads(b["history_json"])
-    unit = _cfg()["rotor"].force_unit_lb            # m0Ω²R² in lb
+    h, h0 = oc["history"], b["history"]
+    unit = force_unit_lb            # m0Ω²R² in lb
     fl = "Figs. 8.1" if config == "lag" else "Fig. 8.11"
     for name, d in h.items():
         psi = np.linspace(0, 360, len(d["m"]), endpoint=False)
@@ -232,11 +238,11 @@ def method_figure(by, config, path, caption):
     axes[1].set(xlabel="ψ [deg]", ylabel="damper force [lb]",
                 title="damper forces (" + ("Fig. 8.3" if config == "lag" else "Figs. 8.13, 8.14") + ")")
     x = np.arange(6)
-    hub0 = json.loads(b["hub_json"])
+    hub0 = b["hub"]
     for i, (m, lab) in enumerate((("ocp", "OCP"), ("tmatrix_scaled", "T-matrix scaled"), ("ga", "non-gradient"))):
         r = by.get((config, m))
-        if r and "hub_json" in r:
-            hub = json.loads(r["hub_json"])
+        if r and "hub" in r:
+            hub = r["hub"]
             axes[2].bar(x + (i - 1) * 0.27, [100 * (1 - hub[k] / hub0[k]) for k in HUB_COMPONENTS], 0.27, label=lab)
     axes[2].set_xticks(x, HUB_COMPONENTS)
     axes[2].set(ylabel="reduction in 4/rev hub load [% baseline]",
@@ -245,9 +251,7 @@ def method_figure(by, config, path, caption):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle(caption, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, 120)
 
 
 def sweeps_report(rows: list, caption: str, out: Path) -> list:
@@ -278,9 +282,7 @@ def sweeps_report(rows: list, caption: str, out: Path) -> list:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
     fig.suptitle(caption, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "ch8_sweeps.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "ch8_sweeps.png", 120)
     return text + ["![sweeps](ch8_sweeps.png)", ""]
 
 
@@ -322,9 +324,7 @@ def mu_report(rows: list, caption: str, out: Path) -> list:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     fig.suptitle(caption, fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "ch8_mu.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "ch8_mu.png", 120)
     return text
 
 
@@ -340,21 +340,24 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "results" / "ch8_dampers"))
     args = ap.parse_args(argv)
     gens = args.generations or (50 if args.full else 5)
-    _OPTS.update(problem=args.problem, elements=args.elements, modes=args.modes, generations=gens)
-    cfg = _cfg()
+    problem = _problem(args.problem, args.elements, args.modes)
+    cfg = problem.config
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     g, modes = cfg["grid"], cfg["model"]["mode_set"]
-    tag = dict(elements=g.n_elements, modes=modes)
+    tag = dict(problem=args.problem, elements=g.n_elements, modes=modes)
     caption = (f"Ours: nominal μ = {cfg['mu']}, {modes}, {g.n_elements} Legendre elements, Drees inflow "
                f"(the seed's Ch. 8: free wake)")
     t0 = time.perf_counter()
     text = [f"# Chapter 8: controllable orifice dampers", "", caption + ".", ""]
     if "tables" in args.only:
-        pts = [dict(config=c, method=m, **tag, generations=gens if m == "ga" else 0)
-               for c in CONFIGS for m in ("baseline", "ocp", "tmatrix_scaled", "ga")]
-        rows = run_sweep(pts, evaluate_method, out / "methods.csv", workers=args.workers)
-        text += tables_report(rows, caption, out)
+        pool = ProcessPoolExecutor(args.workers) if args.workers > 1 else None
+        try:
+            rows = method_rows(problem, gens, out, pool)
+        finally:
+            if pool is not None:
+                pool.shutdown(cancel_futures=True)
+        text += tables_report(rows, caption, out, gens, cfg["rotor"].force_unit_lb)
     if "sweeps" in args.only:
         pts = [dict(parameter=p, value=v, **tag) for p, vals in SWEEPS.items() for v in vals]
         rows = run_sweep(pts, evaluate_sweep, out / "sweeps.csv", workers=args.workers)

@@ -9,7 +9,7 @@ from periodic_ocp.rotor.coupled import CoupledRotor
 from periodic_ocp.rotor.devices import Modulation, RootElementStiffness
 from periodic_ocp.rotor.modal_basis import modal_basis
 from periodic_ocp.studies.root_stiffness import (FAMILY_DEVICE, fixed_input_rotor, load_config,
-                                                 optimal_control_rotor, scaled_blade, sensitivity_point,
+                                                 optimal_control_rotor, sensitivity_point,
                                                  single_harmonic_inputs)
 from periodic_ocp.studies.semi_active import make_rotor, rotor_args, run_case
 
@@ -30,9 +30,9 @@ def test_problem_files_parse_with_the_three_root_element_devices():
         assert cfg["mu"] == pytest.approx(0.30) and cfg["model"]["mode_set"] == "2F/2L/2T"
         assert cfg["grid"].n_elements == COARSE
     ch4 = load_config(CH4)
-    assert all(c["method"] == "fixed" for c in ch4["cases"]) and len(ch4["cases"]) == 9
+    assert all(c.method == "fixed" for c in ch4["cases"]) and len(ch4["cases"]) == 9
     ch5 = load_config(CH5)
-    assert {c["method"] for c in ch5["cases"]} == {"ocp", "tmatrix_scaled", "ga"}
+    assert {c.method for c in ch5["cases"]} == {"ocp", "tmatrix_scaled", "ga"}
     assert ch5["limits"]["stiffness_floor"] == 0.5 and ch5["limits"]["stiffness_cap"] == 0.5
 
 
@@ -49,7 +49,7 @@ def test_root_element_unit_matrix_is_the_element_stiffness_and_scales_with_the_b
     assert np.abs(U).max() > 0.0
     np.testing.assert_allclose(K2 - fem.K_elastic, U, atol=1e-12 * np.abs(U).max())
     # the baseline-stiffness sweeps scale the device with the blade (ΔEI stays a fraction of it)
-    lag08 = scaled_blade(cfg, "lag", 0.8)
+    lag08 = load_config(CH5, COARSE, family="lag", factor=0.8)
     np.testing.assert_allclose(dev.unit_matrix(lag08["blade"].fem), 0.8 * U, rtol=1e-12, atol=1e-15)
     f1 = modal_basis(fem, cfg["devices"], "2F/2L/2T", root_cutout=0.04)
     f2 = modal_basis(lag08["blade"].fem, cfg["devices"], "2F/2L/2T", root_cutout=0.04)
@@ -95,7 +95,7 @@ def test_sweep_point_agrees_with_the_problem_file_runner(rotor):
     """The Ch. 4 sweep point (all 15 device harmonics as fixed inputs) and the runner's ``fixed``
     case of problems/ch4_sensitivity.toml (only 2/rev flap) are the same response."""
     cfg = load_config(CH4, COARSE)
-    case = next(c for c in cfg["cases"] if c["name"] == "flap2_240")
+    case = next(c for c in cfg["cases"] if c.name == "flap2_240")
     sa = make_rotor(cfg, case)
     r = run_case(sa, case, lambda m: None)
     pt = sensitivity_point(dict(problem=CH4, n_elements=COARSE, mu=0.30, family="flap", harmonic=2,
@@ -109,12 +109,14 @@ def test_sweep_point_agrees_with_the_problem_file_runner(rotor):
 
 def test_ch5_tiny_case_runs_and_the_ocp_is_not_worse_than_the_tmatrix():
     cfg = load_config(CH5, COARSE)
-    cases = {c["name"]: c for c in cfg["cases"]}
+    cases = {c.name: c for c in cfg["cases"]}
     sa = make_rotor(cfg, cases["f3_ocp"])
     oc = run_case(sa, cases["f3_ocp"], lambda m: None)
     tm = run_case(sa, cases["f3_tmatrix"], lambda m: None)
-    assert np.isfinite(oc.Jz) and 0.0 < oc.Jz < 100.0
     assert oc.Jz <= tm.Jz * (1 + 1e-6)
+    # Jz is the declared objective's value: the OCP's own objective, rescaled, is the same number
+    # computed by another path (the lifted Fourier variables of the NLP vs the re-evaluated response)
+    assert oc.info["objective"] == pytest.approx(oc.J, rel=1e-6)
     assert sa.peak_violation(oc.inputs) <= 1e-9          # EI(ψ) within ±50 % on a dense grid
     assert oc.info["status"] == "Solve_Succeeded"
 

@@ -28,11 +28,11 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import casadi as ca
 import numpy as np
 
 from ..core import HarmonicControl, IpoptOptions, Solution, SolveError
 from .coupled import CoupledRotor, RotorResult
+from .objective import VibrationObjective
 
 __all__ = ["DeviceInput", "SemiActiveRotor", "seed_form", "from_seed_form", "ControlResult", "jz_vector"]
 
@@ -152,14 +152,14 @@ class SemiActiveRotor:
         else:
             controls = [HarmonicControl(i.device, list(i.harmonics), i.lower, i.upper, coef_bound=5.0)
                         for i in self.inputs]
-        self.cr = CoupledRotor(controls=controls, **rotor_args)
-        self.n_params = sum(c.n_params for c in self.cr.controls)
+        self.n_params = sum(c.n_params for c in controls)
         W = np.asarray(Wu, float).ravel()
         self.Wu = np.full(self.n_params, W.item()) if W.size == 1 else W
         if self.Wu.size != self.n_params:
             raise ValueError(f"Wu: expected 1 or {self.n_params} weights, got {self.Wu.size}")
+        self.objective = VibrationObjective(tuple(self.Wu.tolist()))
+        self.cr = CoupledRotor(controls=controls, objective=self.objective, **rotor_args)
         self._baseline: RotorResult | None = None
-        self._declare_objective()
 
     # -- inputs ---------------------------------------------------------------------------------
     def split(self, u: np.ndarray) -> dict:
@@ -181,31 +181,13 @@ class SemiActiveRotor:
         return max([c.max_violation(inputs[c.name], 2 * np.pi, n_dense) for c in self.cr.controls] + [0.0])
 
     def scale_to_limits(self, u: np.ndarray) -> tuple[np.ndarray, float]:
-        """The seed's "scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor to the limits.
+        """The seed's "scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor to the device
+        limits (:func:`~periodic_ocp.control.tmatrix.scale_to_bounds` on every m_d(ψ))."""
+        from ..control.tmatrix import scale_to_bounds
 
-        The extremes of each modulation are located on a 4096-point grid and refined by a bounded
-        scalar search, so the scaled input touches its limit without exceeding it.
-        """
-        from scipy.optimize import minimize_scalar
-
-        ins = self.split(u)
-        s = 1.0
-        n = 4096
-        psi = 2 * np.pi * np.arange(n) / n
-        for c in self.cr.controls:
-            coef = ins[c.name]
-            m = c.evaluate(coef, psi, 2 * np.pi)
-            for sign, bound in ((1.0, c.upper), (-1.0, c.lower)):
-                if not np.isfinite(bound):
-                    continue
-                k = int(np.argmax(sign * m))
-                r = minimize_scalar(lambda t: -sign * c.evaluate(coef, [t], 2 * np.pi)[0],
-                                    bounds=(psi[k] - 2 * np.pi / n, psi[k] + 2 * np.pi / n), method="bounded",
-                                    options={"xatol": 1e-12})
-                extreme = sign * max(sign * m[k], -r.fun)  # the signed extreme value of m
-                if (sign > 0 and extreme > bound) or (sign < 0 and extreme < bound):
-                    s = min(s, bound / extreme)
-        return u * s, s
+        signals = [(c.n_params, (lambda coef, t, c=c: c.evaluate(coef, t, 2 * np.pi)), c.lower, c.upper)
+                   for c in self.cr.controls]
+        return scale_to_bounds(np.asarray(u, float), signals)
 
     def inputs_report(self, inputs: dict) -> list[dict]:
         out = []
@@ -233,25 +215,10 @@ class SemiActiveRotor:
         u = self.flat(inputs)
         return float(100.0 * np.sum(self.Wu * u**2))
 
-    def _declare_objective(self):
-        """J = Jz + Ju on the NLP, with the baseline normalisation as problem data (so the baseline
-        solve and the OCP share one NLP and one IPOPT instance)."""
-        names = [c.name for c in self.cr.controls]
-        ocp = self.cr.ocp
-        ocp.add_data("jz_weight", 6, 1.0)   # (100/6) N² / |h0|² per component
-        ocp.add_data("wu", self.n_params, self.Wu)
-
-        def J(s):
-            c = s.coef["hub"]
-            jz = ca.dot(s.q["jz_weight"], c[:, 1] ** 2 + c[:, 2] ** 2)
-            u = ca.vertcat(*[s.c[n] for n in names])
-            return jz + 100.0 * ca.dot(s.q["wu"], u**2)
-
-        ocp.set_objective(J)
-
     @property
     def objective_data(self) -> dict:
-        return {"jz_weight": (100.0 / 6.0) * self.cr.N**2 / self.baseline_amp**2, "wu": self.Wu}
+        """The declared objective's data for this rotor: Jz normalised by :attr:`baseline_amp`."""
+        return self.objective.data(self.cr.N, self.baseline_amp)
 
     # -- evaluation on the model ----------------------------------------------------------------
     def evaluate(self, inputs: dict, initial: Solution | None = None, retrim: bool = True) -> RotorResult:
@@ -293,86 +260,69 @@ class SemiActiveRotor:
         return out
 
     # -- the T-matrix controller (Eq. 3.3–3.5) ------------------------------------------------
-    def tmatrix(self, *, delta: float = 0.05, iterations: int = 1, scaled: bool = True,
-                relinearise: bool = True) -> ControlResult:
-        """The seed's T-matrix controller on the same model.
-
-        T is identified by perturbing each input by ``delta`` about the current inputs (Eq. 3.3),
-        trim re-solved each time; the input u = T̄ z (Eq. 3.5, W1 = I on the Jz-scaled z, W2 = 100 Wu)
-        is applied, optionally iterated (``iterations`` > 1: identify again about the new inputs if
-        ``relinearise``), and scaled down to the device limits (§9.2.2) when ``scaled``.
-        """
-        from ..control.tmatrix import identify_by_perturbation, optimal_input
-
-        t0 = time.perf_counter()
+    def plant(self, count: list | None = None):
+        """The plant ``u -> z`` of the controllers: the trimmed periodic response with the inputs
+        fixed, z = the Jz-scaled N/rev cos/sin hub loads (:func:`jz_vector`); repeated inputs are
+        answered from a cache (``count[0]`` counts calls)."""
         self.baseline()
-        solves = [0]
         cache = {}
 
         def z_of(u):
-            solves[0] += 1
+            if count is not None:
+                count[0] += 1
             key = tuple(np.round(u, 14))
             if key not in cache:
                 cache[key] = self.evaluate(self.split(u))
             return jz_vector(cache[key].hub_np, self.baseline_amp)
 
-        u = np.zeros(self.n_params)
-        ident = None
-        history = []
-        for k in range(iterations):
-            if ident is None or relinearise:
-                ident = identify_by_perturbation(z_of, u, delta)
-            z_now = z_of(u) if k else ident.z0
-            u = optimal_input(ident.T, z_now, np.eye(z_now.size), 100.0 * np.diag(self.Wu), u0=u)
-            history.append(u.copy())
-        u_unscaled = u.copy()
-        scale = 1.0
-        if scaled:
-            u, scale = self.scale_to_limits(u)
+        return z_of
+
+    def identify_tmatrix(self, *, delta: float = 0.05, iterations: int = 1, relinearise: bool = True):
+        """The unscaled T-matrix answer (:func:`~periodic_ocp.control.tmatrix.tmatrix_control` on
+        :meth:`plant`): T identified by perturbing each input by ``delta`` (Eq. 3.3), trim re-solved each
+        time; u = T̄ z (Eq. 3.5, W1 = I on the Jz-scaled z, W2 = 100 Wu), optionally iterated.  It does
+        not depend on the device limits, so one identification serves every limit and scaling."""
+        from ..control.tmatrix import tmatrix_control
+
+        return tmatrix_control(self.plant(), np.zeros(self.n_params), delta, 1.0, 100.0 * np.diag(self.Wu),
+                               iterations=iterations, relinearise=relinearise, verify=False)
+
+    def tmatrix(self, *, delta: float = 0.05, iterations: int = 1, scaled: bool = True,
+                relinearise: bool = True, identified=None) -> ControlResult:
+        """The seed's T-matrix controller: :meth:`identify_tmatrix` (or the given ``identified`` answer
+        of an equal rotor, e.g. the same inputs under another limit — then no identification solve is
+        counted) and, when ``scaled``, the scaling down to this rotor's device limits (§9.2.2)."""
+        t0 = time.perf_counter()
+        fresh = identified is None
+        r = self.identify_tmatrix(delta=delta, iterations=iterations, relinearise=relinearise) if fresh else identified
+        u_raw = r.u_unscaled
+        u, scale = self.scale_to_limits(u_raw) if scaled else (u_raw.copy(), 1.0)
         res = self.evaluate(self.split(u))
-        solves[0] += 1
         method = "tmatrix_scaled" if scaled else "tmatrix"
-        return self.control_result(method, self.split(u), res, solves[0], time.perf_counter() - t0,
-                                   T=ident.T, scale=scale, unscaled=self.split(u_unscaled),
-                                   history=[h.tolist() for h in history])
+        return self.control_result(method, self.split(u), res, (r.nfev if fresh else 0) + 1, time.perf_counter() - t0,
+                                   T=r.T, scale=scale, unscaled=self.split(u_raw), identified=r,
+                                   reused_identification=not fresh,
+                                   history=[h.tolist() for h in r.history], status=r.status, message=r.message)
 
     # -- non-gradient search (§3.1.2) -----------------------------------------------------------
     def nongradient(self, *, population: int = 20, generations: int = 50, seed: int = 0,
                     bound: float | None = None, progress=None) -> ControlResult:
-        """Differential evolution (scipy; the seed's genetic algorithm of §3.1.2 with population 20)
-        on J(u) = Jz + Ju through trimmed response solves; candidates outside the device limits are
-        scaled down to them (as the seed scales its inputs)."""
-        from scipy.optimize import differential_evolution
+        """The non-gradient search (:func:`~periodic_ocp.control.search.nongradient_search`; the seed's
+        genetic algorithm of §3.1.2) on J(u) = Jz + Ju through trimmed response solves; candidates
+        outside the device limits are scaled down to them (as the seed scales its inputs)."""
+        from ..control.search import nongradient_search
 
         t0 = time.perf_counter()
         self.baseline()
         lim = bound if bound is not None else max(
             [abs(v) for i in self.inputs for v in (i.lower, i.upper) if np.isfinite(v)] + [1.0])
-        count = [0]
-        best = [np.inf, None]
 
         def J(u):
-            u, _ = self.scale_to_limits(np.asarray(u))
-            try:
-                res = self.evaluate(self.split(u))
-            except SolveError:
-                return 1e6
-            count[0] += 1
-            val = self.Jz(res) + self.Ju(self.split(u))
-            if val < best[0]:
-                best[0], best[1] = val, u.copy()
-            return val
+            return self.Jz(self.evaluate(self.split(u))) + self.Ju(self.split(u))
 
-        def cb(xk, convergence=None):
-            if progress:
-                progress(f"generation: best J = {best[0]:.3f} after {count[0]} response solves")
-
-        popsize = max(1, math.ceil(population / self.n_params))
-        # the uncontrolled rotor is in the initial population, so the search never ends above it
-        r = differential_evolution(J, [(-lim, lim)] * self.n_params, popsize=popsize, maxiter=generations,
-                                   seed=seed, polish=False, tol=1e-6, callback=cb, init="latinhypercube",
-                                   x0=np.zeros(self.n_params))
-        u = best[1] if best[1] is not None else self.scale_to_limits(r.x)[0]
-        res = self.evaluate(self.split(u))
-        return self.control_result("ga", self.split(u), res, count[0] + 1, time.perf_counter() - t0,
-                                   generations=int(r.nit), population=popsize * self.n_params)
+        r = nongradient_search(J, self.n_params, lim, population=population, generations=generations, seed=seed,
+                               transform=lambda u: self.scale_to_limits(u)[0], failures=(SolveError,),
+                               progress=progress)
+        res = self.evaluate(self.split(r.x))
+        return self.control_result("ga", self.split(r.x), res, r.nfev + 1, time.perf_counter() - t0,
+                                   generations=r.nit, population=r.population, status=r.status, message=r.message)

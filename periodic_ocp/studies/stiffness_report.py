@@ -13,6 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .report import HUB, save_figure
+from .report import pyplot as _pyplot
+
 __all__ = ["METHODS", "HUB", "ROOT", "InputSet", "set_records", "inputs_table", "methods_table", "hub_table",
            "root_change_table", "summary_rows", "summary_table", "bar_figure", "sweep_figure",
            "stiffness_figure", "seed_jz"]
@@ -20,7 +23,6 @@ __all__ = ["METHODS", "HUB", "ROOT", "InputSet", "set_records", "inputs_table", 
 #: case-name suffix -> label in the tables
 METHODS = {"ocp": "OCP", "ocp_tm": "OCP, T-matrix start", "tm": "T-matrix (1 step, scaled)",
            "tm3": "T-matrix (3 steps, scaled)", "ga": "non-gradient (DE)"}
-HUB = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 ROOT = ("Sr", "Sx", "Sz", "Mφ", "Mβ", "Mζ")
 
 
@@ -50,6 +52,17 @@ class InputSet:
     seed_baseline_hub: dict | None = None
     seed_remaining: dict = field(default_factory=dict)
     note: str = ""
+
+    @classmethod
+    def from_seed(cls, name: str, title: str, entry: dict, *, source: str | None = None, numbers: bool = True,
+                  note: str = "", **kw) -> "InputSet":
+        """An input set from an entry of ``problems/data/ch*_seed_tables.toml`` (``inputs`` as
+        {device, harmonic, amplitude_percent, phase_deg}, optional ``Jz``, ``remaining_percent``);
+        ``numbers=False``: the seed's inputs for orientation only (no Jz, no stated reductions)."""
+        inputs = [(i["device"], i["harmonic"], i["amplitude_percent"], i["phase_deg"]) for i in entry["inputs"]]
+        rem = {k: tuple(v) for k, v in entry.get("remaining_percent", {}).items()} if numbers else {}
+        return cls(name, title, source or entry["source"], inputs, entry.get("Jz") if numbers else None,
+                   seed_remaining=rem, note=note, **kw)
 
 
 def seed_jz(hub: dict, base: dict) -> float:
@@ -96,7 +109,7 @@ def methods_table(s: InputSet, recs: dict) -> list[str]:
         if v:
             chk += f"; re-solve {v['resolve_rel_diff']:.1e}, shooting {v.get('shooting_rel_diff', float('nan')):.1e}, " \
                    f"limit viol. {v['max_limit_violation']:.1e}"
-        if "scale" in r:
+        if r.get("scale") is not None:
             chk += f"; scale {r['scale']:.3f}"
         rng = ", ".join(f"{d} {100 * r['min_property_fraction'][d]:.0f}–{100 * r['max_property_fraction'][d]:.0f} %"
                         for d in r["min_property_fraction"])
@@ -120,8 +133,8 @@ def hub_table(s: InputSet, recs: dict) -> list[str]:
         sep += "---|"
     out = [head + " |", sep]
     for k in HUB:
-        row = f"| {k}4p | {r0['baseline_hub_4p_percent'][k]:.4f} | " + " | ".join(
-            f"{recs[lab]['hub_4p_percent'][k]:.4f} ({100 * recs[lab]['hub_4p_amp'][HUB.index(k)] / r0['baseline_hub_4p_amp'][HUB.index(k)]:.0f} %)"
+        row = f"| {k}4p | {r0['baseline_hub_Np_percent'][k]:.4f} | " + " | ".join(
+            f"{recs[lab]['hub_Np_percent'][k]:.4f} ({100 * recs[lab]['hub_Np_amp'][HUB.index(k)] / r0['baseline_hub_Np_amp'][HUB.index(k)]:.0f} %)"
             for lab in labs)
         if s.seed_hub:
             b, h = s.seed_baseline_hub[k], s.seed_hub[k]
@@ -197,15 +210,6 @@ def _wrap(text: str, width: int = 95) -> str:
     return textwrap.fill(text, width)
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def bar_figure(path: Path, s: InputSet, recs: dict, caption: str) -> Path:
     """4/rev hub loads of each method as % of the uncontrolled rotor, with the seed's values (Table I.2)
     or the ranges its text states for the figure."""
@@ -217,9 +221,9 @@ def bar_figure(path: Path, s: InputSet, recs: dict, caption: str) -> Path:
     w = 0.8 / (len(labs) + 1)
     fig, ax = plt.subplots(figsize=(8, 4.2))
     r0 = next(iter(recs.values()))
-    base = np.array(r0["baseline_hub_4p_amp"])
+    base = np.array(r0["baseline_hub_Np_amp"])
     for j, lab in enumerate(labs):
-        pct = 100 * np.array(recs[lab]["hub_4p_amp"]) / base
+        pct = 100 * np.array(recs[lab]["hub_Np_amp"]) / base
         ax.bar(x + (j - len(labs) / 2) * w, pct, w, label=f"ours: {METHODS[lab]} (Jz = {recs[lab]['Jz']:.1f})")
     j = len(labs)
     if s.seed_hub:
@@ -238,9 +242,7 @@ def bar_figure(path: Path, s: InputSet, recs: dict, caption: str) -> Path:
     ax.set_title(_wrap(caption), fontsize=8)
     ax.legend(fontsize=7)
     ax.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, 110)
     return path
 
 
@@ -258,9 +260,7 @@ def sweep_figure(path: Path, xs, curves: dict, xlabel: str, caption: str, seed_m
     ax.set_title(_wrap(caption), fontsize=8)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, 110)
     return path
 
 
@@ -285,7 +285,5 @@ def stiffness_figure(path: Path, ours: dict, seed_inputs: list, caption: str) ->
     ax.set_title(_wrap(caption), fontsize=8)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, 110)
     return path
