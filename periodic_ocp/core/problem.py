@@ -29,6 +29,7 @@ import numpy as np
 from .collocation import CollocationGrid
 from .controls import FreeControl, HarmonicControl
 from .fourier import FourierProjection, coefficient_labels
+from .node_derivatives import NodeCall
 from .solver import IpoptOptions, NlpSolver, SolveError, SolverStats, as_column
 
 __all__ = ["Parameter", "PeriodicOCP", "Symbols", "Solution"]
@@ -281,8 +282,10 @@ class PeriodicOCP:
             M.sort_indices()
             return ca.DM(ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist()), M.data.tolist())
 
-        node = self._node_function().map(nn)
+        node_fn = self._node_function()
+        node = node_fn.map(nn)
         res, yfun, path = node(ca.DM(g.t_nodes).T, Xc, XD, Un, pvec)
+        node_call = NodeCall(node_fn, [ca.DM(g.t_nodes).T, Xc, XD, Un, pvec], [res, yfun, path])
 
         groups = []  # (name, expr, lb, ub)
         groups.append(("collocation", ca.vec(res), 0.0, 0.0))
@@ -356,7 +359,7 @@ class PeriodicOCP:
         self._built = dict(
             solver=None, nlp={"x": w, "f": f, "g": gexpr, "p": pnlp}, lbx=lbx, ubx=ubx,
             lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), gsl=slices, wsl=wsl, nA=nA,
-            out_rows=rows, node=node, transcription_time_s=time.perf_counter() - t0)
+            out_rows=rows, node=node, node_call=node_call, transcription_time_s=time.perf_counter() - t0)
 
     # -- solving ---------------------------------------------------------------------------
     def _initial_w(self, initial) -> np.ndarray:
@@ -450,7 +453,7 @@ class PeriodicOCP:
         key = repr(options)
         solvers = b.setdefault("solvers", {})
         if key not in solvers:
-            solvers[key] = NlpSolver(b["nlp"], options, self.name)
+            solvers[key] = NlpSolver(b["nlp"], options, self.name, node_call=b["node_call"])
         b["solver"] = solvers[key]
         lbx, ubx = b["lbx"].copy(), b["ubx"].copy()
         lbg, ubg = b["lbg"].copy(), b["ubg"].copy()

@@ -19,6 +19,7 @@ import numpy as np
 __all__ = ["IpoptOptions", "SolverStats", "SolveError", "NlpSolver"]
 
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma86", "ma97")
+DERIVATIVES = ("auto", "graph", "nodes", "compiled")
 
 
 @dataclass
@@ -46,6 +47,15 @@ class IpoptOptions:
         build 35 s expanded against 1.5 s not expanded (the mapped per-element SX function keeps
         its own derivatives), at 0.35 s against 0.18 s per IPOPT iteration; so small problems
         expand and the rotor does not.
+    derivatives : str
+        How the NLP's constraint Jacobian and Lagrangian Hessian are evaluated when the NLP maps a
+        node function (:mod:`.node_derivatives`) and is not expanded: ``"graph"`` (CasADi's AD of
+        the whole NLP graph), ``"nodes"`` (explicit per-node SX Jacobian/Hessian blocks, virtual
+        machine), ``"compiled"`` (the same blocks compiled to C once per model and cached on disk,
+        :mod:`.compiled`; the virtual machine when no compiler works) or ``"auto"``: ``"compiled"``
+        when a C compiler is found and ``$PERIODIC_OCP_COMPILE`` is not ``0``, else ``"nodes"``.
+    compile_flags : str
+        Optimisation flags of that compilation.
     extra : dict
         Raw ``ipopt.*`` options (keys without the ``ipopt.`` prefix).
     """
@@ -58,11 +68,15 @@ class IpoptOptions:
     fallback: bool = True
     expand: bool = True
     hsllib: str | None = field(default_factory=lambda: os.environ.get("PERIODIC_OCP_HSLLIB"))
+    derivatives: str = "auto"
+    compile_flags: str = "-O1"
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if self.linear_solver not in LINEAR_SOLVERS:
             raise ValueError(f"linear_solver must be one of {LINEAR_SOLVERS}, got {self.linear_solver!r}")
+        if self.derivatives not in DERIVATIVES:
+            raise ValueError(f"derivatives must be one of {DERIVATIVES}, got {self.derivatives!r}")
         if self.linear_solver.startswith("ma") and not self.hsllib:
             raise ValueError(f"linear_solver {self.linear_solver!r} needs an HSL library: set "
                              "hsllib or $PERIODIC_OCP_HSLLIB (HSL is not in the CasADi wheel)")
@@ -133,24 +147,42 @@ class NlpSolver:
         Used in error messages.
     """
 
-    def __init__(self, nlp: dict, options: IpoptOptions | None = None, name: str = "nlp"):
+    def __init__(self, nlp: dict, options: IpoptOptions | None = None, name: str = "nlp", node_call=None):
         self.nlp = nlp
         self.options = options or IpoptOptions()
         self.name = name
+        self.node_call = node_call
         self._solvers: dict[tuple, ca.Function] = {}
         self.build_time_s = 0.0
+        self.compile_info = None  #: what the compilation of the node functions did (or None)
+
+    def _derivative_options(self) -> tuple[dict, dict]:
+        """The NLP given to nlpsol and the ``jac_g``/``hess_lag`` options (:mod:`.node_derivatives`)."""
+        mode = self.options.derivatives
+        if self.node_call is None or self.options.expand or mode == "graph":
+            return self.nlp, {}
+        if mode == "auto":
+            from .compiled import compiler_available
+
+            mode = "compiled" if compiler_available() and os.environ.get("PERIODIC_OCP_COMPILE", "1") != "0" \
+                else "nodes"
+        d = self.node_call.derivatives(self.nlp, compiled=mode == "compiled", flags=self.options.compile_flags)
+        self.compile_info = d["compile"]
+        return d["nlp"], {"jac_g": d["jac_g"], "hess_lag": d["hess_lag"]}
 
     def _solver(self, linear_solver: str, warm: bool) -> ca.Function:
         key = (linear_solver, warm)
         if key not in self._solvers:
             t0 = time.perf_counter()
             opts = self.options.nlpsol_options(linear_solver)
+            nlp, fns = self._derivative_options()
+            opts.update(fns)
             if warm:
                 opts.update({"ipopt.warm_start_init_point": "yes",
                              "ipopt.warm_start_bound_push": 1e-9,
                              "ipopt.warm_start_mult_bound_push": 1e-9,
                              "ipopt.mu_init": 1e-6})
-            self._solvers[key] = ca.nlpsol(self.name, "ipopt", self.nlp, opts)
+            self._solvers[key] = ca.nlpsol(self.name, "ipopt", nlp, opts)
             self.build_time_s += time.perf_counter() - t0
         return self._solvers[key]
 

@@ -1,0 +1,107 @@
+"""CasADi functions compiled to C once per model structure and cached on disk.
+
+:func:`compile_functions` generates the C code of a set of SX functions (``Function.generate`` via
+:class:`casadi.CodeGenerator`), names the shared library after the SHA-256 of that source and the
+compiler command, builds it only when it is not in the cache directory (``$PERIODIC_OCP_CACHE``,
+default ``~/.cache/periodic_ocp``) and loads the functions with :func:`casadi.external`.  Without a
+working compiler, or when compiling or loading fails, it returns ``None`` and the caller keeps the
+SX virtual machine; :class:`CompileInfo` says which happened, how long it took and whether the cache
+was hit.  ``$CC`` chooses the compiler (default ``gcc``, else ``cc``).
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from dataclasses import dataclass, asdict
+from pathlib import Path
+
+import casadi as ca
+
+__all__ = ["CompileInfo", "cache_dir", "compiler", "compiler_available", "compile_functions"]
+
+
+@dataclass
+class CompileInfo:
+    """What :func:`compile_functions` did."""
+
+    compiled: bool             #: the returned functions run compiled C
+    cache_hit: bool            #: the library was already in the cache
+    compile_time_s: float      #: time spent in the compiler (0 on a cache hit)
+    generate_time_s: float     #: time to generate the C source
+    flags: str
+    library: str | None = None
+    source_bytes: int = 0
+    reason: str = ""           #: why the virtual machine is used, if it is
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def cache_dir() -> Path:
+    """``$PERIODIC_OCP_CACHE`` or ``~/.cache/periodic_ocp``."""
+    return Path(os.environ.get("PERIODIC_OCP_CACHE") or Path.home() / ".cache" / "periodic_ocp")
+
+
+def compiler() -> str | None:
+    """Path of the C compiler (``$CC``, else gcc, else cc), or None."""
+    for name in ([os.environ["CC"]] if os.environ.get("CC") else []) + ["gcc", "cc"]:
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def compiler_available() -> bool:
+    return compiler() is not None
+
+
+def compile_functions(functions: list, flags: str = "-O1", name: str = "periodic_ocp_nodes") \
+        -> tuple[dict | None, CompileInfo]:
+    """Compile ``functions`` (CasADi Functions, distinct names) into one cached shared library.
+
+    Returns ``({name: external Function}, info)``, or ``(None, info)`` when the virtual machine has to
+    be used (``info.reason``).
+    """
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="periodic_ocp_cg_") as tmp:
+        cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+        for f in functions:
+            cg.add(f)
+        cg.generate(tmp + os.sep)
+        src = Path(tmp, f"{name}.c").read_bytes()
+        t_gen = time.perf_counter() - t0
+        cc = compiler()
+        info = CompileInfo(False, False, 0.0, t_gen, flags, None, len(src))
+        if cc is None:
+            info.reason = "no C compiler found"
+            return None, info
+        cmd = [cc, "-shared", "-fPIC", *flags.split()]
+        digest = hashlib.sha256(src + " ".join(cmd[1:]).encode() + Path(cc).name.encode()).hexdigest()[:24]
+        lib = cache_dir() / f"{name}_{digest}.so"
+        info.library = str(lib)
+        if lib.exists():
+            info.cache_hit = True
+        else:
+            try:
+                lib.parent.mkdir(parents=True, exist_ok=True)
+                part = lib.with_suffix(f".{os.getpid()}.part")
+                t1 = time.perf_counter()
+                subprocess.run(cmd + [str(Path(tmp, f"{name}.c")), "-o", str(part), "-lm"], check=True,
+                               capture_output=True, text=True)
+                info.compile_time_s = time.perf_counter() - t1
+                os.replace(part, lib)  # atomic: a concurrent process sees the whole library or none
+            except (OSError, subprocess.CalledProcessError) as e:
+                detail = getattr(e, "stderr", "") or str(e)
+                info.reason = f"compilation failed: {detail.strip().splitlines()[-1] if detail.strip() else e}"
+                return None, info
+    try:
+        out = {f.name(): ca.external(f.name(), str(lib)) for f in functions}
+    except RuntimeError as e:
+        info.reason = f"loading {lib} failed: {str(e).splitlines()[0]}"
+        return None, info
+    info.compiled = True
+    return out, info

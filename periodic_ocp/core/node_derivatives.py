@@ -1,0 +1,204 @@
+"""Constraint Jacobian and Lagrangian Hessian of the collocation NLP from per-node SX blocks.
+
+CasADi differentiates an MX graph that maps one SX node function over the grid by mapping the
+node's *forward/reverse derivative functions*, whose seeds are symbolic: for the 10-mode rotor that
+is 491k instructions per node for the Jacobian (36 directions) and 829k for the Hessian (25
+directions over one adjoint), against 124k and 226k for the SX Jacobian and Hessian of the same
+node, whose unit seeds CasADi folds away (measured, see ``scripts/bench_ocp.py``).
+
+Here every nonlinear constraint of the NLP is an affine image of the node outputs
+``o_k = [res; y; path](t_k, z_k)`` with ``z_k = (x_k, x'_k, u_k, p)`` a *selection* of the primal
+vector ``w`` (this is how :meth:`PeriodicOCP.build` lifts them), so
+
+    g(w) = G(w, O),        O = [o_1 … o_n],   G affine in O with constant ∂G/∂O = D,
+    ∂g/∂w = ∂G/∂w + D · blkdiag_k(∂o_k/∂z_k) · S_k,
+    ∇²L   = ∇²_w(σ f + λᵀ G)|_O  +  Σ_k S_kᵀ ∇²_z(μ_kᵀ o_k) S_k,     μ = Dᵀ λ,
+
+where the first parts hold only the small user constraints (trim, inflow) and the objective (built
+by CasADi on the graph with O symbolic) and the node blocks come from one SX function each
+(:func:`node_block_functions`), mapped over the nodes and scattered by constant sparse matrices.
+The node functions may be replaced by compiled ones (:mod:`.compiled`).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from scipy.sparse import coo_matrix
+
+__all__ = ["NodeCall", "node_block_functions", "explicit_derivatives"]
+
+
+@dataclass
+class NodeCall:
+    """The mapped node function of an NLP: the SX node function, its call inputs (a DM row of
+    times and MX selections of ``w``) and the MX outputs of the call.  :meth:`derivatives` builds
+    (once per mode) the explicit derivative functions of :func:`explicit_derivatives`."""
+
+    fn: ca.Function
+    inputs: list
+    outputs: list
+    cache: dict = field(default_factory=dict, repr=False)
+
+    def derivatives(self, nlp: dict, compiled: bool = False, flags: str = "-O1") -> dict:
+        """``{"jac_g", "hess_lag", "nlp", "compile"}``; ``compiled`` loads the node functions from
+        C compiled with ``flags`` (cached on disk, :mod:`.compiled`), falling back to the SX
+        virtual machine when that fails (``compile`` tells what happened)."""
+        key = (compiled, flags)
+        if key not in self.cache:
+            t0 = time.perf_counter()
+            if "blocks" not in self.cache:
+                self.cache["blocks"] = node_block_functions(self.fn)
+            blocks = self.cache["blocks"]
+            functions, info = None, None
+            if compiled:
+                from .compiled import compile_functions
+
+                # adj1_node: CasADi's reverse mode of the compiled node (only the final multiplier
+                # evaluation of nlpsol needs it)
+                functions, info = compile_functions(
+                    [blocks[k] for k in ("node", "node_jac", "node_hess")] + [self.fn.reverse(1)], flags=flags)
+            d = explicit_derivatives(nlp, self, blocks, functions)
+            d["compile"] = info
+            d["build_time_s"] = time.perf_counter() - t0
+            self.cache[key] = d
+        return self.cache[key]
+
+
+def node_block_functions(fn: ca.Function) -> dict:
+    """SX functions of one node ``(t, x, xd, u, p)``: ``node_jac -> (o, nz of ∂o/∂z)`` and
+    ``node_hess(…, mu) -> nz of triu ∇²_z(muᵀ o)``, with their sparsity patterns (z = x, xd, u, p)."""
+    ins = fn.sx_in()
+    z = ca.vertcat(*ins[1:])
+    o = ca.vertcat(*fn.call(ins))
+    J = ca.jacobian(o, z)
+    mu = ca.SX.sym("mu", o.numel())
+    H = ca.triu(ca.hessian(ca.dot(mu, o), z)[0])
+    names = fn.name_in()
+    jac = ca.Function("node_jac", ins, [o, ca.vertcat(*J.nonzeros()) if J.nnz() else ca.SX(0, 1)],
+                      names, ["o", "jac"])
+    hess = ca.Function("node_hess", ins + [mu], [ca.vertcat(*H.nonzeros()) if H.nnz() else ca.SX(0, 1)],
+                       names + ["mu"], ["hess"])
+    return dict(node=fn, node_jac=jac, node_hess=hess, jac_sp=J.sparsity(), hess_sp=H.sparsity(),
+                n_out=o.numel(), n_z=z.numel())
+
+
+def _scatter(rows, cols, shape):
+    """Sparsity of the triplets (duplicates summed) and the 0/1 matrix taking the triplet values to
+    its nonzeros (CCS order)."""
+    rows, cols = np.asarray(rows, int), np.asarray(cols, int)
+    pat = coo_matrix((np.ones(rows.size), (rows, cols)), shape=shape).tocsc()
+    pat.sum_duplicates()
+    pat.sort_indices()
+    sp = ca.Sparsity(shape[0], shape[1], pat.indptr.tolist(), pat.indices.tolist())
+    # position of every triplet among the nonzeros
+    pos = np.empty(rows.size, int)
+    for j in np.unique(cols):
+        lo, hi = pat.indptr[j], pat.indptr[j + 1]
+        sel = np.nonzero(cols == j)[0]
+        pos[sel] = lo + np.searchsorted(pat.indices[lo:hi], rows[sel])
+    S = coo_matrix((np.ones(rows.size), (pos, np.arange(rows.size))), shape=(pat.nnz, rows.size)).tocsc()
+    S.sort_indices()
+    Sdm = ca.DM(ca.Sparsity(S.shape[0], S.shape[1], S.indptr.tolist(), S.indices.tolist()), S.data.tolist())
+    return sp, Sdm
+
+
+def _selection_indices(exprs, w) -> np.ndarray:
+    """Indices into ``w`` of the entries of ``exprs`` (each must be a plain copy of one entry)."""
+    e = ca.vertcat(*[ca.vec(x) for x in exprs])
+    if e.numel() == 0:
+        return np.zeros(0, int)
+    Jd = ca.Function("sel_jac", [w], [ca.jacobian(e, w)])(np.zeros(w.numel()))
+    r, c = Jd.sparsity().get_triplet()
+    vals = np.array(Jd.nonzeros())
+    if len(r) != e.numel() or len(set(r)) != e.numel() or not np.allclose(vals, 1.0):
+        raise ValueError("node inputs are not a selection of the primal vector")
+    idx = np.empty(e.numel(), int)
+    idx[np.asarray(r, int)] = np.asarray(c, int)
+    return idx
+
+
+def explicit_derivatives(nlp: dict, call: NodeCall, blocks: dict, functions: dict | None = None) -> dict:
+    """``jac_g`` and ``hess_lag`` functions of ``nlp`` for :func:`casadi.nlpsol` (options of the same
+    names), and an ``nlp`` whose constraints evaluate the node outputs through ``functions``.
+
+    Parameters
+    ----------
+    nlp : dict
+        ``{"x", "f", "g", "p"}`` (MX) containing the call of ``call``.
+    call : NodeCall
+    blocks : dict from :func:`node_block_functions`
+    functions : dict, optional
+        Replacements (e.g. compiled) for ``node``, ``node_jac`` and ``node_hess`` with the same
+        signatures; default the SX functions of ``blocks``.
+    """
+    fns = {k: blocks[k] for k in ("node", "node_jac", "node_hess")}
+    fns.update(functions or {})
+    w, p = nlp["x"], nlp["p"]
+    nw = w.numel()
+    T = call.inputs[0]
+    zin = call.inputs[1:]
+    nn = int(T.numel())
+    no, nz = blocks["n_out"], blocks["n_z"]
+    sizes = [o.size1() for o in call.outputs]
+    Os = ca.MX.sym("O", no, nn)
+    parts, off = [], 0
+    for s in sizes:
+        parts.append(Os[off:off + s, :])
+        off += s
+    g_O = ca.graph_substitute(nlp["g"], list(call.outputs), parts)
+    f_O = ca.graph_substitute(nlp["f"], list(call.outputs), parts)
+    vO = ca.vec(Os)
+    if ca.depends_on(f_O, vO) or any(ca.which_depends(g_O, ca.vertcat(vO, w), 2, True)[:no * nn]):
+        raise ValueError("the NLP is not affine in the node outputs")
+
+    # indices into w of every node's z = (x, xd, u, p): per-node inputs are (n_i, nn) matrices
+    zidx = np.zeros((nz, nn), int)
+    r0 = 0
+    for inp in zin:
+        m = inp.size1()
+        if m == 0:
+            continue
+        idx = _selection_indices([inp], w)
+        if inp.size2() == nn:
+            zidx[r0:r0 + m] = idx.reshape(m, nn, order="F")
+        else:  # a global input (the parameters): the same entries at every node
+            zidx[r0:r0 + m] = idx[:, None]
+        r0 += m
+    zin_mx = list(zin)
+
+    # Jacobian: dg/dw = dG/dw + D dO/dw
+    D = ca.jacobian(g_O, vO)
+    Dfun = ca.Function("D", [w, Os, p], [D])
+    Dnum = Dfun(np.zeros(nw), np.zeros((no, nn)), np.zeros(p.numel()))
+    jr, jc = blocks["jac_sp"].get_triplet()
+    jr, jc = np.asarray(jr, int), np.asarray(jc, int)
+    rows = (jr[None, :] + no * np.arange(nn)[:, None]).ravel()
+    cols = zidx[jc, :].T.ravel()
+    spJO, SJ = _scatter(rows, cols, (no * nn, nw))
+    o_map, jnz = fns["node_jac"].map(nn)(T, *zin_mx)
+    JO = ca.MX(spJO, ca.mtimes(SJ, ca.vec(jnz)))
+    g_eval = ca.substitute(g_O, Os, o_map)
+    J = ca.jacobian(g_O, w) + ca.mtimes(ca.DM(Dnum), JO)
+    jac_g = ca.Function("nlp_jac_g", [w, p], [g_eval, J], ["x", "p"], ["g", "jac_g_x"])
+
+    # Hessian of the Lagrangian: graph part with O fixed + node blocks with mu = D' lam
+    lam_f = ca.MX.sym("lam_f")
+    lam_g = ca.MX.sym("lam_g", g_O.numel())
+    H_rest = ca.triu(ca.hessian(lam_f * f_O + ca.dot(lam_g, g_O), w)[0])
+    mu = ca.reshape(ca.mtimes(ca.DM(Dnum).T, lam_g), no, nn)
+    hr, hc = blocks["hess_sp"].get_triplet()
+    hr, hc = np.asarray(hr, int), np.asarray(hc, int)
+    a, b = zidx[hr, :].T.ravel(), zidx[hc, :].T.ravel()
+    spHO, SH = _scatter(np.minimum(a, b), np.maximum(a, b), (nw, nw))
+    hnz = fns["node_hess"].map(nn)(T, *zin_mx, mu)
+    HO = ca.MX(spHO, ca.mtimes(SH, ca.vec(hnz)))
+    # the node blocks do not depend on the (symbolic) O; H_rest neither
+    H_rest = ca.substitute(H_rest, Os, ca.DM.zeros(no, nn))
+    hess = ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [H_rest + HO],
+                       ["x", "p", "lam_f", "lam_g"], ["hess_gamma_x_x"])
+    outs = fns["node"].map(nn)(T, *zin_mx)
+    O_eval = ca.vertcat(*outs) if isinstance(outs, (list, tuple)) else outs
+    return dict(jac_g=jac_g, hess_lag=hess, nlp=dict(nlp, g=ca.substitute(g_O, Os, O_eval)))
