@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -21,7 +22,14 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["CompileInfo", "cache_dir", "compiler", "compiler_available", "compile_functions"]
+__all__ = ["CompileInfo", "cache_dir", "compiler", "compiler_available", "compile_functions", "history"]
+
+_HISTORY: list = []
+
+
+def history() -> list:
+    """The :class:`CompileInfo` of every :func:`compile_functions` call of this process."""
+    return list(_HISTORY)
 
 
 @dataclass
@@ -36,6 +44,7 @@ class CompileInfo:
     library: str | None = None
     source_bytes: int = 0
     reason: str = ""           #: why the virtual machine is used, if it is
+    pending: bool = False      #: a background compilation of ``library`` was started
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -59,13 +68,46 @@ def compiler_available() -> bool:
     return compiler() is not None
 
 
-def compile_functions(functions: list, flags: str = "-O1", name: str = "periodic_ocp_nodes") \
-        -> tuple[dict | None, CompileInfo]:
+def _start_background(cmd: list, src: bytes, lib: Path, info: CompileInfo) -> None:
+    """Compile in a detached process (it outlives this one); a lock file keeps it single."""
+    lock = lib.with_suffix(".lock")
+    try:
+        if lock.exists() and time.time() - lock.stat().st_mtime > 3600:
+            lock.unlink()  # stale: its compiler was killed
+        fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+    except FileExistsError:
+        info.reason = "being compiled in the background by another process"
+        return
+    except OSError as e:
+        info.reason = f"cannot write the cache: {e}"
+        return
+    os.close(fd)
+    c_file = lib.with_suffix(".c")
+    c_file.write_bytes(src)
+    part = lib.with_suffix(".part")
+    script = (" ".join(map(shlex.quote, cmd + [str(c_file), "-o", str(part), "-lm"]))
+              + f" && mv {shlex.quote(str(part))} {shlex.quote(str(lib))}; "
+              + f"rm -f {shlex.quote(str(c_file))} {shlex.quote(str(lock))} {shlex.quote(str(part))}")
+    subprocess.Popen(["/bin/sh", "-c", script], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                     stderr=subprocess.DEVNULL, start_new_session=True)
+    info.reason = "compiling in the background"
+    info.pending = True
+
+
+def compile_functions(functions: list, flags: str = "-O1", name: str = "periodic_ocp_nodes",
+                      background: bool = False) -> tuple[dict | None, CompileInfo]:
     """Compile ``functions`` (CasADi Functions, distinct names) into one cached shared library.
 
     Returns ``({name: external Function}, info)``, or ``(None, info)`` when the virtual machine has to
-    be used (``info.reason``).
+    be used (``info.reason``).  ``background``: on a cache miss, start the compiler in a detached
+    process and return at once (``info.pending``; the library appears at ``info.library``).
     """
+    fns, info = _compile(functions, flags, name, background)
+    _HISTORY.append(info)
+    return fns, info
+
+
+def _compile(functions, flags, name, background):
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="periodic_ocp_cg_") as tmp:
         cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
@@ -85,6 +127,10 @@ def compile_functions(functions: list, flags: str = "-O1", name: str = "periodic
         info.library = str(lib)
         if lib.exists():
             info.cache_hit = True
+        elif background:
+            lib.parent.mkdir(parents=True, exist_ok=True)
+            _start_background(cmd, src, lib, info)
+            return None, info
         else:
             try:
                 lib.parent.mkdir(parents=True, exist_ok=True)

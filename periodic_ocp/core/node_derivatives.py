@@ -21,6 +21,7 @@ The node functions may be replaced by compiled ones (:mod:`.compiled`).
 """
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -42,11 +43,17 @@ class NodeCall:
     outputs: list
     cache: dict = field(default_factory=dict, repr=False)
 
-    def derivatives(self, nlp: dict, compiled: bool = False, flags: str = "-O1") -> dict:
-        """``{"jac_g", "hess_lag", "nlp", "compile"}``; ``compiled`` loads the node functions from
-        C compiled with ``flags`` (cached on disk, :mod:`.compiled`), falling back to the SX
-        virtual machine when that fails (``compile`` tells what happened)."""
+    def derivatives(self, nlp: dict, compiled: str | bool = False, flags: str = "-O1") -> dict:
+        """``{"jac_g", "hess_lag", "nlp", "compile"}``; ``compiled`` (True or ``"background"``) loads
+        the node functions from C compiled with ``flags`` (cached on disk, :mod:`.compiled`),
+        falling back to the SX virtual machine when that fails (``compile`` tells what happened);
+        ``"background"`` compiles on a cache miss in a detached process and meanwhile uses the
+        virtual machine: call again once ``compile.library`` exists."""
         key = (compiled, flags)
+        d = self.cache.get(key)
+        if d is not None and d["compile"] is not None and d["compile"].pending \
+                and os.path.exists(d["compile"].library):
+            del self.cache[key]  # the background compilation has finished
         if key not in self.cache:
             t0 = time.perf_counter()
             if "blocks" not in self.cache:
@@ -59,7 +66,8 @@ class NodeCall:
                 # adj1_node: CasADi's reverse mode of the compiled node (only the final multiplier
                 # evaluation of nlpsol needs it)
                 functions, info = compile_functions(
-                    [blocks[k] for k in ("node", "node_jac", "node_hess")] + [self.fn.reverse(1)], flags=flags)
+                    [blocks[k] for k in ("node", "node_jac", "node_hess")] + [self.fn.reverse(1)], flags=flags,
+                    background=compiled == "background")
             d = explicit_derivatives(nlp, self, blocks, functions)
             d["compile"] = info
             d["build_time_s"] = time.perf_counter() - t0

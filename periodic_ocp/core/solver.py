@@ -161,14 +161,23 @@ class NlpSolver:
         mode = self.options.derivatives
         if self.node_call is None or self.options.expand or mode == "graph":
             return self.nlp, {}
+        compiled = mode == "compiled"
         if mode == "auto":
             from .compiled import compiler_available
 
-            mode = "compiled" if compiler_available() and os.environ.get("PERIODIC_OCP_COMPILE", "1") != "0" \
-                else "nodes"
-        d = self.node_call.derivatives(self.nlp, compiled=mode == "compiled", flags=self.options.compile_flags)
+            compiled = "background" if compiler_available() and os.environ.get("PERIODIC_OCP_COMPILE", "1") != "0" \
+                else False
+        d = self.node_call.derivatives(self.nlp, compiled=compiled, flags=self.options.compile_flags)
         self.compile_info = d["compile"]
         return d["nlp"], {"jac_g": d["jac_g"], "hess_lag": d["hess_lag"]}
+
+    def _refresh(self) -> None:
+        """Drop the IPOPT instances built on the virtual machine once a background compilation of
+        their node functions has finished (they are rebuilt on the compiled library)."""
+        info = self.compile_info
+        if info is not None and info.pending and info.library and os.path.exists(info.library):
+            self._solvers.clear()
+            self.compile_info = None
 
     def _solver(self, linear_solver: str, warm: bool) -> ca.Function:
         key = (linear_solver, warm)
@@ -189,6 +198,7 @@ class NlpSolver:
     def solve(self, x0, lbx, ubx, lbg, ubg, lam_x0=None, lam_g0=None, p=None) -> tuple[dict, SolverStats]:
         """Solve; return ``(result, stats)`` or raise :class:`SolveError`."""
         warm = lam_x0 is not None and lam_g0 is not None
+        self._refresh()
         order = [self.options.linear_solver]
         if self.options.fallback and self.options.linear_solver in ("mumps", "spral"):
             order.append("spral" if self.options.linear_solver == "mumps" else "mumps")
