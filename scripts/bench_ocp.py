@@ -1,19 +1,32 @@
 """Benchmark: the joint OCP against the seed's T-matrix controller and a non-gradient search on the
-Ch. 8 flap + lag damper case (issue 5), in one run on the same model.
+Ch. 8 flap + lag damper case (issue 5, issue 15), in one run on the same model.
 
 Case: ``problems/ch8_dampers.toml`` — 4F/4L/2T (10 modes), trim re-solved, Drees inflow (the seed's
 Ch. 8 uses free wake), 2,3/rev flap and lag damping, ±80 % limits (§2.3.1), μ = 0.35.  Seed Table
 8.8: Jz = 52.87 (free wake, its own optimiser).
 
-For each method: Jz, Ju, wall time, IPOPT iterations (OCP) or periodic-response solves (controllers),
-and the OCP's time inside IPOPT.  ``--ipopt KEY=VALUE`` adds an OCP row with extra IPOPT options
-(e.g. ``mu_strategy=adaptive``).  The trimmed baseline (Jz = 100 by definition) is shared and timed on its own.
-``--profile`` solves the OCP once more with IPOPT's timing statistics (``print_timing_statistics``)
-written to ``ipopt_timing.log`` beside the table.
+One table, every wall time also as a ratio to the cold OCP:
+
+* ``ocp`` — the joint OCP after the trimmed baseline (its IPOPT instance is built here: the OCP's
+  options differ from the baseline's); ``ocp again`` — the same solve with everything built;
+* ``ocp warm (limit ±79 %)`` — a 0.01 change of the limit: a new NLP (same model, so the same
+  compiled node functions), warm-started from the ±80 % optimum with its multipliers;
+* ``tmatrix_scaled``, ``tmatrix`` — the seed's controller (Eq. 3.3–3.5, §9.2.2);
+* ``response solve`` — one trimmed periodic response with the inputs fixed (what the controllers
+  and the search repeat);
+* ``non-gradient, per generation`` — the search's wall time over its generations + 1 (the initial
+  population is one more generation of response solves).
+
+``--derivatives`` picks how the NLP's Jacobian and Hessian are evaluated (``graph``: CasADi's AD of
+the whole NLP graph, the code before issue 15; ``nodes``: explicit per-node SX blocks; ``compiled``:
+those blocks compiled to C, cached on disk — the compile time and whether the cache was hit are
+printed).  ``--reference ocp.json`` compares every method's Jz with an earlier run (relative
+difference; issue 15 asks for 1e-6).  ``--profile`` re-solves the OCP with IPOPT's timing
+statistics (``ipopt_timing.log`` beside the table).
 
 Writes ``results/bench/ocp.md`` and ``ocp.json``.  Run::
 
-    OMP_NUM_THREADS=1 python scripts/bench_ocp.py [--generations 5] [--profile]
+    OMP_NUM_THREADS=1 python scripts/bench_ocp.py [--generations 1] [--derivatives graph] [--profile]
 """
 from __future__ import annotations
 
@@ -32,6 +45,7 @@ sys.path.insert(0, str(ROOT))
 
 from periodic_ocp.config import load_problem  # noqa: E402
 from periodic_ocp.core import CollocationGrid  # noqa: E402
+from periodic_ocp.core import compiled  # noqa: E402
 from periodic_ocp.studies.semi_active import make_rotor, read_problem  # noqa: E402
 
 SEED_JZ = 52.87          # Table 8.8 (free wake)
@@ -62,15 +76,30 @@ def parse_timing(log: str) -> dict:
     return out
 
 
+def with_derivatives(sa, mode: str, flags: str):
+    sa.cr.options = replace(sa.cr.options, derivatives=mode, compile_flags=flags)
+    sa.cr.response_options = replace(sa.cr.response_options, derivatives=mode, compile_flags=flags)
+    return sa
+
+
+def timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--problem", default=str(ROOT / "problems" / "ch8_dampers.toml"))
     ap.add_argument("--elements", type=int, default=None, help="collocation elements (default: the problem file's)")
-    ap.add_argument("--generations", type=int, default=5, help="non-gradient generations (seed: 50-200)")
+    ap.add_argument("--generations", type=int, default=1, help="non-gradient generations (seed: 50-200)")
     ap.add_argument("--population", type=int, default=20)
+    ap.add_argument("--derivatives", default="compiled", choices=("graph", "nodes", "compiled"))
+    ap.add_argument("--compile-flags", default="-O1")
     ap.add_argument("--profile", action="store_true", help="re-solve the OCP with IPOPT timing statistics")
     ap.add_argument("--ipopt", nargs="*", default=[], metavar="KEY=VALUE",
                     help="extra IPOPT options for an additional OCP row, e.g. mu_strategy=adaptive")
+    ap.add_argument("--reference", default=None, help="ocp.json of an earlier run: compare Jz per method")
     ap.add_argument("--out", default=str(ROOT / "results" / "bench"))
     args = ap.parse_args(argv)
     out = Path(args.out)
@@ -81,110 +110,127 @@ def main(argv=None) -> int:
         g = cfg["grid"]
         cfg["grid"] = CollocationGrid(args.elements, g.degree, g.scheme)
     case = next(c for c in cfg["cases"] if c["method"] == "ocp")
-    t0 = time.perf_counter()
-    sa = make_rotor(cfg, case)
-    t_setup = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    base = sa.baseline()
-    t_base = time.perf_counter() - t0
+    sa, t_setup = timed(lambda: with_derivatives(make_rotor(cfg, case), args.derivatives, args.compile_flags))
+    base, t_base = timed(sa.baseline)
+    comp = compiled.history()
     grid = cfg["grid"]
     print(f"Ch. 8 flap+lag dampers, {cfg['model']['mode_set']}, {grid.n_elements} elements x {grid.degree}, "
-          f"mu = {cfg['mu']}, limit ±{100 * case['limit']:.0f} %; setup {t_setup:.1f} s, baseline trim {t_base:.1f} s",
-          flush=True)
+          f"mu = {cfg['mu']}, limit ±{100 * case['limit']:.0f} %, derivatives {args.derivatives}; setup "
+          f"{t_setup:.1f} s, baseline trim {t_base:.1f} s", flush=True)
 
     rows = []
-    # the OCP
-    t0 = time.perf_counter()
-    oc = sa.solve_ocp()
-    t_ocp = time.perf_counter() - t0
-    st = oc.result.solution.stats
-    ocp_split = dict(total=t_ocp, ipopt=st.wall_time_s)
-    rows.append(dict(method="ocp", Jz=oc.Jz, Ju=oc.Ju, wall_s=t_ocp, iterations=oc.info["iterations"],
-                     response_solves=0, violation=sa.peak_violation(oc.inputs)))
-    print(f"  OCP: Jz = {oc.Jz:.2f} in {t_ocp:.1f} s ({oc.info['iterations']} IPOPT iterations, "
-          f"{st.wall_time_s:.1f} s inside IPOPT)", flush=True)
-    t0 = time.perf_counter()
-    oc2 = sa.solve_ocp()
-    t_ocp2 = time.perf_counter() - t0
-    print(f"  OCP again (NLP and solver built): Jz = {oc2.Jz:.2f} in {t_ocp2:.1f} s", flush=True)
+
+    def add(method, r, wall, iterations=None, solves=0, note=""):
+        rows.append(dict(method=method, Jz=r.Jz, Ju=r.Ju, wall_s=wall, iterations=iterations,
+                         response_solves=solves, violation=sa.peak_violation(r.inputs), note=note))
+        it = f"{iterations} IPOPT iterations" if iterations is not None else f"{solves} response solves"
+        print(f"  {method}: Jz = {r.Jz:.6f} in {wall:.2f} s ({it}) {note}", flush=True)
+
+    oc, t = timed(sa.solve_ocp)
+    add("ocp", oc, t, oc.info["iterations"], note=f"({oc.result.solution.stats.wall_time_s:.2f} s in IPOPT)")
+    oc2, t = timed(sa.solve_ocp)
+    add("ocp again", oc2, t, oc2.info["iterations"])
+
+    # a 0.01 change of the limit: new NLP on the same model, warm start with multipliers
+    def warm():
+        sa2 = with_derivatives(make_rotor(cfg, {**case, "limit": case["limit"] - 0.01}), args.derivatives,
+                               args.compile_flags)
+        sa2.reference_amp = sa.baseline_amp
+        return sa2, sa2.solve_ocp(initial=oc.result.solution, warm_multipliers=True)
+    (sa2, ow), t = timed(warm)
+    rows.append(dict(method=f"ocp warm (limit ±{100 * (case['limit'] - 0.01):.0f} %)", Jz=ow.Jz, Ju=ow.Ju, wall_s=t,
+                     iterations=ow.info["iterations"], response_solves=0, violation=sa2.peak_violation(ow.inputs),
+                     note=f"{ow.result.solution.stats.wall_time_s:.2f} s in IPOPT, the rest builds the new NLP"))
+    print(f"  warm: Jz = {ow.Jz:.6f} in {t:.2f} s ({ow.info['iterations']} iterations, "
+          f"{ow.result.solution.stats.wall_time_s:.2f} s in IPOPT)", flush=True)
+    cold2, t = timed(lambda: sa2.solve_ocp(initial=base.solution))
+    rows.append(dict(method=f"ocp cold (limit ±{100 * (case['limit'] - 0.01):.0f} %)", Jz=cold2.Jz, Ju=cold2.Ju,
+                     wall_s=t, iterations=cold2.info["iterations"], response_solves=0,
+                     violation=sa2.peak_violation(cold2.inputs), note="same NLP as the warm row, from the baseline"))
+    print(f"  same limit from the baseline: Jz = {cold2.Jz:.6f} in {t:.2f} s ({cold2.info['iterations']} iterations)",
+          flush=True)
 
     if args.ipopt:
         extra = dict(kv.split("=", 1) for kv in args.ipopt)
         opts = replace(sa.cr.options, extra={**sa.cr.options.extra, **extra})
-        t0 = time.perf_counter()
-        oc3 = sa.solve_ocp(options=opts)
-        t3 = time.perf_counter() - t0
-        st3 = oc3.result.solution.stats
-        label = "ocp (" + ", ".join(args.ipopt) + ")"
-        rows.append(dict(method=label, Jz=oc3.Jz, Ju=oc3.Ju, wall_s=t3, iterations=oc3.info["iterations"],
-                         response_solves=0, violation=sa.peak_violation(oc3.inputs)))
-        print(f"  {label}: Jz = {oc3.Jz:.2f} in {t3:.1f} s ({oc3.info['iterations']} iterations, IPOPT "
-              f"{st3.wall_time_s:.1f} s; the rest builds the solver for the new option set)", flush=True)
+        oc3, t = timed(lambda: sa.solve_ocp(options=opts))
+        add("ocp (" + ", ".join(args.ipopt) + ")", oc3, t, oc3.info["iterations"], note="(builds a solver)")
 
+    tms = {}
     for scaled in (True, False):
-        t0 = time.perf_counter()
-        tm = sa.tmatrix(delta=case["delta"], scaled=scaled)
-        wall = time.perf_counter() - t0
-        rows.append(dict(method=tm.method, Jz=tm.Jz, Ju=tm.Ju, wall_s=wall, iterations=None,
-                         response_solves=tm.response_solves, violation=sa.peak_violation(tm.inputs)))
-        print(f"  {tm.method}: Jz = {tm.Jz:.2f} in {wall:.1f} s ({tm.response_solves} response solves)", flush=True)
+        tm, t = timed(lambda: sa.tmatrix(delta=case["delta"], scaled=scaled))
+        tms[tm.method] = tm
+        add(tm.method, tm, t, solves=tm.response_solves)
 
-    t0 = time.perf_counter()
-    ga = sa.nongradient(population=args.population, generations=args.generations, seed=0,
-                        progress=lambda m: print("    " + m, flush=True))
-    wall = time.perf_counter() - t0
-    rows.append(dict(method="ga", Jz=ga.Jz, Ju=ga.Ju, wall_s=wall, iterations=None,
-                     response_solves=ga.response_solves, violation=sa.peak_violation(ga.inputs)))
-    print(f"  non-gradient ({args.generations} generations): Jz = {ga.Jz:.2f} in {wall:.1f} s "
-          f"({ga.response_solves} response solves)", flush=True)
+    r, t = timed(lambda: sa.evaluate(tms["tmatrix_scaled"].inputs))
+    rows.append(dict(method="response solve", Jz=sa.Jz(r), Ju=sa.Ju(tms["tmatrix_scaled"].inputs), wall_s=t,
+                     iterations=r.extra.get("iterations"), response_solves=1,
+                     violation=sa.peak_violation(tms["tmatrix_scaled"].inputs), note="the scaled T-matrix input"))
+    print(f"  one response solve: {t:.2f} s", flush=True)
+
+    ga, t = timed(lambda: sa.nongradient(population=args.population, generations=args.generations, seed=0,
+                                         progress=lambda m: print("    " + m, flush=True)))
+    add("ga", ga, t, solves=ga.response_solves)
+    rows.append(dict(method="non-gradient, per generation", Jz=float("nan"), Ju=float("nan"),
+                     wall_s=t / (args.generations + 1), iterations=None,
+                     response_solves=round(ga.response_solves / (args.generations + 1)), violation=float("nan"),
+                     note=f"population {ga.info['population']}"))
 
     timing = {}
     if args.profile:
         opts = replace(sa.cr.options, print_level=5, extra={**sa.cr.options.extra, "print_timing_statistics": "yes"})
         log = out / "ipopt_timing.log"
-        t0 = time.perf_counter()
         with stdout_to(log):
-            sa.solve_ocp(options=opts)
-        t_prof = time.perf_counter() - t0
+            _, t_prof = timed(lambda: sa.solve_ocp(options=opts))
         timing = parse_timing(log.read_text())
         timing["python_total"] = t_prof
         print(f"  profile: {log} ({t_prof:.1f} s): " + ", ".join(f"{k} {v:.2f}" for k, v in timing.items()), flush=True)
 
-    write(out, cfg, case, grid, rows, dict(setup=t_setup, baseline=t_base, ocp=ocp_split, ocp_again=t_ocp2),
-          timing, args)
+    ref = None
+    if args.reference:
+        ref = {r["method"]: r["Jz"] for r in json.loads(Path(args.reference).read_text())["rows"]}
+    write(out, cfg, case, grid, rows, dict(setup=t_setup, baseline=t_base), timing, comp, ref, args)
     return 0
 
 
-def write(out: Path, cfg, case, grid, rows, times, timing, args):
+def write(out: Path, cfg, case, grid, rows, times, timing, comp, ref, args):
+    t_ocp = next(r for r in rows if r["method"] == "ocp")["wall_s"]
     tm = next(r for r in rows if r["method"] == "tmatrix_scaled")
-    oc = next(r for r in rows if r["method"] == "ocp")
     load = os.getloadavg()[0]
-    lines = [f"# OCP vs T-matrix vs non-gradient search: Ch. 8 flap + lag dampers (seed Table 8.8)", "",
+    lines = ["# OCP vs T-matrix vs non-gradient search: Ch. 8 flap + lag dampers (seed Table 8.8)", "",
              f"{cfg['model']['mode_set']} (10 modes), trim re-solved, Drees inflow (seed: free wake), "
              f"2,3/rev flap and lag damping within ±{100 * case['limit']:.0f} % (§2.3.1), μ = {cfg['mu']}; "
-             f"{grid.n_elements} Legendre elements of degree {grid.degree}; OMP_NUM_THREADS="
-             f"{os.environ.get('OMP_NUM_THREADS', 'unset')}, 2 shared cores (load average {load:.1f} at the end).  Seed Table 8.8: Jz = {SEED_JZ} "
-             "(free wake).", "",
-             "| method | Jz | Ju | wall time [s] | IPOPT iterations | response solves | max limit violation |",
-             "|---|---|---|---|---|---|---|"]
+             f"{grid.n_elements} Legendre elements of degree {grid.degree}; derivatives: {args.derivatives}; "
+             f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}, 2 shared cores (load average "
+             f"{load:.1f} at the end).  Seed Table 8.8: Jz = {SEED_JZ} (free wake).", "",
+             "| method | Jz | Ju | wall time [s] | / OCP | IPOPT iterations | response solves | max limit violation | note |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         it = "" if r["iterations"] is None else str(r["iterations"])
-        lines.append(f"| {r['method']} | {r['Jz']:.2f} | {r['Ju']:.2f} | {r['wall_s']:.1f} | {it} | "
-                     f"{r['response_solves']} | {r['violation']:.1e} |")
-    o = times["ocp"]
+        jz = "" if r["Jz"] != r["Jz"] else f"{r['Jz']:.4f}"
+        ju = "" if r["Ju"] != r["Ju"] else f"{r['Ju']:.2f}"
+        vi = "" if r["violation"] != r["violation"] else f"{r['violation']:.1e}"
+        lines.append(f"| {r['method']} | {jz} | {ju} | {r['wall_s']:.2f} | {r['wall_s'] / t_ocp:.2f} | {it} | "
+                     f"{r['response_solves']} | {vi} | {r['note']} |")
     lines += ["", f"Shared: rotor setup {times['setup']:.1f} s, trimmed baseline {times['baseline']:.1f} s (not in the "
-              "rows).  The non-gradient search ran " f"{args.generations} generations of population {args.population} "
-              "(seed: 50–200).", "",
-              f"OCP: {o['ipopt']:.1f} s of its {o['total']:.1f} s inside IPOPT (the NLP and its solver are "
-              f"built by the baseline trim, which shares them); solved again: {times['ocp_again']:.1f} s.", "",
-              f"OCP / scaled T-matrix wall time: {oc['wall_s'] / tm['wall_s']:.2f}; "
-              f"Jz OCP {oc['Jz']:.2f} vs scaled T-matrix {tm['Jz']:.2f}.  Target (issue 5): OCP < 10 s and "
-              f"faster than the T-matrix: {'met' if oc['wall_s'] < 10 and oc['wall_s'] < tm['wall_s'] else 'NOT met'}."]
+              f"rows; it builds the NLP).  The non-gradient search ran {args.generations} generation(s) of population "
+              f"{args.population} (seed: 50–200).", "",
+              f"Scaled T-matrix / OCP wall time: {tm['wall_s'] / t_ocp:.2f} (issue 15 asks for ≥ 5)."]
+    for c in comp:
+        lines.append(f"Compiled node functions ({c.flags}): {'cache hit' if c.cache_hit else 'compiled'}"
+                     f"{'' if c.cache_hit else f' in {c.compile_time_s:.1f} s'}, C source {c.source_bytes / 1e6:.1f} MB "
+                     f"generated in {c.generate_time_s:.1f} s{'' if c.compiled else ' — NOT used: ' + c.reason}.")
+    if ref:
+        diffs = {r["method"]: abs(r["Jz"] - ref[r["method"]]) / abs(ref[r["method"]])
+                 for r in rows if r["method"] in ref and r["Jz"] == r["Jz"]}
+        lines.append("Jz against the reference run: " + ", ".join(f"{k} {v:.1e}" for k, v in diffs.items())
+                     + f" (largest relative difference {max(diffs.values()):.1e}).")
     if timing:
         lines += ["", "IPOPT timing statistics of a re-solve (wall s): " +
                   ", ".join(f"{k} {v:.2f}" for k, v in timing.items())]
     (out / "ocp.md").write_text("\n".join(lines) + "\n")
-    (out / "ocp.json").write_text(json.dumps(dict(rows=rows, times=times, ipopt_timing=timing), indent=2))
+    (out / "ocp.json").write_text(json.dumps(dict(rows=rows, times=times, ipopt_timing=timing,
+                                                  compile=[c.to_dict() for c in comp]), indent=2))
     print("\n".join(lines))
     print(f"wrote {out / 'ocp.md'}")
 

@@ -95,36 +95,46 @@ def _start_background(cmd: list, src: bytes, lib: Path, info: CompileInfo) -> No
 
 
 def compile_functions(functions: list, flags: str = "-O1", name: str = "periodic_ocp_nodes",
-                      background: bool = False) -> tuple[dict | None, CompileInfo]:
+                      background: bool = False, key: bytes | None = None) -> tuple[dict | None, CompileInfo]:
     """Compile ``functions`` (CasADi Functions, distinct names) into one cached shared library.
 
     Returns ``({name: external Function}, info)``, or ``(None, info)`` when the virtual machine has to
     be used (``info.reason``).  ``background``: on a cache miss, start the compiler in a detached
     process and return at once (``info.pending``; the library appears at ``info.library``).
+    ``key``: bytes that determine the generated source (e.g. the serialised function the others are
+    derived from), hashed instead of the source so that a cache hit generates no C code.
     """
-    fns, info = _compile(functions, flags, name, background)
+    fns, info = _compile(functions, flags, name, background, key)
     _HISTORY.append(info)
     return fns, info
 
 
-def _compile(functions, flags, name, background):
+def _generate(functions, name, tmp) -> bytes:
+    cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+    for f in functions:
+        cg.add(f)
+    cg.generate(tmp + os.sep)
+    return Path(tmp, f"{name}.c").read_bytes()
+
+
+def _compile(functions, flags, name, background, key):
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="periodic_ocp_cg_") as tmp:
-        cg = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-        for f in functions:
-            cg.add(f)
-        cg.generate(tmp + os.sep)
-        src = Path(tmp, f"{name}.c").read_bytes()
-        t_gen = time.perf_counter() - t0
+        src = _generate(functions, name, tmp) if key is None else None
         cc = compiler()
-        info = CompileInfo(False, False, 0.0, t_gen, flags, None, len(src))
+        info = CompileInfo(False, False, 0.0, time.perf_counter() - t0, flags, None, len(src or b""))
         if cc is None:
             info.reason = "no C compiler found"
             return None, info
         cmd = [cc, "-shared", "-fPIC", *flags.split()]
-        digest = hashlib.sha256(src + " ".join(cmd[1:]).encode() + Path(cc).name.encode()).hexdigest()[:24]
+        ident = (src if key is None else key + ca.__version__.encode() + ",".join(f.name() for f in functions).encode())
+        digest = hashlib.sha256(ident + " ".join(cmd[1:]).encode() + Path(cc).name.encode()).hexdigest()[:24]
         lib = cache_dir() / f"{name}_{digest}.so"
         info.library = str(lib)
+        if not lib.exists() and src is None:
+            t1 = time.perf_counter()
+            src = _generate(functions, name, tmp)
+            info.generate_time_s, info.source_bytes = time.perf_counter() - t1, len(src)
         if lib.exists():
             info.cache_hit = True
         elif background:

@@ -67,7 +67,7 @@ class NodeCall:
                 # evaluation of nlpsol needs it)
                 functions, info = compile_functions(
                     [blocks[k] for k in ("node", "node_jac", "node_hess")] + [self.fn.reverse(1)], flags=flags,
-                    background=compiled == "background")
+                    background=compiled == "background", key=blocks["key"])
             d = explicit_derivatives(nlp, self, blocks, functions)
             d["compile"] = info
             d["build_time_s"] = time.perf_counter() - t0
@@ -75,9 +75,23 @@ class NodeCall:
         return self.cache[key]
 
 
+_BLOCKS: dict = {}  # node_block_functions of this process, by the node function's serialisation
+
+
 def node_block_functions(fn: ca.Function) -> dict:
     """SX functions of one node ``(t, x, xd, u, p)``: ``node_jac -> (o, nz of ∂o/∂z)`` and
-    ``node_hess(…, mu) -> nz of triu ∇²_z(muᵀ o)``, with their sparsity patterns (z = x, xd, u, p)."""
+    ``node_hess(…, mu) -> nz of triu ∇²_z(muᵀ o)``, with their sparsity patterns (z = x, xd, u, p).
+    Built once per process for equal node functions (e.g. every NLP of one rotor model)."""
+    ser = fn.serialize()
+    if ser in _BLOCKS:
+        return _BLOCKS[ser]
+    if len(_BLOCKS) >= 8:
+        _BLOCKS.pop(next(iter(_BLOCKS)))
+    _BLOCKS[ser] = out = _node_blocks(fn, ser)
+    return out
+
+
+def _node_blocks(fn: ca.Function, ser: str) -> dict:
     ins = fn.sx_in()
     z = ca.vertcat(*ins[1:])
     o = ca.vertcat(*fn.call(ins))
@@ -89,8 +103,11 @@ def node_block_functions(fn: ca.Function) -> dict:
                       names, ["o", "jac"])
     hess = ca.Function("node_hess", ins + [mu], [ca.vertcat(*H.nonzeros()) if H.nnz() else ca.SX(0, 1)],
                        names + ["mu"], ["hess"])
+    # the node function determines the others: its serialisation (plus this recipe's version) keys
+    # the compiled library
+    key = b"node_blocks/1:" + ser.encode()
     return dict(node=fn, node_jac=jac, node_hess=hess, jac_sp=J.sparsity(), hess_sp=H.sparsity(),
-                n_out=o.numel(), n_z=z.numel())
+                n_out=o.numel(), n_z=z.numel(), key=key)
 
 
 def _scatter(rows, cols, shape):

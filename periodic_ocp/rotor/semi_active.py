@@ -267,12 +267,14 @@ class SemiActiveRotor:
         return ControlResult(method, inputs, res, self.Jz(res), self.Ju(inputs), solves, wall, info)
 
     # -- the joint OCP --------------------------------------------------------------------------
-    def solve_ocp(self, seed: dict | None = None, options: IpoptOptions | None = None) -> ControlResult:
+    def solve_ocp(self, seed: dict | None = None, options: IpoptOptions | None = None,
+                  initial: Solution | None = None, warm_multipliers: bool = False) -> ControlResult:
         """Trim, response and modulation in one IPOPT solve, warm-started from the baseline (and the
-        coefficients of ``seed``, e.g. the scaled T-matrix answer, clipped into the limits)."""
+        coefficients of ``seed``, e.g. the scaled T-matrix answer, clipped into the limits), or from
+        ``initial`` (e.g. the optimum of a neighbouring limit, with its multipliers if
+        ``warm_multipliers``: no baseline solve when ``reference_amp`` is given)."""
         t0 = time.perf_counter()
-        b = self.baseline()
-        init = b.solution
+        init = initial if initial is not None else self.baseline().solution
         if seed is not None:
             u0, _ = self.scale_to_limits(self.flat(seed))
             init = self.evaluate(self.split(u0 * 0.999)).solution
@@ -283,7 +285,8 @@ class SemiActiveRotor:
 
             opts = replace(opts, extra={**opts.extra, "mu_strategy": "adaptive"})
         # J ≈ 100 at the baseline: scale it to O(1) for IPOPT's tolerances (DESIGN/ocp_anchors §4.2)
-        sol = self.cr.ocp.solve(initial=init, options=opts, objective_weight=0.01, data=self.objective_data)
+        sol = self.cr.ocp.solve(initial=init, options=opts, objective_weight=0.01, data=self.objective_data,
+                                warm_multipliers=warm_multipliers)
         res = self.cr.result(sol, time.perf_counter() - t0, {})
         inputs = {c.name: sol.controls[c.name].copy() for c in self.cr.controls}
         out = self.control_result("ocp_free" if self.free_form else "ocp", inputs, res, 0,
