@@ -4,12 +4,16 @@ The response solve starts from the trimmed solution with the collective raised b
 T-matrix perturbation would).  Case: the Ch. 8 blade with dampers (4F/4L/2T, 48 Legendre elements of degree 3, Drees inflow,
 mu = 0.35) and the Ch. 4 blade (2F/2L/2T, 36 elements, mu = 0.30).  Reports build, solve and total
 wall times and IPOPT iterations (median of --repeat runs) and writes results/bench/rotor.md.
-Usage: python scripts/bench_rotor.py [--repeat 3] [--out results/bench]
+``--derivatives`` picks how the NLP's Jacobian and Hessian are evaluated (``graph``: CasADi's AD of
+the NLP graph, the code before issue 15; ``nodes``/``compiled``: explicit per-node blocks, in the SX
+virtual machine or compiled to C and cached on disk; default ``compiled``).
+Usage: python scripts/bench_rotor.py [--repeat 3] [--derivatives graph] [--out results/bench]
 """
 from __future__ import annotations
 
 import argparse
 import statistics
+from dataclasses import replace
 import sys
 import time
 from pathlib import Path
@@ -24,10 +28,11 @@ from periodic_ocp.studies.rotor import build_rotor, read_problem  # noqa: E402
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--derivatives", default="compiled", choices=("graph", "nodes", "compiled"))
     ap.add_argument("--out", type=Path, default=Path("results/bench"))
     a = ap.parse_args(argv)
     lines = ["# Rotor benchmark: trimmed baseline and periodic response (trim fixed)", "",
-             f"median of {a.repeat} runs on this machine", "",
+             f"median of {a.repeat} runs on this machine; derivatives: {a.derivatives}", "",
              "| case | solve | modes | nodes | setup [s] | NLP build [s] | IPOPT [s] | total [s] | iterations |",
              "|---|---|---|---|---|---|---|---|---|"]
     for name in ("ch8_baseline", "ch4_baseline"):
@@ -37,6 +42,8 @@ def main(argv=None):
         for _ in range(a.repeat):
             t0 = time.perf_counter()
             cr = build_rotor(cfg, mu)
+            cr.options = replace(cr.options, derivatives=a.derivatives)
+            cr.response_options = replace(cr.response_options, derivatives=a.derivatives)
             setup = time.perf_counter() - t0
             res = cr.solve_trim()
             total = time.perf_counter() - t0

@@ -127,3 +127,24 @@ def test_auto_is_the_vm_in_tests_and_bad_mode_is_rejected():
     assert ocp._built["solver"].compile_info is None
     with pytest.raises(ValueError, match="derivatives"):
         IpoptOptions(derivatives="jit")
+
+
+@pytest.mark.skipif(not cmp.compiler_available(), reason="no C compiler")
+def test_auto_compiles_in_the_background_and_switches_when_ready(cache, monkeypatch):
+    import time
+
+    monkeypatch.setenv("PERIODIC_OCP_COMPILE", "1")
+    opts = IpoptOptions(expand=False, compile_flags="-O0")
+    ocp = problem()
+    first = ocp.solve(options=opts)
+    solver = ocp._built["solver"]
+    info = solver.compile_info
+    assert info.pending and not info.compiled  # this solve ran in the virtual machine
+    t0 = time.monotonic()
+    lib = cache / info.library.split("/")[-1]
+    while not (lib.exists() and not lib.with_suffix(".lock").exists()) and time.monotonic() - t0 < 60:
+        time.sleep(0.2)
+    second = ocp.solve(options=opts)
+    assert solver.compile_info.compiled and solver.compile_info.cache_hit
+    np.testing.assert_allclose(second.objective, first.objective, rtol=1e-10)
+    assert not list(cache.glob("*.lock")) and not list(cache.glob("*.c"))
