@@ -49,7 +49,7 @@ def main(argv=None) -> int:
                          wall=time.perf_counter() - t0))
         print(f"N = {n}: Jz = {oc.Jz:.6f} ({oc.info['iterations']} iterations), {rows[-1]['wall']:.1f} s", flush=True)
     ref = rows[-1]
-    w = (100.0 / 6.0) * 16 / ref["amp"] ** 2  # N² = 16: the Jz weights of the finest baseline
+    w = (100.0 / 6.0) / ref["amp"] ** 2  # the Jz weights of the finest baseline (hub_np holds the N-blade sum)
 
     def jz_ref(r):
         return float(np.sum(w * (r["hub_np"][:, 0] ** 2 + r["hub_np"][:, 1] ** 2)))
