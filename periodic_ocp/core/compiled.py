@@ -7,6 +7,11 @@ default ``~/.cache/periodic_ocp``) and loads the functions with :func:`casadi.ex
 working compiler, or when compiling or loading fails, it returns ``None`` and the caller keeps the
 SX virtual machine; :class:`CompileInfo` says which happened, how long it took and whether the cache
 was hit.  ``$CC`` chooses the compiler (default ``gcc``, else ``cc``).
+
+Optimisation level, measured on the 10-mode Ch. 8 blade (node, Jacobian and Hessian blocks: 9.3 MB
+of C; gcc 12, 2 shared cores): -O0 compiles in 15 s and makes the OCP (12 elements) 1.5× faster
+than the SX virtual machine; -O1 compiles in 60 s (190 s with the cores loaded) and is 2.3× faster;
+-O2 did not finish in 15 min (1.2 GB of compiler memory).  Default: -O1, paid once per model.
 """
 from __future__ import annotations
 

@@ -53,7 +53,10 @@ class IpoptOptions:
         the whole NLP graph), ``"nodes"`` (explicit per-node SX Jacobian/Hessian blocks, virtual
         machine), ``"compiled"`` (the same blocks compiled to C once per model and cached on disk,
         :mod:`.compiled`; the virtual machine when no compiler works) or ``"auto"``: ``"compiled"``
-        when a C compiler is found and ``$PERIODIC_OCP_COMPILE`` is not ``0``, else ``"nodes"``.
+        when a C compiler is found and ``$PERIODIC_OCP_COMPILE`` is not ``0`` (compiling in the
+        background on a cache miss), else ``"nodes"``.  Measured in one process on the Ch. 8
+        flap + lag OCP (10 modes, 48 elements, 12 iterations): IPOPT's function evaluations
+        10.4 s (graph), 2.8 s (nodes), 1.15 s (compiled, -O1); the solve 13.9, 6.0, 4.2 s.
     compile_flags : str
         Optimisation flags of that compilation.
     extra : dict
