@@ -148,3 +148,11 @@ def test_auto_compiles_in_the_background_and_switches_when_ready(cache, monkeypa
     assert solver.compile_info.compiled and solver.compile_info.cache_hit
     np.testing.assert_allclose(second.objective, first.objective, rtol=1e-10)
     assert not list(cache.glob("*.lock")) and not list(cache.glob("*.c"))
+
+
+@pytest.mark.skipif(not cmp.compiler_available(), reason="no C compiler")
+def test_one_background_compilation_at_a_time(cache):
+    (cache / "periodic_ocp_nodes_other.lock").write_text("")  # another model is being compiled
+    out, info = cmp.compile_functions([small_blocks()["node"]], background=True)
+    assert out is None and not info.pending and "another background compilation" in info.reason
+    assert not list(cache.glob("*.c"))

@@ -74,11 +74,16 @@ def compiler_available() -> bool:
 
 
 def _start_background(cmd: list, src: bytes, lib: Path, info: CompileInfo) -> None:
-    """Compile in a detached process (it outlives this one); a lock file keeps it single."""
+    """Compile in a detached process (it outlives this one); lock files keep one at a time."""
     lock = lib.with_suffix(".lock")
     try:
-        if lock.exists() and time.time() - lock.stat().st_mtime > 3600:
-            lock.unlink()  # stale: its compiler was killed
+        for other in lib.parent.glob("*.lock"):
+            if time.time() - other.stat().st_mtime > 3600:
+                other.unlink()  # stale: its compiler was killed
+        if any(lib.parent.glob("*.lock")):
+            # one background compiler at a time (a sweep over models would start one per model)
+            info.reason = "another background compilation is running"
+            return
         fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
     except FileExistsError:
         info.reason = "being compiled in the background by another process"
