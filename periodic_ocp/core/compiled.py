@@ -1,8 +1,9 @@
 """CasADi functions compiled to C once per model structure and cached on disk.
 
 :func:`compile_functions` generates the C code of a set of SX functions (``Function.generate`` via
-:class:`casadi.CodeGenerator`), names the shared library after the SHA-256 of that source and the
-compiler command, builds it only when it is not in the cache directory (``$PERIODIC_OCP_CACHE``,
+:class:`casadi.CodeGenerator`), names the shared library after the SHA-256 of that source (or of a
+caller's ``key`` that determines it, e.g. the serialised node function, so that a cache hit
+generates no C), the CasADi version and the compiler command, builds it only when it is not in the cache directory (``$PERIODIC_OCP_CACHE``,
 default ``~/.cache/periodic_ocp``) and loads the functions with :func:`casadi.external`.  Without a
 working compiler, or when compiling or loading fails, it returns ``None`` and the caller keeps the
 SX virtual machine; :class:`CompileInfo` says which happened, how long it took and whether the cache
