@@ -1,8 +1,14 @@
 """Shared fixtures: the problem files and a tiny semi-active rotor problem (Ch. 8 blade, lag damper,
-2F/2L/1T, 12 elements — small enough for every method in a few seconds)."""
+2F/2L/1T, 12 elements — small enough for every method in a few seconds).
+
+Test-session default: no background C compilation of model functions (a cold cache would start a
+minute-long compiler run per model); tests of the compiled path ask for it explicitly."""
+import os
 from pathlib import Path
 
 import pytest
+
+os.environ.setdefault("PERIODIC_OCP_COMPILE", "0")
 
 from periodic_ocp.studies.problem import RotorProblem
 
