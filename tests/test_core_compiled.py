@@ -33,8 +33,8 @@ def test_explicit_jacobian_and_hessian_equal_graph_ad():
     ocp = problem()
     ocp.build()
     b = ocp._built
-    nlp = b["nlp"]
-    d = b["node_call"].derivatives(nlp, compiled=False)
+    nlp = b.nlp
+    d = b.node_call.derivatives(nlp, compiled=False)
     w, p = nlp["x"], nlp["p"]
     lam_f, lam_g = ca.MX.sym("lf"), ca.MX.sym("lg", nlp["g"].numel())
     J_ref = ca.Function("J", [w, p], [ca.jacobian(nlp["g"], w)])
@@ -98,7 +98,7 @@ def test_compiled_solve_equals_vm_solve(cache):
     ref = problem().solve(options=IpoptOptions(expand=False, derivatives="nodes"))
     ocp = problem()
     sol = ocp.solve(options=IpoptOptions(expand=False, derivatives="compiled", compile_flags="-O0"))
-    assert ocp._built["solver"].compile_info.compiled
+    assert ocp._built.solver.compile_info.compiled
     assert sol.stats.iterations == ref.stats.iterations
     np.testing.assert_allclose(sol.objective, ref.objective, rtol=1e-10)
 
@@ -110,7 +110,7 @@ def test_fallback_to_vm_without_compiler(cache, monkeypatch):
     ref = problem().solve(options=IpoptOptions(expand=False, derivatives="nodes"))
     ocp = problem()
     sol = ocp.solve(options=IpoptOptions(expand=False, derivatives="compiled"))
-    assert not ocp._built["solver"].compile_info.compiled
+    assert not ocp._built.solver.compile_info.compiled
     np.testing.assert_allclose(sol.objective, ref.objective, rtol=1e-12)
 
 
@@ -124,7 +124,7 @@ def test_fallback_to_vm_when_compilation_fails(cache, monkeypatch):
 def test_auto_is_the_vm_in_tests_and_bad_mode_is_rejected():
     ocp = problem()
     ocp.solve(options=IpoptOptions(expand=False))  # derivatives="auto"; PERIODIC_OCP_COMPILE=0 here
-    assert ocp._built["solver"].compile_info is None
+    assert ocp._built.solver.compile_info is None
     with pytest.raises(ValueError, match="derivatives"):
         IpoptOptions(derivatives="jit")
 
@@ -137,7 +137,7 @@ def test_auto_compiles_in_the_background_and_switches_when_ready(cache, monkeypa
     opts = IpoptOptions(expand=False, compile_flags="-O0")
     ocp = problem()
     first = ocp.solve(options=opts)
-    solver = ocp._built["solver"]
+    solver = ocp._built.solver
     info = solver.compile_info
     assert info.pending and not info.compiled  # this solve ran in the virtual machine
     t0 = time.monotonic()
