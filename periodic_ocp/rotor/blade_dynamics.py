@@ -115,7 +115,7 @@ class BladeModel:
             vdd=ca.mtimes(self._Sv, pdd), phidd=ca.mtimes(self._Sphi, pdd), u=u, ud=ud, udd=udd, Gp=Gp)
 
     # -- the equations -------------------------------------------------------------------------
-    def evaluate(self, psi, p, pd, pdd, m, pitch, mu_x, mu_y, inflow):
+    def evaluate(self, psi, p, pd, pdd, m, pitch, mu_x, mu_y, inflow, extra=None):
         """Residual of the modal equations and the loads at azimuth ψ.
 
         Parameters
@@ -126,6 +126,12 @@ class BladeModel:
         pitch : (θ0, θ1c, θ1s) control pitch at the hub-offset station [rad]
         mu_x, mu_y : in-plane free-stream components in hub axes (x aft, y advancing side)
         inflow : callable ``(x (ng,1) SX, psi) -> λ`` total inflow (positive down) at the stations
+        extra : callable, optional
+            Loads of attached sections that add no stiffness (trailing-edge flaps, :mod:`.flaps`):
+            ``extra(kin) -> dict(Q=(nm,), F=(3,), M=(3,), ...)`` with ``kin`` = psi, p, pd, pdd,
+            th_c, th_c_d, th_c_dd, mu_x, mu_y, inflow, nonlinear.  Q is added to the generalized
+            forces, F and M (about the hub centre) to the root loads; the whole dict is returned
+            as ``out["extra"]``.
 
         Returns
         -------
@@ -189,6 +195,12 @@ class BladeModel:
             dUdphi = dEI * (sb * cb * (s.wpp**2 - s.vpp**2) + (cb**2 - sb**2) * s.wpp * s.vpp)
             Q -= ca.mtimes(self._Sphi.T, w * dUdphi)
 
+        ex = None
+        if extra is not None:
+            ex = extra(dict(psi=psi, p=p, pd=pd, pdd=pdd, th_c=th_c, th_c_d=th_c_d, th_c_dd=th_c_dd,
+                            mu_x=mu_x, mu_y=mu_y, inflow=inflow, nonlinear=self.nonlinear))
+            Q += ex["Q"]
+
         # the linear structure and the devices
         res = pdd + ca.mtimes(ca.DM(b.C), pd) + ca.mtimes(ca.DM(b.K), p) - Q
         for i, name in enumerate(self.modulated):
@@ -205,5 +217,7 @@ class BladeModel:
         F = ca.vertcat(ca.dot(w, fx), ca.dot(w, fy), ca.dot(w, fz))
         M = ca.vertcat(ca.dot(w, s.v * fz - s.w * fy + qx), ca.dot(w, s.w * fx - r * fz),
                        ca.dot(w, r * fy - s.v * fx))
+        if ex is not None:
+            F, M = F + ex["F"], M + ex["M"]
         tip = ca.mtimes(ca.DM(b.tip[[0, 3, 6], :]), p)
-        return dict(residual=res, F=F, M=M, tip=tip)
+        return dict(residual=res, F=F, M=M, tip=tip, extra=ex)

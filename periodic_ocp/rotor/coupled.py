@@ -129,26 +129,48 @@ class CoupledRotor:
         self._build()
         self.setup_time_s = time.perf_counter() - t0
 
+    # -- extension points (attached sections with their own inputs/states, e.g. trailing-edge flaps)
+    def _extra_states(self) -> int:
+        """Periodic states beyond the 2·nm modal ones (appended to x)."""
+        return 0
+
+    def _extra_params(self) -> list:
+        """Global decision variables beyond trim and inflow (appended to p)."""
+        return []
+
+    def _extra_output_names(self) -> list:
+        return []
+
+    def _extra_loads(self, t, x_extra, xd_extra, p_extra):
+        """``(loads callable for BladeModel.evaluate or None, finish)`` where
+        ``finish(out) -> (extra residual rows, extra outputs)`` reads ``out["extra"]``."""
+        return None, lambda out: (ca.SX(0, 1), ca.SX(0, 1))
+
     # -- the NLP -------------------------------------------------------------------------------
     def _functions(self):
         nm, nu = self.basis.n_modes, len(self.controls)
         nz = self.inflow.n_states
+        ne = self._extra_states()
+        npe = sum(q.size for q in self._extra_params())
         t = ca.SX.sym("psi")
-        x, xd = ca.SX.sym("x", 2 * nm), ca.SX.sym("xd", 2 * nm)
+        x, xd = ca.SX.sym("x", 2 * nm + ne), ca.SX.sym("xd", 2 * nm + ne)
         u = ca.SX.sym("u", nu)
-        p = ca.SX.sym("p", 6 + nz)
+        p = ca.SX.sym("p", 6 + nz + npe)
         th0, th1c, th1s, alpha_s = p[0], p[1], p[2], p[3]
-        z = p[6:]
+        z = p[6:6 + nz]
         mu_x, _ = free_stream(self.mu, alpha_s)
         inflow = lambda xs, psi: self.inflow.local_inflow(z, xs, psi, self.mu, alpha_s)  # noqa: E731
         psi_b = t + self.psi_offset  # azimuth of the solved blade
-        out = self.model.evaluate(psi_b, x[:nm], x[nm:], xd[nm:], u, (th0, th1c, th1s), mu_x, 0.0, inflow)
-        res = ca.vertcat(xd[:nm] - x[nm:], out["residual"])
+        extra, finish = self._extra_loads(psi_b, x[2 * nm:], xd[2 * nm:], p[6 + nz:])
+        out = self.model.evaluate(psi_b, x[:nm], x[nm:2 * nm], xd[nm:2 * nm], u, (th0, th1c, th1s), mu_x, 0.0,
+                                  inflow, extra=extra)
+        res_extra, y_extra = finish(out)
+        res = ca.vertcat(xd[:nm] - x[nm:2 * nm], out["residual"], res_extra)
         F, M = out["F"], out["M"]
         Fh, Mh = blade_loads_to_hub(F, M, psi_b)
         e = self.basis.hub_offset
         M_root = ca.vertcat(M[0], M[1] + e * F[2], M[2] - e * F[1])
-        y = ca.vertcat(Fh, Mh, F, M_root, out["tip"])
+        y = ca.vertcat(Fh, Mh, F, M_root, out["tip"], y_extra)
         R = ca.Function("rotor_residual", [t, x, xd, u, p], [res])
         Y = ca.Function("rotor_outputs", [t, x, xd, u, p], [y])
         return R, Y
@@ -158,9 +180,11 @@ class CoupledRotor:
         self.residual, self.outputs = R, Y
         nm = self.basis.n_modes
         names = [f"hub_{c}" for c in HUB_COMPONENTS] + [f"root_{c}" for c in ROOT_LOADS] + ["tip_w", "tip_v", "tip_phi"]
-        ocp = PeriodicOCP(self.grid, 2 * nm, R, controls=self.controls,
+        names += self._extra_output_names()
+        ocp = PeriodicOCP(self.grid, 2 * nm + self._extra_states(), R, controls=self.controls,
                           params=[Parameter("trim", 6, TRIM_LOWER, TRIM_UPPER, 0.0),
-                                  Parameter("inflow", self.inflow.n_states, -0.5, 0.5, 0.0)],
+                                  Parameter("inflow", self.inflow.n_states, -0.5, 0.5, 0.0)]
+                          + self._extra_params(),
                           outputs=Y, output_names=names, name="coupled_rotor")
         ocp.add_harmonics("hub", [0, self.N], outputs=names[:6])
         N, rotor, mu = self.N, self.rotor, self.mu
@@ -192,11 +216,14 @@ class CoupledRotor:
 
     # -- solving ---------------------------------------------------------------------------------
     def solve_trim(self, *, initial: Solution | None = None, fix_controls: dict | None = None,
-                   options: IpoptOptions | None = None, objective_weight: float | None = None) -> RotorResult:
+                   options: IpoptOptions | None = None, objective_weight: float | None = None,
+                   fix_params: dict | None = None, disable: tuple = (), data: dict | None = None) -> RotorResult:
         """Trimmed periodic response (and, with an objective set on ``self.ocp``, the optimum).
 
         Without ``initial``: rigid-blade trim, then the periodic response at that trim (square NLP),
-        then the coupled problem warm-started from it.
+        then the coupled problem warm-started from it.  ``fix_params``/``disable``/``data``: the
+        extension parameters held fixed (e.g. flap inputs), constraint groups switched off and
+        objective data, passed to every solve.
         """
         t0 = time.perf_counter()
         opts = options or self.options
@@ -204,29 +231,33 @@ class CoupledRotor:
         if initial is None:
             trim, z, rigid = self.initial_trim()
             info["rigid_trim"] = rigid
-            resp = self.ocp.solve(fix_params={"trim": trim, "inflow": z}, disable=("trim", "inflow"),
+            resp = self.ocp.solve(fix_params={"trim": trim, "inflow": z, **(fix_params or {})},
+                                  disable=("trim", "inflow") + tuple(disable),
                                   fix_controls=fix_controls or {c.name: np.zeros(c.n_params) for c in self.controls},
-                                  options=_response_options(opts), objective_weight=0.0)
+                                  options=_response_options(opts), objective_weight=0.0, data=data)
             info["response_iterations"] = resp.stats.iterations
             initial = resp
         if objective_weight is None:  # every input fixed: a feasibility problem
             fixed = fix_controls is not None and set(fix_controls) >= {c.name for c in self.controls}
+            fixed = fixed and set(fix_params or {}) >= {q.name for q in self._extra_params()}
             objective_weight = 0.0 if fixed else 1.0
         sol = self.ocp.solve(initial=initial, fix_controls=fix_controls, options=opts,
-                             objective_weight=objective_weight)
+                             objective_weight=objective_weight, fix_params=fix_params, disable=tuple(disable),
+                             data=data)
         info["coupled_iterations"] = sol.stats.iterations
         return self.result(sol, time.perf_counter() - t0, info)
 
     def solve_response(self, trim, inflow=None, *, fix_controls: dict | None = None, initial: Solution | None = None,
-                       retrim_inflow: bool = True, options: IpoptOptions | None = None) -> RotorResult:
+                       retrim_inflow: bool = True, options: IpoptOptions | None = None,
+                       fix_params: dict | None = None, disable: tuple = ()) -> RotorResult:
         """Periodic response with the trim fixed (the square problem of the T-matrix controller).
 
         ``retrim_inflow``: keep the inflow equations (mean inflow follows the thrust) — else the inflow
         unknowns are fixed too (``inflow`` must then be given).
         """
         t0 = time.perf_counter()
-        fix = {"trim": np.asarray(trim, float)}
-        disable = ["trim"]
+        fix = {"trim": np.asarray(trim, float), **(fix_params or {})}
+        disable = ["trim", *disable]
         if not retrim_inflow:
             if inflow is None:
                 raise ValueError("inflow must be given when it is not re-solved")

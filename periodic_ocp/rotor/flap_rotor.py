@@ -1,0 +1,402 @@
+"""The hingeless rotor with active trailing-edge flaps: baseline, evaluation, plant, T-matrix, OCP.
+
+Flap paper (seeds/001…), Sec. III–IV.  :class:`FlapRotor` is a :class:`~.coupled.CoupledRotor` whose
+blade carries the flaps of :mod:`.flaps`; each flap's deflection δ_j(ψ) comes from an actuator
+(:mod:`.flap_actuation`, default the identity on δ's 2–5/rev harmonics, zero mean as the paper's DC
+bias gives, Eq. 8).  The actuator inputs of all flaps are ONE global NLP parameter ``flap``
+(n_flaps × actuator.n_params, flap-major), so the trim, the periodic response and the flap inputs
+are solved together (the paper: "the vehicle trim is solved while including the flap inputs").
+
+Vibration measure (Eq. 9–11): Z = the 12 N/rev cos/sin hub loads Fx, Fy, Fz (m0Ω²R²), Mx, My, Mz
+(m0Ω²R³) of the trimmed rotor; Jv = ZᵀZ; the controller's objective
+
+    J = (1 − Σβ_j) ZᵀZ + Σ_j β_j u_jᵀu_j                            (Eq. 9, W_Z of Eq. 11)
+
+with u_j the 8 harmonics of flap j (rad until the actuator issue replaces them by volts).
+
+* :meth:`FlapRotor.tmatrix` — the paper's controller: T₀ by 16 one-at-a-time perturbations about
+  zero input (``control.tmatrix.identify_by_perturbation``: 17 response solves), the Eq. 13
+  optimum (``optimal_input``), Eq. 12 iterated with the same T₀ ("feedback form of the global
+  controller"), scaled down to the deflection limit when it exceeds it.
+* :meth:`FlapRotor.solve_ocp` — trim + response + flap inputs in one IPOPT problem minimising the
+  same J with |δ_j(ψ)| ≤ δ_max everywhere (Bernstein-tightened samples) and optionally the flap
+  power (Eq. 7, smoothed) ≤ a budget.
+* :meth:`FlapRotor.verify` — re-solve with the inputs fixed from a cold start, Newton shooting by
+  scipy time marching, δ limit on a dense grid.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..core import Parameter
+from ..core.fourier import harmonics_from_samples
+from .coupled import CoupledRotor, RotorResult
+from .flap_actuation import LinearFlapActuator
+from .flaps import FlapSet, exact_power, smooth_positive
+
+__all__ = ["FlapRotor", "FlapResult", "FLAP_OUTPUTS"]
+
+#: per-flap outputs appended to the rotor outputs: δ [rad], δ' [rad per ψ], hinge moment M_h
+#: (m0Ω²R³), actuator power −M_h δ' and its smoothed positive part (m0Ω³R³)
+FLAP_OUTPUTS = ("delta", "delta_rate", "Mh", "power", "power_pos")
+
+
+@dataclass
+class FlapResult:
+    """A trimmed flap-rotor solution with its vibration and flap data (nondimensional unless stated)."""
+
+    rotor: RotorResult
+    inputs: np.ndarray            # (n_flaps * n_params,) actuator inputs
+    Z: np.ndarray                 # (12,) N/rev cos/sin hub loads (Eq. 10 order: Fx c, Fx s, Fy c …)
+    Jv: float
+    flap_power: dict              # P_t exact (Eq. 7) and per flap P_f (Eq. 6), nondim and W
+    delta_peak_deg: list
+    wall_time_s: float
+    response_solves: int = 1
+    info: dict = field(default_factory=dict)
+
+
+class FlapRotor(CoupledRotor):
+    """A :class:`CoupledRotor` with trailing-edge flaps and their inputs.
+
+    Parameters (beyond :class:`CoupledRotor`'s; ``controls`` and ``psi_offset`` are not allowed)
+    ----------
+    flaps : list of :class:`~.flaps.Flap`
+    actuator : the flap-input model (:mod:`.flap_actuation`), the same for every flap
+    delta_limit_deg : |δ_j(ψ)| limit of the OCP and of the T-matrix scaling (default 4°, issue 8)
+    beta : β_j of Eq. 9 per flap (Σβ < 1)
+    power_smoothing : ε of the smooth max ½(s + √(s² + ε²)) in Eq. 7 [m0Ω³R³] (assumption: 2e-10,
+        i.e. 0.01 W on the flap-paper rotor, where the instantaneous −M_h δ' of a 1–4° flap is of
+        order 1–10 W; the NLP's P_t exceeds the exact one by at most N_b·N_f·ε/2)
+    """
+
+    def __init__(self, fem, devices, rotor, aero, inflow, mu, *, flaps, actuator=None, delta_limit_deg: float = 4.0,
+                 beta=(0.0, 0.0), power_smoothing: float = 2e-10, **kw):
+        if kw.get("controls"):
+            raise ValueError("FlapRotor: the flap inputs are its controls; no other controls")
+        self.flap_list = list(flaps)
+        self.actuator = actuator or LinearFlapActuator()
+        if not self.flap_list:
+            raise ValueError("flaps: at least one flap is needed")
+        if not 0.0 < delta_limit_deg <= 30.0:
+            raise ValueError(f"delta_limit_deg must be in (0, 30], got {delta_limit_deg}")
+        self.delta_limit = math.radians(delta_limit_deg)
+        b = np.asarray(beta, float).ravel()
+        self.beta = np.full(len(self.flap_list), b.item()) if b.size == 1 else b
+        if self.beta.size != len(self.flap_list) or np.any(self.beta < 0) or self.beta.sum() >= 1.0:
+            raise ValueError(f"beta: one value >= 0 per flap with sum < 1, got {list(b)}")
+        self.power_smoothing = float(power_smoothing)
+        self._flapset = None
+        self._baseline = None
+        super().__init__(fem, devices, rotor, aero, inflow, mu, **kw)
+        self._declare_flap_problem()
+
+    # -- sizes -----------------------------------------------------------------------------------
+    @property
+    def n_flaps(self) -> int:
+        return len(self.flap_list)
+
+    @property
+    def n_inputs(self) -> int:
+        return self.n_flaps * self.actuator.n_params
+
+    def _n_lag(self) -> int:
+        return sum(2 for f in self.flap_list if f.section.unsteady)
+
+    # -- CoupledRotor extension points -------------------------------------------------------
+    def _extra_states(self) -> int:
+        return self._n_lag() + self.n_flaps * self.actuator.n_states
+
+    def _extra_params(self) -> list:
+        lb, ub = self.actuator.input_bounds()
+        return [Parameter("flap", self.n_inputs, np.tile(lb, self.n_flaps), np.tile(ub, self.n_flaps), 0.0)]
+
+    def _extra_output_names(self) -> list:
+        return [f"flap_{f.name}_{o}" for f in self.flap_list for o in FLAP_OUTPUTS]
+
+    @property
+    def flapset(self) -> FlapSet:
+        if self._flapset is None:
+            a = self.aero
+            self._flapset = FlapSet(self.flap_list, self.fem.props, self.basis.modes.shapes, chord=a.chord, k=a.k,
+                                    tip_mach=a.tip_mach, mach_cap=a.mach_cap, compressibility=a.compressibility,
+                                    root_cutout=a.root_cutout)
+        return self._flapset
+
+    def _extra_loads(self, t, xe, xde, pe):
+        if self.psi_offset:
+            raise ValueError("FlapRotor: psi_offset must be 0 (inputs are in the reference blade's azimuth)")
+        nl, act = self._n_lag(), self.actuator
+        npar, nst = act.n_params, act.n_states
+        deltas, act_res = [], []
+        for j in range(self.n_flaps):
+            xa = xe[nl + j * nst: nl + (j + 1) * nst]
+            xda = xde[nl + j * nst: nl + (j + 1) * nst]
+            d, dd, ddd, r = act.deflection(t, pe[j * npar:(j + 1) * npar], xa, xda)
+            deltas.append((d, dd, ddd))
+            act_res.append(r)
+        fs = self.flapset
+
+        def loads(kin):
+            return fs.loads(kin, deltas, xe[:nl], xde[:nl])
+
+        eps = self.power_smoothing
+
+        def finish(out):
+            ex = out["extra"]
+            ys = []
+            for j, (d, dd, _) in enumerate(deltas):
+                Mh = ex["Mh"][j]
+                pw = -Mh * dd
+                ys += [d, dd, Mh, pw, smooth_positive(pw, eps)]
+            return ca.vertcat(ex["lag_res"], *act_res), ca.vertcat(*ys)
+
+        return loads, finish
+
+    # -- the flap problem: limits, power, objective ------------------------------------------
+    def _output_rows(self, what: str) -> list[str]:
+        return [f"flap_{f.name}_{what}" for f in self.flap_list]
+
+    def _declare_flap_problem(self):
+        ocp = self.ocp
+        nf, npar = self.n_flaps, self.actuator.n_params
+        ocp.add_harmonics("flap_power", [0], outputs=self._output_rows("power") + self._output_rows("power_pos"))
+        pc = self.actuator.limit_constraint(self.grid, -self.delta_limit, self.delta_limit)
+        if pc is not None:
+            G, lb, ub = pc
+
+            def lim(s):
+                u = s.p["flap"]
+                return ca.vertcat(*[ca.mtimes(ca.DM(G), u[j * npar:(j + 1) * npar]) for j in range(nf)])
+
+            ocp.add_constraint("flap_limits", lim, np.tile(lb, nf), np.tile(ub, nf))
+        else:  # an actuator with states: δ bounded at the collocation points
+            idx = [self.ocp.output_names.index(n) for n in self._output_rows("delta")]
+            Y = self.outputs
+            t, x, xd = ca.SX.sym("t"), ca.SX.sym("x", self.ocp.nx), ca.SX.sym("xd", self.ocp.nx)
+            u, p = ca.SX.sym("u", 0), ca.SX.sym("p", self.ocp.np)
+            y = Y(t, x, xd, u, p)
+            fn = ca.Function("flap_delta", [t, x, xd, u, p], [ca.vertcat(*[y[i] for i in idx])])
+            ocp.add_path_constraint("flap_limits", fn, -self.delta_limit, self.delta_limit)
+        N = self.N
+        ocp.add_data("power_budget", 1, 1e6)
+        ocp.add_constraint("flap_power_budget",
+                           lambda s: N * ca.sum1(s.coef["flap_power"][nf:, 0]) - s.q["power_budget"][0], -np.inf, 0.0)
+        ocp.add_data("jv_scale", 1, 1.0)
+        wz = 1.0 - float(self.beta.sum())
+        beta = np.repeat(self.beta, npar)
+
+        def J(s):
+            c = s.coef["hub"]
+            jv = N * N * ca.sumsqr(c[:, 1:3])
+            u = s.p["flap"]
+            return s.q["jv_scale"][0] * (wz * jv + ca.dot(ca.DM(beta), u * u))
+
+        ocp.set_objective(J)
+        self._beta_vec = beta
+
+    # -- solves ----------------------------------------------------------------------------------
+    def _fixed(self, u) -> dict:
+        u = np.asarray(u, float).ravel()
+        if u.size != self.n_inputs:
+            raise ValueError(f"flap inputs: expected {self.n_inputs} values, got {u.size}")
+        return {"flap": u}
+
+    def baseline(self) -> FlapResult:
+        """The trimmed rotor with the flaps at δ = 0 (their mass still on the blade)."""
+        if self._baseline is None:
+            t0 = time.perf_counter()
+            z = np.zeros(self.n_inputs)
+            res = self.solve_trim(fix_params=self._fixed(z), disable=self._limit_groups())
+            self._baseline = self.flap_result(res, z, time.perf_counter() - t0)
+        return self._baseline
+
+    def _limit_groups(self) -> tuple:
+        return ("flap_power_budget",) + (("flap_limits",) if self.actuator.limit_constraint(
+            self.grid, -self.delta_limit, self.delta_limit) is not None else ())
+
+    def evaluate(self, u, initial=None) -> FlapResult:
+        """Trimmed periodic response with the flap inputs ``u`` fixed (the paper's one aeroelastic call)."""
+        t0 = time.perf_counter()
+        b = self.baseline()
+        res = self.solve_trim(initial=initial or b.rotor.solution, fix_params=self._fixed(u),
+                              disable=self._limit_groups(), options=self.response_options)
+        return self.flap_result(res, u, time.perf_counter() - t0)
+
+    def z(self, u) -> np.ndarray:
+        """The plant of the T-matrix controller: u ↦ Z (12 N/rev cos/sin hub loads, Eq. 10)."""
+        return self.evaluate(u).Z
+
+    def J(self, Z, u) -> float:
+        """Eq. 9 with W_Z of Eq. 11."""
+        u = np.asarray(u, float).ravel()
+        return float((1.0 - self.beta.sum()) * Z @ Z + np.sum(self._beta_vec * u * u))
+
+    # -- post-processing -------------------------------------------------------------------------
+    def flap_result(self, res: RotorResult, u, wall: float, solves: int = 1, **info) -> FlapResult:
+        Z = res.hub_np.ravel().copy()  # (6, 2) → Fx c, Fx s, Fy c, …
+        psi = 2 * np.pi * np.arange(4096) / 4096
+        Y = res.solution.y(psi)
+        names = self.ocp.output_names
+        per, total_pos = [], 0.0
+        unit_W = self.power_unit_W
+        peaks = []
+        for f in self.flap_list:
+            Mh = Y[names.index(f"flap_{f.name}_Mh")]
+            dd = Y[names.index(f"flap_{f.name}_delta_rate")]
+            d = Y[names.index(f"flap_{f.name}_delta")]
+            Pf, Ppos = exact_power(Mh, dd)
+            total_pos += Ppos
+            peaks.append(float(np.degrees(np.max(np.abs(d)))))
+            per.append(dict(flap=f.name, P_f=Pf, P_f_W=Pf * unit_W, P_pos=Ppos, P_pos_W=Ppos * unit_W,
+                            Mh_amplitude=float(0.5 * (Mh.max() - Mh.min()))))
+        Pt = self.N * total_pos
+        smooth = float(self.N * np.sum(res.solution.coef["flap_power"][self.n_flaps:, 0]))
+        power = dict(P_t=Pt, P_t_W=Pt * unit_W, P_t_smooth=smooth, P_t_smooth_W=smooth * unit_W,
+                     units="m0 Omega^3 R^3 (= W per unit: %.4g)" % unit_W, flaps=per)
+        return FlapResult(res, np.asarray(u, float).ravel().copy(), Z, float(Z @ Z), power, peaks, wall, solves,
+                          dict(info, status=res.extra.get("status"), iterations=res.extra.get("iterations")))
+
+    @property
+    def power_unit_W(self) -> float:
+        """m0Ω³R³ in W (from the ft/slug data: 1 ft·lb/s = 1.35582 W)."""
+        r = self.rotor
+        return r.m0_slug_ft * r.omega_rad_s**3 * r.radius_ft**3 * 1.3558179483314004
+
+    def delta_harmonics(self, u) -> list[dict]:
+        """Per flap {harmonic: [cos, sin]} in degrees (linear actuator: the inputs themselves)."""
+        u = np.asarray(u, float).ravel()
+        npar = self.actuator.n_params
+        out = []
+        for j, f in enumerate(self.flap_list):
+            c = np.degrees(u[j * npar:(j + 1) * npar])
+            out.append({str(n): [float(c[2 * i]), float(c[2 * i + 1])] for i, n in enumerate(self.actuator.harmonics)})
+        return out
+
+    def peak_violation(self, u, n_dense: int = 20000) -> float:
+        """Largest excess of |δ_j(ψ)| over the limit on a dense grid [rad] (0 if none)."""
+        psi = 2 * np.pi * np.arange(n_dense) / n_dense
+        u = np.asarray(u, float).ravel()
+        npar = self.actuator.n_params
+        worst = 0.0
+        for j in range(self.n_flaps):
+            d = self.actuator.delta_samples(u[j * npar:(j + 1) * npar], psi)
+            worst = max(worst, float(np.max(np.abs(d)) - self.delta_limit))
+        return max(worst, 0.0)
+
+    # -- the paper's controller (Eq. 9–13) ---------------------------------------------------
+    def tmatrix(self, *, delta: float = math.radians(0.5), iterations: int = 3, scale: bool = True) -> FlapResult:
+        """T₀ about zero input by perturbation, Eq. 13 optimum, Eq. 12 iterated ``iterations`` times
+        with the same T₀ (each step one response solve), scaled down to δ_max if exceeded."""
+        from ..control.tmatrix import grid_peak, identify_by_perturbation, optimal_input, scale_to_limit
+
+        t0 = time.perf_counter()
+        b = self.baseline()
+        count = [0]
+        cache = {}
+
+        def z_of(u):
+            key = tuple(np.round(u, 15))
+            if key not in cache:
+                count[0] += 1
+                cache[key] = self.evaluate(u)
+            return cache[key].Z
+
+        ident = identify_by_perturbation(z_of, np.zeros(self.n_inputs), delta)
+        W1 = (1.0 - self.beta.sum()) * np.eye(12)
+        W2 = np.diag(self._beta_vec)
+        u = np.zeros(self.n_inputs)
+        z = ident.z0
+        history = []
+        for _ in range(max(1, iterations)):
+            u = optimal_input(ident.T, z, W1, W2, u0=u)  # Eq. 12 + 13: z_i = z_{i-1} + T₀(u_i − u_{i-1})
+            z = z_of(u)
+            history.append(dict(Jv=float(z @ z), J=self.J(z, u)))
+        s = 1.0
+        if scale:
+            peak = grid_peak(list(self.actuator.harmonics), n_inputs=self.n_flaps)
+            us = scale_to_limit(u, peak, self.delta_limit * (1 - 1e-6))
+            s = float(np.linalg.norm(us) / np.linalg.norm(u)) if np.linalg.norm(u) > 0 else 1.0
+            u = us
+        res = cache.get(tuple(np.round(u, 15))) or self.evaluate(u)
+        if tuple(np.round(u, 15)) not in cache:
+            count[0] += 1
+        out = self.flap_result(res.rotor, u, time.perf_counter() - t0, solves=count[0], method="tmatrix",
+                               T=ident.T, z0=ident.z0, scale=s, history=history, Jv_baseline=b.Jv)
+        return out
+
+    def beta_sensitivity(self, T, z0, betas) -> list[dict]:
+        """Linear-model (Eq. 12) Jv and input norm of the Eq. 13 optimum for equal β_j = β."""
+        from ..control.tmatrix import optimal_input
+
+        out = []
+        npar = self.actuator.n_params
+        for bval in betas:
+            W1 = (1.0 - self.n_flaps * bval) * np.eye(12)
+            u = optimal_input(T, z0, W1, bval * np.eye(self.n_flaps * npar))
+            z = z0 + T @ u
+            out.append(dict(beta=float(bval), Jv_linear=float(z @ z), u_norm_deg=float(np.degrees(np.linalg.norm(u))),
+                            delta_peak_deg=float(np.degrees(max(
+                                np.max(np.abs(self.actuator.delta_samples(u[j * npar:(j + 1) * npar],
+                                                                          np.linspace(0, 2 * np.pi, 2048))))
+                                for j in range(self.n_flaps))))))
+        return out
+
+    # -- the joint OCP ------------------------------------------------------------------------
+    def solve_ocp(self, seed=None, *, power_budget: float | None = None, options=None) -> FlapResult:
+        """Trim, response and flap inputs in one IPOPT problem (objective J of Eq. 9, |δ| ≤ δ_max,
+        optionally P_t (smoothed Eq. 7, m0Ω³R³) ≤ ``power_budget``), warm-started from the response
+        to ``seed`` (e.g. the T-matrix answer, scaled into the limits) or the baseline."""
+        t0 = time.perf_counter()
+        b = self.baseline()
+        init = b.rotor.solution
+        solves = 0
+        if seed is not None:
+            init = self.evaluate(np.asarray(seed, float) * 0.999).rotor.solution
+            solves = 1
+        opts = options or self.options
+        if "mu_strategy" not in opts.extra:
+            from dataclasses import replace
+
+            opts = replace(opts, extra={**opts.extra, "mu_strategy": "adaptive"})
+        data = dict(jv_scale=1.0 / b.Jv, power_budget=1e6 if power_budget is None else float(power_budget))
+        sol = self.ocp.solve(initial=init, options=opts, objective_weight=1.0, data=data)
+        res = self.result(sol, time.perf_counter() - t0, {})
+        u = sol.params["flap"].copy()
+        return self.flap_result(res, u, time.perf_counter() - t0, solves=solves, method="ocp",
+                                objective=sol.objective, Jv_baseline=b.Jv)
+
+    # -- verification ----------------------------------------------------------------------
+    def verify(self, r: FlapResult) -> dict:
+        """Re-solve with the inputs fixed from a cold start, Newton shooting (scipy time marching)
+        of the periodic orbit, and the δ limit on a dense grid."""
+        from ..core.shooting import periodic_orbit
+
+        again = self.solve_trim(fix_params=self._fixed(r.inputs), disable=self._limit_groups())
+        a0, a1 = r.rotor.hub_np_amplitude(), again.hub_np_amplitude()
+        out = dict(resolve_rel_diff=float(np.max(np.abs(a1 - a0)) / np.max(a0)),
+                   max_limit_violation_deg=float(np.degrees(self.peak_violation(r.inputs))))
+        sol = r.rotor.solution
+        p = sol.p
+        try:
+            orb = periodic_orbit(self.residual, 2 * np.pi, sol.x([0.0])[:, 0], p=p, n_samples=256, rtol=1e-9,
+                                 atol=1e-11)
+            n = orb.t.size
+            Y = np.array(self.outputs.map(n)(orb.t[None, :], orb.x, orb.xdot, np.zeros((0, n)),
+                                             np.tile(p[:, None], n)))
+            H = self.N * harmonics_from_samples(Y[:6], [self.N])
+            shoot = np.hypot(H[:, 0], H[:, 1])
+            out.update(shooting_rel_diff=float(np.max(np.abs(shoot - a0)) / np.max(a0)),
+                       floquet_max_abs=float(np.max(np.abs(orb.floquet_multipliers))),
+                       shooting_newton_iterations=orb.newton_iterations)
+        except RuntimeError as exc:
+            out["shooting_error"] = str(exc)
+        out["verified"] = bool(out["resolve_rel_diff"] < 0.01 and out.get("shooting_rel_diff", 1.0) < 0.01
+                               and out["max_limit_violation_deg"] <= 1e-6)
+        return out
+
