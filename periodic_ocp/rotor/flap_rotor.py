@@ -69,14 +69,17 @@ class FlapRotor(CoupledRotor):
     flaps : list of :class:`~.flaps.Flap`
     actuator : the flap-input model (:mod:`.flap_actuation`), the same for every flap
     delta_limit_deg : |δ_j(ψ)| limit of the OCP and of the T-matrix scaling (default 4°, issue 8)
-    beta : β_j of Eq. 9 per flap (Σβ < 1)
+    beta : β_j of Eq. 9 per flap (Σβ < 1).  The paper gives none (Sec. IV); with δ in rad and Z in
+        m0Ω²R²/m0Ω²R³ we choose 1e-6 (assumption): the 16 inputs outnumber the 12 outputs, so some
+        β > 0 is needed for Eq. 13 to have a unique answer, and 1e-6 costs about 1 % of the baseline
+        Jv for inputs of 1°; :meth:`beta_sensitivity` shows the effect of 1e-8 … 1e-4
     power_smoothing : ε of the smooth max ½(s + √(s² + ε²)) in Eq. 7 [m0Ω³R³] (assumption: 2e-10,
         i.e. 0.01 W on the flap-paper rotor, where the instantaneous −M_h δ' of a 1–4° flap is of
         order 1–10 W; the NLP's P_t exceeds the exact one by at most N_b·N_f·ε/2)
     """
 
     def __init__(self, fem, devices, rotor, aero, inflow, mu, *, flaps, actuator=None, delta_limit_deg: float = 4.0,
-                 beta=(0.0, 0.0), power_smoothing: float = 2e-10, **kw):
+                 beta=1e-6, power_smoothing: float = 2e-10, **kw):
         if kw.get("controls"):
             raise ValueError("FlapRotor: the flap inputs are its controls; no other controls")
         self.flap_list = list(flaps)
