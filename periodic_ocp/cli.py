@@ -21,6 +21,7 @@ STUDIES = {
     "modes": "periodic_ocp.studies.modes:run",
     "rotor": "periodic_ocp.studies.rotor:run",
     "semi_active": "periodic_ocp.studies.semi_active:run",
+    "flap_control": "periodic_ocp.studies.flap:run",
 }
 
 
