@@ -77,3 +77,27 @@ def run_flap_cases(model: dict, flaps, control: dict, mu: float, cases: dict, lo
             f"peak δ = {max(f['delta_peak_deg'] for f in rec['flaps']):.2f}°, {rec['wall_time_s']:.1f} s, "
             f"{rec['response_solves']} response solves")
     return records
+
+
+def compare_aero_models(model: dict, flaps, control: dict, mu: float, u) -> dict:
+    """4/rev hub loads of the same flap inputs with the quasi-steady and the unsteady (indicial)
+    flap aerodynamics: the largest change of a component, in % of its quasi-steady amplitude and in %
+    of its baseline amplitude (the issue's 5 % criterion for keeping the quasi-steady default)."""
+    from dataclasses import replace
+
+    from .hub_loads import HUB_COMPONENTS
+
+    out = {}
+    for kind in ("quasi_steady", "unsteady"):
+        fl = [replace(f, section=replace(f.section, unsteady=kind == "unsteady")) for f in flaps]
+        fr = build_flap_rotor(model, fl, control, mu)
+        r = fr.evaluate(u)
+        out[kind] = dict(hub_4p=r.rotor.hub_np_amplitude(), base=fr.baseline().rotor.hub_np_amplitude(),
+                         Jv=r.Jv, P_t_W=r.flap_power["P_t_W"])
+    q, s, b = out["quasi_steady"]["hub_4p"], out["unsteady"]["hub_4p"], out["quasi_steady"]["base"]
+    return dict(hub_4p_quasi_steady=dict(zip(HUB_COMPONENTS, q.tolist())),
+                hub_4p_unsteady=dict(zip(HUB_COMPONENTS, s.tolist())),
+                max_change_percent_of_own=float(100 * np.max(np.abs(s - q) / q)),
+                max_change_percent_of_baseline=float(100 * np.max(np.abs(s - q) / b)),
+                Jv=dict(quasi_steady=out["quasi_steady"]["Jv"], unsteady=out["unsteady"]["Jv"]),
+                P_t_W=dict(quasi_steady=out["quasi_steady"]["P_t_W"], unsteady=out["unsteady"]["P_t_W"]))
