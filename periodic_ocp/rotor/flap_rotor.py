@@ -73,13 +73,14 @@ class FlapRotor(CoupledRotor):
         m0Ω²R²/m0Ω²R³ we choose 1e-6 (assumption): the 16 inputs outnumber the 12 outputs, so some
         β > 0 is needed for Eq. 13 to have a unique answer, and 1e-6 costs about 1 % of the baseline
         Jv for inputs of 1°; :meth:`beta_sensitivity` shows the effect of 1e-8 … 1e-4
-    power_smoothing : ε of the smooth max ½(s + √(s² + ε²)) in Eq. 7 [m0Ω³R³] (assumption: 2e-10,
-        i.e. 0.01 W on the flap-paper rotor, where the instantaneous −M_h δ' of a 1–4° flap is of
-        order 1–10 W; the NLP's P_t exceeds the exact one by at most N_b·N_f·ε/2)
+    power_smoothing : ε of the smooth max ½(s + √(s² + ε²)) in Eq. 7 [m0Ω³R³] (assumption: 1e-9,
+        0.05 W on the flap-paper rotor, where −M_h δ' of a 1–4° flap peaks at 1–10 W: smaller ε made
+        the budget-constrained OCP stall on the near-kinks; the NLP's P_t exceeds the exact one by at
+        most N_b·N_f·ε/2, and :meth:`solve_ocp` re-checks the budget with the exact Eq. 7)
     """
 
     def __init__(self, fem, devices, rotor, aero, inflow, mu, *, flaps, actuator=None, delta_limit_deg: float = 4.0,
-                 beta=1e-6, power_smoothing: float = 2e-10, **kw):
+                 beta=1e-6, power_smoothing: float = 1e-9, **kw):
         if kw.get("controls"):
             raise ValueError("FlapRotor: the flap inputs are its controls; no other controls")
         self.flap_list = list(flaps)
@@ -187,9 +188,12 @@ class FlapRotor(CoupledRotor):
             fn = ca.Function("flap_delta", [t, x, xd, u, p], [ca.vertcat(*[y[i] for i in idx])])
             ocp.add_path_constraint("flap_limits", fn, -self.delta_limit, self.delta_limit)
         N = self.N
-        ocp.add_data("power_budget", 1, 1e6)
+        # P_t / budget − 1 ≤ 0 (relative, so IPOPT's absolute tolerances act on a number of order 1);
+        # 1/budget = 0 switches it off
+        ocp.add_data("inv_power_budget", 1, 0.0)
         ocp.add_constraint("flap_power_budget",
-                           lambda s: N * ca.sum1(s.coef["flap_power"][nf:, 0]) - s.q["power_budget"][0], -np.inf, 0.0)
+                           lambda s: N * ca.sum1(s.coef["flap_power"][nf:, 0]) * s.q["inv_power_budget"][0] - 1.0,
+                           -np.inf, 0.0)
         ocp.add_data("jv_scale", 1, 1.0)
         wz = 1.0 - float(self.beta.sum())
         beta = np.repeat(self.beta, npar)
@@ -387,12 +391,31 @@ class FlapRotor(CoupledRotor):
             from dataclasses import replace
 
             opts = replace(opts, extra={**opts.extra, "mu_strategy": "adaptive"})
-        data = dict(jv_scale=1.0 / b.Jv, power_budget=1e6 if power_budget is None else float(power_budget))
-        sol = self.ocp.solve(initial=init, options=opts, objective_weight=1.0, data=data)
-        res = self.result(sol, time.perf_counter() - t0, {})
-        u = sol.params["flap"].copy()
-        return self.flap_result(res, u, time.perf_counter() - t0, solves=solves, method="ocp",
-                                objective=sol.objective, Jv_baseline=b.Jv)
+        cap = None if power_budget is None else float(power_budget)
+        if cap is not None and not cap > 0:
+            raise ValueError(f"power_budget must be > 0, got {power_budget}")
+        iters, corrections = 0, 0
+        while True:
+            data = dict(jv_scale=1.0 / b.Jv, inv_power_budget=0.0 if cap is None else 1.0 / cap)
+            sol = self.ocp.solve(initial=init, options=opts, objective_weight=1.0, data=data)
+            iters += sol.stats.iterations
+            res = self.result(sol, time.perf_counter() - t0, {})
+            out = self.flap_result(res, sol.params["flap"].copy(), time.perf_counter() - t0, solves=solves,
+                                   method="ocp", objective=sol.objective, Jv_baseline=b.Jv)
+            if cap is None:
+                break
+            # the NLP integrates the smoothed Eq. 7 by collocation quadrature; the exact Eq. 7 on a
+            # dense grid decides: tighten the NLP budget by the ratio until it holds (≤ 3 times)
+            exact = out.flap_power["P_t"]
+            if exact <= power_budget * (1 + 1e-4) or corrections == 3:
+                break
+            cap *= power_budget / exact * (1 - 1e-4)
+            init = sol
+            corrections += 1
+        out.info.update(iterations=iters, budget_corrections=corrections,
+                        power_budget_satisfied=None if power_budget is None
+                        else bool(out.flap_power["P_t"] <= power_budget * (1 + 1e-4)))
+        return out
 
     # -- verification ----------------------------------------------------------------------
     def verify(self, r: FlapResult) -> dict:
