@@ -2,8 +2,9 @@
 
 ``[flaps]``            section data shared by the flaps (flap paper Table 1): ``chord_ratio`` (c_f/c,
                        0.20), ``mass_ratio`` (m_f/m0, 0.10), ``cg_aft_hinge`` (X_g^f as a fraction of
-                       c_f, 0.20), ``span`` (0.06, Sec. VI), ``aerodynamics`` ("quasi_steady" |
-                       "unsteady"), ``n_gauss`` (4)
+                       c_f, 0.20), ``span`` (0.06, Sec. VI), ``aerodynamics`` ("unsteady" (default:
+                       the quasi-steady form moves the controlled 4/rev hub loads by up to 41 % of
+                       their baseline, far beyond issue 8's 5 %) | "quasi_steady"), ``n_gauss`` (4)
 ``[flaps.NAME]``       ``station`` (centre x /R; inside the aerodynamic span, no overlap)
 ``[control]``          ``harmonics`` (2–5, Eq. 8; each ≥ 1: zero mean), ``delta_limit_deg`` (4),
                        ``beta`` (one per flap or one for all; 1e-6, see FlapRotor), ``perturbation_deg``
@@ -26,7 +27,7 @@ METHODS = ("tmatrix", "ocp", "ocp_free")
 
 
 def read_flaps(t: Table) -> list[Flap]:
-    aero = t.str("aerodynamics", "quasi_steady", choices=("quasi_steady", "unsteady"))
+    aero = t.str("aerodynamics", "unsteady", choices=("quasi_steady", "unsteady"))
     kw = {}
     for key, default in (("chord_ratio", 0.20), ("mass_ratio", 0.10), ("cg_aft_hinge", 0.20), ("span", 0.06)):
         kw[key] = t.float(key, default)
