@@ -47,6 +47,10 @@ class LinearFlapActuator:
 
     harmonics: tuple = (2, 3, 4, 5)
     coef_bound: float = 0.5   # |coefficient| ≤ 0.5 rad: keeps IPOPT's iterates physical
+    #: relative Bernstein tightening of the ±δ_max sample constraint (HarmonicControl.margin):
+    #: 1e-3 (0.004° of a 4° limit) needs ~350 samples per flap at 5/rev where the core's 1e-5 needs
+    #: ~3500; measured on problems/flap_control.toml: baseline 24 → 12 s, cold OCP 37 → 21 s, same Jv
+    limit_margin: float = 1e-3
 
     def __post_init__(self):
         hs = tuple(int(n) for n in self.harmonics)
@@ -82,7 +86,8 @@ class LinearFlapActuator:
         return out
 
     def limit_constraint(self, grid, lower: float, upper: float):
-        return HarmonicControl("delta", list(self.harmonics), lower, upper).path_constraint(grid)
+        return HarmonicControl("delta", list(self.harmonics), lower, upper,
+                               margin=self.limit_margin).path_constraint(grid)
 
     def input_bounds(self):
         b = np.full(self.n_params, self.coef_bound)
