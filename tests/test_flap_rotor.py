@@ -5,6 +5,7 @@
   Δθ0 = −(C_lδ/a) δ ∫_flaps (x² + μ²/2) dx / ∫_aero span (x² + μ²/2) dx (equal mean thrust of a
   rigid blade in forward flight, U_T = x + μ sin ψ; torsion made stiff and compressibility off so
   that the flap acts as pure lift, as in the estimate);
+* in hover the unsteady flap's lag states follow the indicial model's frequency response;
 * bad flap data fail with one message naming the key.
 """
 import math
@@ -112,3 +113,31 @@ def test_bad_flaps_name_the_key(cfg, flaps, key):
 def test_bad_flap_chord_names_the_key():
     with pytest.raises(FlapError, match="chord_ratio"):
         FlapSection(chord_ratio=1.0)
+
+
+def test_unsteady_flap_states_in_hover_follow_jones_response(cfg):
+    """In hover U is constant around the azimuth, so the flap's lag states must be the steady
+    sinusoidal response of the indicial model: w_c = C_J(k) w_qs at k = n b/U (flap_aero), here for a
+    4/rev flap input — checks their wiring into the rotor (time scale U/b, input w_qs)."""
+    from periodic_ocp.rotor.flap_aero import IndicialLag
+
+    sec = FlapSection(unsteady=True)
+    fr = FlapRotor(cfg["blade"].fem, [], cfg["rotor"], cfg["aero"], cfg["model"]["inflow"], 0.0,
+                   flaps=[Flap("out", 0.83, sec)], **_args(cfg))
+    u = np.zeros(8)
+    u[4] = math.radians(2.0)   # 4/rev cosine
+    sol = fr.evaluate(u).rotor.solution
+    nm = fr.basis.n_modes
+    psi = 2 * np.pi * np.arange(256) / 256
+    X = sol.x(psi)[2 * nm:2 * nm + 2]
+    b = 0.5 * cfg["aero"].chord
+    k = 4 * b / 0.83                          # U ≈ x at the flap centre in hover
+    q = quasi_steady(0.2)
+    lag = IndicialLag()
+    # phasor of w_qs = w0 δ + w1 (b/U) δ', δ = δ4c cos 4ψ
+    wqs = u[4] * (q.w[0] + 1j * k * q.w[1])
+    wc_expected = lag.frequency_response(k) * wqs
+    states = X[0] + X[1]
+    ph = 2 * np.mean(states * np.exp(-4j * psi))
+    got = ph + (1 - lag.A1 - lag.A2) * wqs
+    assert abs(got - wc_expected) < 0.01 * abs(wc_expected)
