@@ -1,14 +1,16 @@
 """Command line: ``periodic-ocp run [PROBLEM] --out DIR`` and ``periodic-ocp modes PROBLEM --out DIR``.
 
 Exit status: 0 success; 2 a bad problem file or bad arguments (one line on stderr naming the key);
-3 a solver that did not converge (status, iterations and residual on stderr); 1 any other failure
-(one line; ``--debug`` shows the traceback).
+3 a solver that did not converge (status, iterations and residual on stderr); 130 / 143 stopped by
+Ctrl-C / SIGTERM (finished cases are kept, a second run resumes); 1 any other failure (one line;
+``--debug`` shows the traceback).
 """
 from __future__ import annotations
 
 import argparse
 import importlib
 import json
+import signal
 import sys
 import time
 from pathlib import Path
@@ -78,8 +80,11 @@ def main(argv: list[str] | None = None) -> int:
     p_act.add_argument("--out", default="results/actuator", help="output directory (default: results/actuator)")
     args = parser.parse_args(argv)
 
+    from .core import interrupt
     from .core.solver import SolveError
 
+    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    interrupt.install()
     try:
         if args.command == "run":
             problem = load_problem(args.problem) if args.problem else default_problem()
@@ -100,15 +105,19 @@ def main(argv: list[str] | None = None) -> int:
     except SolveError as exc:
         print(f"solver failed: {exc}", file=sys.stderr)
         return 3
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        status = interrupt.exit_status(exc)
+        print(f"interrupted ({signal.Signals(status - 128).name})", file=sys.stderr)
+        return status
     except Exception as exc:  # anything else: one line (the traceback with --debug), never a silent number
         if args.debug:
             raise
         msg = str(exc).splitlines()[0] if str(exc) else ""
         print(f"error: {type(exc).__name__}: {msg} (run with --debug for the traceback)", file=sys.stderr)
         return 1
+    finally:
+        for s, h in saved.items():
+            signal.signal(s, h)
 
 
 if __name__ == "__main__":  # pragma: no cover

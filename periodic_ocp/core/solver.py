@@ -6,6 +6,8 @@ pathologically slow on Legendre grids), so the linear solver is an option and a 
 retried once with the other one; HSL solvers are used only when ``ipopt.hsllib`` is given.
 A solve that ends in any status but ``Solve_Succeeded`` (or, when allowed,
 ``Solved_To_Acceptable_Level``) raises :class:`SolveError` with status, iterations and residuals.
+A solve interrupted by Ctrl-C or SIGTERM (or ending in IPOPT's ``User_Requested_Stop``) raises
+:class:`~.interrupt.Interrupted` at once: no fallback retry, no :class:`SolveError`.
 """
 from __future__ import annotations
 
@@ -15,6 +17,8 @@ from dataclasses import dataclass, field, asdict
 
 import casadi as ca
 import numpy as np
+
+from .interrupt import Interrupted, watch
 
 __all__ = ["IpoptOptions", "SolverStats", "SolveError", "NlpSolver"]
 
@@ -169,10 +173,18 @@ class NlpSolver:
             if warm:
                 args.update(lam_x0=lam_x0, lam_g0=lam_g0)
             t0 = time.perf_counter()
-            res = solver(**args)
+            with watch() as w:
+                try:
+                    res = solver(**args)
+                except Exception as exc:
+                    if w.signum is not None:
+                        raise Interrupted(w.signum, f"{self.name}: interrupted") from exc
+                    raise
             wall = time.perf_counter() - t0
             st = solver.stats()
             status = st.get("return_status", "unknown")
+            if w.signum is not None or status == "User_Requested_Stop":
+                raise Interrupted(w.signum or 2, f"{self.name}: interrupted ({status})")
             ok = status == "Solve_Succeeded" or (
                 status == "Solved_To_Acceptable_Level" and self.options.accept_acceptable)
             it = st.get("iterations", {})

@@ -31,9 +31,10 @@ not a new runner:
 
 A case that raises is recorded with ``error`` (``errors="record"``, the sweeps' default) or re-raised
 (``errors="raise"``, the CLI: a non-converged solve is exit status 3); so are the cases of a worker that
-died.  An interrupt (Ctrl-C, or IPOPT's ``User_Requested_Stop``) is never a failed case: the runner
-cancels what has not started, says how many cases finished and where their records are, and
-re-raises ``KeyboardInterrupt`` (the CLI exits 130); the next run resumes from the records.
+died.  An interrupt (Ctrl-C, SIGTERM, an interrupted IPOPT solve) is never a failed case: the runner
+cancels what has not started, terminates pool workers (:mod:`.execute`, the loop shared with
+:func:`~.sweep.run_sweep`), says how many cases finished and where their records are, and re-raises
+it (the CLI exits 130/143); the next run resumes from the records.
 """
 from __future__ import annotations
 
@@ -41,11 +42,12 @@ import hashlib
 import importlib
 import json
 import time
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor
 from pathlib import Path
 from typing import Callable, Iterable
 
 from .case import Case
+from .execute import run_tasks
 from .output import json_default
 from .problem import RotorProblem
 from .record import CaseRecord
@@ -76,9 +78,7 @@ def _run_one(ad, models: dict, problem: RotorProblem, case: Case, log, errors: s
         setup = time.perf_counter() - ts
         rec = ad.run(models[key], problem, case, log)
         rec.setup_s = setup
-    except Exception as exc:
-        if _interrupted(exc):   # an interrupted solve is an interrupt, never a failed case
-            raise KeyboardInterrupt(str(exc)) from exc
+    except Exception as exc:   # an interrupted solve raises Interrupted (a KeyboardInterrupt): not here
         if errors == "raise":
             raise
         rec = CaseRecord(name=case.name, kind=problem.kind, method=case.method,
@@ -86,12 +86,6 @@ def _run_one(ad, models: dict, problem: RotorProblem, case: Case, log, errors: s
     rec.problem = problem.source
     rec.fingerprint = case_fingerprint(problem, case)
     return rec
-
-
-def _interrupted(exc: BaseException) -> bool:
-    """IPOPT's user-interrupt status (CasADi turns Ctrl-C inside a solve into it)."""
-    stats = getattr(exc, "attempts", None) or []
-    return any("User_Requested_Stop" in str(getattr(a, "status", "")) for a in stats)
 
 
 def run_group(problem: RotorProblem, cases: list, errors: str = "record") -> list:
@@ -116,11 +110,14 @@ def _read_done(cdir: Path | None, problem: RotorProblem, case: Case) -> CaseReco
 
 def run_cases(problem: RotorProblem, cases: Iterable[Case] | None = None, *, out: Path | None = None,
               executor: Executor | None = None, log: Callable[[str], None] = print,
-              errors: str = "record", compute: bool = True) -> dict:
+              errors: str = "record", compute: bool = True, workers: int = 1,
+              timeout: float | None = None) -> dict:
     """Run ``cases`` (default: the problem file's) on ``problem``; return ``{name: CaseRecord}`` in
     case order.  ``out``: resume from and write to ``out/cases``; ``executor``: run the model groups
     in parallel on it (``None``: in this process, one model per group); ``compute=False``: only read
-    the finished records (a report from what is on disk)."""
+    the finished records (a report from what is on disk); ``workers``: a local pool of that many
+    processes (crashed workers replaced, see :mod:`.execute`); ``timeout``: seconds per model group
+    before it is recorded as timed out (local pool)."""
     if errors not in ("record", "raise"):
         raise ValueError(f"errors must be 'record' or 'raise', got {errors!r}")
     cases = list(problem.cases if cases is None else cases)
@@ -154,34 +151,25 @@ def run_cases(problem: RotorProblem, cases: Iterable[Case] | None = None, *, out
         text = f"error: {rec.error}" if rec.error else ad.progress(rec)
         log(f"[{done[0]}/{n}] {rec.name}: {text}")
 
-    futures: dict = {}
     try:
-        if executor is None:
+        if executor is None and workers <= 1 and timeout is None:   # here, one model per group
             models: dict = {}
-            for c in todo:
-                finish(_run_one(ad, models, problem, c, log, errors))
+            run_tasks(lambda c: [_run_one(ad, models, problem, c, log, errors)], [(c,) for c in todo],
+                      lambda i, group, err: [finish(r) for r in group], errors="raise")
         else:
             groups: dict = {}
             for c in todo:
                 groups.setdefault(ad.group_key(problem, c), []).append(c)
-            futures = {executor.submit(run_group, problem, g, errors): g for g in groups.values()}
-            for fut in as_completed(futures):
-                try:
-                    group = fut.result()
-                except KeyboardInterrupt:
-                    raise
-                except Exception as exc:   # a worker that died (or could not unpickle): its cases are errors
-                    if errors == "raise":
-                        raise
-                    group = [CaseRecord(name=c.name, kind=problem.kind, method=c.method, problem=problem.source,
-                                        fingerprint=case_fingerprint(problem, c),
-                                        error=f"worker failed: {type(exc).__name__}: {exc}"[:300])
-                             for c in futures[fut]]
-                for rec in group:
+            groups = list(groups.values())
+
+            def done_group(i, group, err):   # err: the worker died, timed out or could not unpickle
+                for rec in group or [CaseRecord(name=c.name, kind=problem.kind, method=c.method,
+                                                problem=problem.source, fingerprint=case_fingerprint(problem, c),
+                                                error=f"worker failed: {err}"[:300]) for c in groups[i]]:
                     finish(rec)
+            run_tasks(run_group, [(problem, g, errors) for g in groups], done_group, executor=executor,
+                      workers=workers, timeout=timeout, errors=errors)
     except KeyboardInterrupt:
-        for fut in futures:
-            fut.cancel()
         where = f"; their records are in {cdir}" if cdir is not None else ""
         log(f"interrupted: {done[0]} of {n} cases finished{where}")
         raise
