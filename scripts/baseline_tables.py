@@ -19,6 +19,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from periodic_ocp.config import load_problem  # noqa: E402
+from periodic_ocp.core.interrupt import exit_status, run_main  # noqa: E402
 from periodic_ocp.studies.rotor import run as run_rotor  # noqa: E402
 from periodic_ocp.studies.report import HUB, ROOT_LOADS  # noqa: E402
 
@@ -90,6 +91,7 @@ def main(argv=None):
              "Ratios are ours/seed of amplitudes.", ""]
     rows: list = []
     t0 = time.perf_counter()
+    status = 0
     try:
         for name in a.only or FILES:
             print(f"[{name}] {FILES[name]}", flush=True)
@@ -98,16 +100,18 @@ def main(argv=None):
             (a.out / name / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
             lines += tables_for(name, FILES[name], summary, rows)
             (a.out / "tables.md").write_text("\n".join(lines) + "\n")
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         lines += ["", "**Interrupted — the tables above are the finished studies.**"]
         print("interrupted", file=sys.stderr)
+        status = exit_status(exc)
     (a.out / "tables.md").write_text("\n".join(lines) + "\n")
     with open(a.out / "tables.csv", "w", newline="") as f:
         w = csv.DictWriter(f, ["study", "case", "quantity", "harmonic", "seed", "ours", "ratio"])
         w.writeheader()
         w.writerows(rows)
     print(f"wrote {a.out / 'tables.md'} and tables.csv ({time.perf_counter() - t0:.0f} s)")
+    return status
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_main(main))

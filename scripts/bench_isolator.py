@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 from periodic_ocp.core import CollocationGrid, FreeControl, HarmonicControl, IpoptOptions
+from periodic_ocp.core.interrupt import run_main  # noqa: E402
 from periodic_ocp.isolator import TABLE_9_1, build_isolator_ocp, harmonic_input, periodic_steady_state
 from periodic_ocp.studies.isolator import tmatrix_input
 
@@ -69,4 +71,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_main(main))

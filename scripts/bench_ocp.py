@@ -31,6 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from periodic_ocp.studies.problem import RotorProblem  # noqa: E402
+from periodic_ocp.core.interrupt import run_main  # noqa: E402
 from periodic_ocp.studies.semi_active import make_rotor  # noqa: E402
 
 SEED_JZ = 52.87          # Table 8.8 (free wake)
@@ -186,4 +187,4 @@ def write(out: Path, cfg, case, grid, rows, times, timing, args):
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(run_main(main))

@@ -18,6 +18,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from periodic_ocp.config import load_problem  # noqa: E402
+from periodic_ocp.core.interrupt import run_main  # noqa: E402
 from periodic_ocp.studies.rotor import build_rotor, read_problem  # noqa: E402
 
 
@@ -62,4 +63,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_main(main))

@@ -41,6 +41,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, load_config, sensitivity_point,  # noqa: E402
                                                  verified_sensitivity_point)
+from periodic_ocp.core.interrupt import run_main  # noqa: E402
 from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
 from periodic_ocp.studies.report import HUB, ROOT_LABEL, seed_tables, save_figure  # noqa: E402
 
@@ -396,4 +397,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_main(main))

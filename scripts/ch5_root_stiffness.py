@@ -29,7 +29,6 @@ import json
 import sys
 import textwrap
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +42,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from periodic_ocp.rotor.semi_active import from_seed_form  # noqa: E402
+from periodic_ocp.core.interrupt import run_main  # noqa: E402
 from periodic_ocp.studies.root_stiffness import (ROOT_LOADS, contour_point, control_sweep_point,  # noqa: E402
                                                  fixed_input_rotor, load_config, multistart_point,
                                                  response_record, wrap_phase)
@@ -116,12 +116,7 @@ def run_cases(problem: str, out: Path, n_elements: int, generations: int | None,
             if c.method == "ga":
                 changes[f"cases.{c.name}.generations"] = generations
     rp = RotorProblem.load(problem, changes or None)
-    pool = ProcessPoolExecutor(workers) if workers > 1 else None
-    try:
-        return records_of(rp, out, log=log, executor=pool)
-    finally:
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
+    return records_of(rp, out, log=log, workers=workers)
 
 
 def seed_inputs_on_our_model(problem: str, n_elements: int) -> dict:
@@ -466,4 +461,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_main(main))

@@ -24,6 +24,7 @@ sys.path.insert(0, str(ROOT))
 
 from periodic_ocp.studies.stiffness_driver import (Report, add_arguments, prepare,  # noqa: E402
                                                    run_param_sweep, run_report, sweep_section)
+from periodic_ocp.core.interrupt import run_main  # noqa: E402
 from periodic_ocp.studies.stiffness_report import InputSet, root_change_table, set_records  # noqa: E402
 from periodic_ocp.studies.stiffness_study import records_of  # noqa: E402
 from periodic_ocp.studies.report import HUB, seed_tables  # noqa: E402
@@ -111,4 +112,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main))

@@ -34,7 +34,6 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from functools import lru_cache
 from pathlib import Path
 
@@ -44,6 +43,7 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 from periodic_ocp.rotor.device_loads import load_paths  # noqa: E402
+from periodic_ocp.core.interrupt import run_main  # noqa: E402
 from periodic_ocp.rotor.hub_loads import HUB_COMPONENTS  # noqa: E402
 from periodic_ocp.rotor.semi_active import jz_vector  # noqa: E402
 from periodic_ocp.studies.dampers import (FLAP_LAG, LAG, case, damping_of, load_changes, load_config,  # noqa: E402
@@ -89,13 +89,13 @@ def _history(sa, res, n=180) -> dict:
 
 
 # -- part 1: the method comparison and load tables -------------------------------------------------
-def method_rows(problem, generations: int, out: Path, executor=None) -> list:
+def method_rows(problem, generations: int, out: Path, executor=None, workers: int = 1) -> list:
     """The methods of Tables 8.3–8.12 for both configurations through the one runner (records in
     ``out/methods/cases``, resumable; ``out/methods.csv`` flat), and for the report the baseline and
     every answer's response re-evaluated on the model for its load paths and damper histories."""
     cases = [case(m, CONFIGS[c], 0.8, name=f"{c}_{m}", generations=generations, population=20)
              for c in CONFIGS for m in ("ocp", "tmatrix_scaled", "ga")]
-    recs = run_cases(problem, cases, out=out / "methods", executor=executor)
+    recs = run_cases(problem, cases, out=out / "methods", executor=executor, workers=workers)
     write_csv(recs, out / "methods.csv")
     rows = []
     for config in CONFIGS:
@@ -351,12 +351,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     text = [f"# Chapter 8: controllable orifice dampers", "", caption + ".", ""]
     if "tables" in args.only:
-        pool = ProcessPoolExecutor(args.workers) if args.workers > 1 else None
-        try:
-            rows = method_rows(problem, gens, out, pool)
-        finally:
-            if pool is not None:
-                pool.shutdown(cancel_futures=True)
+        rows = method_rows(problem, gens, out, workers=args.workers)
         text += tables_report(rows, caption, out, gens, cfg["rotor"].force_unit_lb)
     if "sweeps" in args.only:
         pts = [dict(parameter=p, value=v, **tag) for p, vals in SWEEPS.items() for v in vals]
@@ -374,4 +369,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(run_main(main))

@@ -17,13 +17,13 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from periodic_ocp.studies.dampers import load_config  # noqa: E402
+from periodic_ocp.core.interrupt import run_main  # noqa: E402
 from periodic_ocp.studies.report import inputs_text, md_table, save_figure  # noqa: E402
 from periodic_ocp.studies.runner import run_cases  # noqa: E402
 
@@ -87,12 +87,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     grid, modes = cfg["grid"], cfg["model"]["mode_set"]
     t0 = time.perf_counter()
-    pool = ProcessPoolExecutor(args.workers) if args.workers > 1 else None
-    try:
-        records = run_cases(problem, out=out, executor=pool)
-    finally:
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
+    records = run_cases(problem, out=out, workers=args.workers)
     rows = [row_of(c, records[c.name]) for c in problem.cases]
     caption = (f"Ch. 8 flap + lag dampers 2,3/rev, μ = {cfg['mu']}, {modes}, {grid.n_elements} elements, "
                "Drees inflow (seed: free wake), Wu = 0")
@@ -131,4 +126,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(run_main(main))

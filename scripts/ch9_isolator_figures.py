@@ -27,6 +27,7 @@ from scipy.optimize import brentq  # noqa: E402
 
 from periodic_ocp.control.isolator_loops import (adaptive_loop, closed_loop, cycle_amplitudes,  # noqa: E402
                                                  offline_tmatrix, open_loop, steady_state_plant)
+from periodic_ocp.core.interrupt import exit_status, run_main  # noqa: E402
 from periodic_ocp.control.tmatrix import (Identification, identify_by_perturbation,  # noqa: E402
                                           optimal_input, scale_to_limit, single_harmonic_peak,
                                           tmatrix_control)
@@ -485,10 +486,10 @@ def main(argv=None):
                 ocp_cases(a.out, rep)
             rep.write(f"partial, {i + 1} of {len(sections)} sections done")
             print(f"      done in {time.perf_counter() - ts:.1f} s", flush=True)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         rep.write("INTERRUPTED — finished sections only")
         print(f"\ninterrupted; finished results are in {a.out}/", file=sys.stderr)
-        return 130
+        return exit_status(exc)
     rep.write(f"complete ({time.perf_counter() - t0:.0f} s)")
     print(f"wrote {a.out}/controllers.md, controllers.csv, sweep.csv and figures "
           f"({time.perf_counter() - t0:.0f} s)")
@@ -496,4 +497,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main))

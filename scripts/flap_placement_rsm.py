@@ -34,6 +34,7 @@ import numpy as np  # noqa: E402
 from periodic_ocp.core.response_surface import (  # noqa: E402
     MoveLimits, QuadraticSurface, analyse_placement, central_composite, coefficient_names, fit_quadratic,
     rotatable_alpha)
+from periodic_ocp.core.interrupt import run_main  # noqa: E402
 from periodic_ocp.core.epsilon_front import (  # noqa: E402
     epsilon_constraint_front, surface_epsilon_solver, swept_front)
 
@@ -359,4 +360,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main))

@@ -20,6 +20,7 @@ from pathlib import Path
 from .stiffness_report import (InputSet, bar_figure, hub_table, inputs_table, methods_table, set_records,
                                summary_rows, summary_table, sweep_figure)
 from .stiffness_study import jz_against, load_config, problem_dict
+from ..core.interrupt import exit_status
 from .sweep import run_sweep
 
 __all__ = ["add_arguments", "prepare", "Report", "run_param_sweep", "sweep_section", "run_report"]
@@ -202,15 +203,15 @@ def timed(label: str, fn, *a, **k):
 
 def run_report(report: Report, steps, args, out: Path) -> int:
     """Run a script's ``steps()`` (adding sections to ``report``), mark and write the report; Ctrl-C
-    keeps what finished.  Returns the exit status (0, or 130 when interrupted)."""
+    keeps what finished.  Returns the exit status (0, or 130/143 when stopped by Ctrl-C/SIGTERM)."""
     try:
         steps()
         report.status = ("complete" if not (args.no_cases or args.no_sweeps)
                          else "regenerated from the finished cases and points")
         report.write()
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         interrupted(report)
-        return 130
+        return exit_status(exc)
     print(f"wrote {out / 'tables.md'}")
     return 0
 

@@ -44,14 +44,15 @@ def root_amplitudes(root_harmonics: np.ndarray, n_max: int = 5) -> np.ndarray:
     return harmonic_amplitudes(root_harmonics, n_max)
 
 
-def records_of(problem: RotorProblem, out: Path, only=None, run: bool = True, log=print, executor=None) -> dict:
+def records_of(problem: RotorProblem, out: Path, only=None, run: bool = True, log=print, executor=None,
+               workers: int = 1) -> dict:
     """The study scripts' step: every case of ``problem`` (or those named in ``only``) through
     :func:`~.runner.run_cases` with records in ``out/cases``; returns ``{name: record dict}`` of the
     finished ones (``run=False``: only read them)."""
     from .runner import run_cases
 
     cases = [c for c in problem.cases if only is None or c.name in only]
-    recs = run_cases(problem, cases, out=out, log=log, compute=run, executor=executor)
+    recs = run_cases(problem, cases, out=out, log=log, compute=run, executor=executor, workers=workers)
     return {k: r.to_dict() for k, r in recs.items() if r.ok}
 
 
