@@ -228,3 +228,30 @@ def test_cli_run_stops_on_sigterm(tmp_path):
     assert proc.returncode == 143, err
     assert time.monotonic() - t0 < 5.0
     assert err.strip().splitlines()[-1].startswith("interrupted")
+
+
+def _sleep_and_mark(path: str, i: int) -> int:
+    time.sleep(0.3)
+    with open(path, "a") as f:
+        f.write(f"{i}\n")
+    return i
+
+
+def test_an_interrupt_cancels_the_dask_futures(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    from periodic_ocp.studies.execute import run_tasks
+
+    marks = tmp_path / "marks"
+
+    def on_done(i, res, err):
+        raise Interrupted(signal.SIGINT)              # Ctrl-C while the first result is handled
+
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        with pytest.raises(Interrupted):
+            run_tasks(_sleep_and_mark, [(str(marks), i) for i in range(10)], on_done,
+                      executor=client.get_executor())
+        time.sleep(1.5)                                # five more tasks would have run by now
+        ran = marks.read_text().split()
+        assert len(ran) <= 2, ran                     # the first, at most the one already started
+        assert not client.processing()[next(iter(client.processing()))]
