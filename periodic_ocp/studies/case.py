@@ -17,6 +17,9 @@ from ..config import Table
 __all__ = ["Case", "METHODS"]
 
 METHODS = ("ocp", "ocp_free", "tmatrix", "tmatrix_scaled", "ga", "fixed")
+#: methods of the other kinds' adapters: the isolator's (``passive``, ``ocp_harmonic``) and the
+#: rotor's trimmed baseline (``trim``)
+OTHER_METHODS = ("passive", "ocp_harmonic", "trim")
 
 
 @dataclass(frozen=True)
@@ -51,8 +54,9 @@ class Case:
     extra: tuple = field(default=())
 
     def __post_init__(self):
-        if self.method not in METHODS:
-            raise ValueError(f"case {self.name!r}: method must be one of {METHODS}, got {self.method!r}")
+        if self.method not in METHODS + OTHER_METHODS:
+            raise ValueError(f"case {self.name!r}: method must be one of {METHODS + OTHER_METHODS}, "
+                             f"got {self.method!r}")
         if self.verify is None:
             object.__setattr__(self, "verify", self.method.startswith("ocp"))
         object.__setattr__(self, "inputs", tuple((str(d), tuple(int(n) for n in h)) for d, h in self.inputs))

@@ -29,6 +29,8 @@ import numpy as np
 
 from ..config import Table
 from ..core import CollocationGrid, FreeControl, HarmonicControl, IpoptOptions
+from .case import Case
+from .record import CaseRecord
 from ..isolator import (OBJECTIVES, IsolatorParams, build_isolator_ocp, harmonic_input,
                         passive_transmissibility, periodic_steady_state)
 
@@ -262,6 +264,23 @@ def run_case(case: dict, cfg: dict, cache: dict) -> dict:
     return rec
 
 
+def seed_cache(cfg: dict) -> dict:
+    """{device: 2Ω input} the T-matrix cases leave for the OCPs of :func:`run_case` when every case
+    runs in :func:`run_order` — computed up front, so a resumed run seeds its OCPs the same way."""
+    cache: dict = {}
+    for case in run_order(cfg["cases"]):
+        if case["method"] in ("tmatrix", "tmatrix_scaled") and case["device"] not in cache:
+            lim = case["limit"] if case["method"] == "tmatrix_scaled" else None
+            u, _ = tmatrix_input(cfg["system"].with_device(case["device"]), cfg["delta"], lim)
+            cache[case["device"]] = u if lim is not None else u / max(1.0, np.hypot(*u))
+    return cache
+
+
+def run_order(cases: list) -> list:
+    """T-matrix cases first: they seed the OCPs of the same device."""
+    return sorted(cases, key=lambda c: METHODS.index(c["method"]))
+
+
 def compare(cases: dict) -> dict:
     """OCP against the scaled T-matrix of the same device and limit: % lower |Fs(Ω)| and RMS."""
     out = {}
@@ -279,20 +298,58 @@ def compare(cases: dict) -> dict:
     return out
 
 
+def as_case(case: dict) -> Case:
+    """An isolator case (a dict of :func:`read_case`) as the pipeline's :class:`~.case.Case`."""
+    rest = {k: v for k, v in case.items() if k not in ("name", "method", "limit")}
+    return Case(name=case["name"], method=case["method"], inputs=(), limit=case["limit"], verify=False,
+                extra=tuple(rest.items()))
+
+
+class IsolatorAdapter:
+    """The model adapter of ``kind = "isolator"`` (see :mod:`periodic_ocp.studies.runner`): one model
+    per problem, its configuration and the T-matrix seeds of its OCPs (:func:`seed_cache`)."""
+
+    kind = "isolator"
+
+    @staticmethod
+    def group_key(problem, case: Case) -> str:
+        return "isolator"
+
+    @staticmethod
+    def build(problem, case: Case) -> dict:
+        cfg = problem.config
+        return dict(cfg=cfg, cache=seed_cache(cfg))
+
+    @staticmethod
+    def run(model: dict, problem, case: Case, log) -> CaseRecord:
+        d = dict(name=case.name, method=case.method, limit=case.limit, **dict(case.extra))
+        rec = run_case(d, model["cfg"], model["cache"])
+        return CaseRecord(name=case.name, kind="isolator", method=case.method, limit=case.limit,
+                          solver=rec.get("solver"), wall_time_s=rec["wall_time_s"],
+                          response_solves=rec.get("response_solves"), details=rec)
+
+    @staticmethod
+    def progress(rec: CaseRecord) -> str:
+        d = rec.details
+        extra = f" objective={d['objective']}" if "objective" in d else ""
+        return (f"{d['device']} {d['method']}{extra}: |Fs(Ω)| = {d['support_amplitude']['1']:.4f} Fo, "
+                f"|Fs(3Ω)| = {d['support_amplitude']['3']:.4f} Fo ({d['wall_time_s']:.2f} s)")
+
+
+ADAPTER = IsolatorAdapter()
+
+
 def run(problem: Table, out: Path, log) -> dict:
-    cfg = read_problem(problem)
+    """``periodic-ocp run`` of an isolator problem: every case through :func:`~.runner.run_cases`
+    (records in ``out/cases/*.json``; resumable), T-matrix cases first."""
+    from .problem import RotorProblem
+    from .runner import run_cases
+
+    rp = problem if isinstance(problem, RotorProblem) else RotorProblem.from_dict(problem.to_dict(), problem.source)
+    cfg = rp.config
     out.mkdir(parents=True, exist_ok=True)
-    cases, cache = {}, {}
-    # T-matrix cases first: they seed the OCPs of the same device
-    order = sorted(cfg["cases"], key=lambda c: METHODS.index(c["method"]))
-    for i, case in enumerate(order, 1):
-        rec = run_case(case, cfg, cache)
-        cases[case["name"]] = rec
-        extra = f" objective={rec['objective']}" if "objective" in rec else ""
-        log(f"[{i}/{len(order)}] {case['name']}: {case['device']} {case['method']}{extra}: "
-            f"|Fs(Ω)| = {rec['support_amplitude']['1']:.4f} Fo, |Fs(3Ω)| = "
-            f"{rec['support_amplitude']['3']:.4f} Fo ({rec['wall_time_s']:.2f} s)")
-    cases = {c["name"]: cases[c["name"]] for c in cfg["cases"]}  # file order
+    records = run_cases(rp, [as_case(c) for c in run_order(cfg["cases"])], out=out, log=log, errors="raise")
+    cases = {c["name"]: records[c["name"]].details for c in cfg["cases"]}  # file order
     summary = dict(title=cfg["title"], system=vars(cfg["system"]) | {"period_s": cfg["system"].period},
                    grid=dict(n_elements=cfg["grid"].n_elements, degree=cfg["grid"].degree,
                              scheme=cfg["grid"].scheme),

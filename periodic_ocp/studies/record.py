@@ -81,6 +81,9 @@ class CaseRecord:
     setup_s: float | None = None
     trim: dict | None = None
     verification: dict | None = None
+    #: the kind's own record where the shared fields do not cover it (``isolator``: support-force
+    #: harmonics, steady-state samples; ``rotor``: trim, Fz0 in lb, root-load harmonics, reference)
+    details: dict | None = None
 
     def to_dict(self) -> dict:
         """The JSON form (numpy values converted)."""

@@ -55,7 +55,8 @@ from .record import CaseRecord
 __all__ = ["run_cases", "ADAPTERS", "adapter", "case_fingerprint"]
 
 #: problem kind -> "module:attribute" of its model adapter
-ADAPTERS = {"semi_active": "periodic_ocp.studies.semi_active:ADAPTER"}
+ADAPTERS = {"semi_active": "periodic_ocp.studies.semi_active:ADAPTER",
+            "isolator": "periodic_ocp.studies.isolator:ADAPTER"}
 
 
 def adapter(kind: str):
