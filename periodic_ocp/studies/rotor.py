@@ -36,6 +36,8 @@ from ..rotor.hub_loads import HUB_COMPONENTS
 from ..rotor.rotor_config import read_aero, read_grid, read_model, read_solver
 from ..rotor.rotor_data import read_rotor_data
 from ..rotor.vehicle import energy_method_torque
+from .case import Case
+from .record import CaseRecord
 
 TIP = ("w", "v", "phi")
 
@@ -162,27 +164,72 @@ def build_rotor(cfg: dict, mu: float, controls=()) -> CoupledRotor:
                         n_gauss=m["n_gauss"], options=cfg["solver"])
 
 
-def run(problem: Table, out: Path, log) -> dict:
-    cfg = read_problem(problem)
-    out.mkdir(parents=True, exist_ok=True)
-    cases = {}
-    for i, (name, c) in enumerate(cfg["cases"].items(), 1):
+class RotorAdapter:
+    """The model adapter of ``kind = "rotor"`` (see :mod:`periodic_ocp.studies.runner`): one
+    :class:`~periodic_ocp.rotor.coupled.CoupledRotor` per advance ratio, trimmed by ``solve_trim``;
+    the record's ``details`` are :func:`case_record`'s dict (with the samples the figures need)."""
+
+    kind = "rotor"
+
+    @staticmethod
+    def group_key(problem, case: Case) -> float:
+        return case.option("mu")
+
+    @staticmethod
+    def build(problem, case: Case) -> CoupledRotor:
+        return build_rotor(problem.config, case.option("mu"))
+
+    @staticmethod
+    def run(cr: CoupledRotor, problem, case: Case, log) -> CaseRecord:
+        cfg = problem.config
         t0 = time.perf_counter()
-        cr = build_rotor(cfg, c["mu"])
         res = cr.solve_trim()
-        rec = case_record(cfg, cr, res, c["mu"])
-        rec["reference"] = compare(rec, c["reference"])
+        rec = case_record(cfg, cr, res, case.option("mu"))
+        rec["reference"] = compare(rec, case.option("reference"))
         rec["wall_time_s"] = time.perf_counter() - t0
-        cases[name] = rec
-        h = rec["hub_Np_percent"]
-        log(f"[{i}/{len(cfg['cases'])}] {name}: mu = {c['mu']:.3f}, Fz0 = {rec['Fz0_lb']:.0f} lb, "
-            f"Mz0 = {rec['Mz0_ftlb']:.0f} ft·lb, {rec['harmonic']}/rev hub loads [% Fz0, % Mz0] "
-            + " ".join(f"{k} {v:.3f}" for k, v in h.items()) + f" ({rec['wall_time_s']:.1f} s)")
-        log("    trim: " + ", ".join(f"{k[:-4]} {v:.3f}°" for k, v in rec["trim"].items() if k.endswith("_deg")))
+        if cfg["figures"]:
+            s = cr.sample(res.solution, cfg["n_samples"])
+            rec["samples"] = {k: np.asarray(s[k]).tolist() for k in ("psi", "root", "tip")}
+        return CaseRecord(name=case.name, kind="rotor", method="trim", n_blades=rec["n_blades"],
+                          harmonic=rec["harmonic"], hub_Np_percent=rec["hub_Np_percent"], Fz0=res.Fz0,
+                          Mz0=res.Mz0, solver=rec["solver"], trim=rec["trim"], wall_time_s=rec["wall_time_s"],
+                          details=rec)
+
+    @staticmethod
+    def progress(r: CaseRecord) -> str:
+        d = r.details
+        return (f"mu = {d['mu']:.3f}, Fz0 = {d['Fz0_lb']:.0f} lb, Mz0 = {d['Mz0_ftlb']:.0f} ft·lb, "
+                f"{d['harmonic']}/rev hub loads [% Fz0, % Mz0] "
+                + " ".join(f"{k} {v:.3f}" for k, v in d["hub_Np_percent"].items())
+                + f" ({d['wall_time_s']:.1f} s)\n    trim: "
+                + ", ".join(f"{k[:-4]} {v:.3f}°" for k, v in d["trim"].items() if k.endswith("_deg")))
+
+
+ADAPTER = RotorAdapter()
+
+
+def run(problem: Table, out: Path, log) -> dict:
+    """``periodic-ocp run`` of a rotor problem: every flight condition through
+    :func:`~.runner.run_cases` (records in ``out/cases/*.json``; resumable)."""
+    from .problem import RotorProblem
+    from .runner import run_cases
+
+    rp = problem if isinstance(problem, RotorProblem) else RotorProblem.from_dict(problem.to_dict(), problem.source)
+    cfg = rp.config
+    out.mkdir(parents=True, exist_ok=True)
+    todo = [Case(name=name, method="trim", inputs=(), limit=None, verify=False,
+                 extra=(("mu", c["mu"]), ("reference", c["reference"]))) for name, c in cfg["cases"].items()]
+    records = run_cases(rp, todo, out=out, log=log, errors="raise")
+    cases = {}
+    for name, r in records.items():
+        rec = r.details
+        rec["wall_time_s"] += r.setup_s or 0.0          # the rotor's build counts, as before
+        samples = rec.pop("samples", None)
         if cfg["figures"]:
             from .rotor_plots import plot_case
 
-            rec["figures"] = plot_case(out, name, cr, res, rec, cfg["n_samples"])
+            rec["figures"] = plot_case(out, name, samples, r.Fz0, r.Mz0, rec)
+        cases[name] = rec
     summary = dict(title=cfg["title"], cases=cases,
                    model=dict(mode_set=cfg["model"]["mode_set"], nonlinear=cfg["model"]["nonlinear"],
                               inflow=cfg["model"]["inflow"].name, root_cutout=cfg["aero"].root_cutout,

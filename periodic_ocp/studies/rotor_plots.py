@@ -10,12 +10,13 @@ from ..rotor.hub_loads import HUB_COMPONENTS
 from .report import pyplot as _pyplot, save_figure
 
 
-def plot_case(out: Path, name: str, cr, res, rec: dict, n: int) -> list[str]:
+def plot_case(out: Path, name: str, s: dict, Fz0: float, Mz0: float, rec: dict) -> list[str]:
+    """The figures of one case from its samples ``s`` (``psi``, ``root`` (6, n), ``tip`` (3, n) of
+    :meth:`~periodic_ocp.rotor.coupled.CoupledRotor.sample`), Fz0 and Mz0 nondimensional."""
     plt = _pyplot()
-    s = cr.sample(res.solution, n)
+    s = {k: np.asarray(v) for k, v in s.items()}
     psi = np.degrees(s["psi"])
     files = []
-    Fz0, Mz0 = res.Fz0, res.Mz0
     fig, axes = plt.subplots(3, 2, figsize=(10, 8), sharex=True)
     labels = {"Sr": "radial shear Sr", "Sx": "in-plane shear (lead +)", "Sz": "vertical shear Sz",
               "Mphi": "torsion moment Mφ", "Mbeta": "moment about lead axis (flap-up −)", "Mzeta": "lag moment Mζ"}

@@ -56,7 +56,8 @@ __all__ = ["run_cases", "ADAPTERS", "adapter", "case_fingerprint"]
 
 #: problem kind -> "module:attribute" of its model adapter
 ADAPTERS = {"semi_active": "periodic_ocp.studies.semi_active:ADAPTER",
-            "isolator": "periodic_ocp.studies.isolator:ADAPTER"}
+            "isolator": "periodic_ocp.studies.isolator:ADAPTER",
+            "rotor": "periodic_ocp.studies.rotor:ADAPTER"}
 
 
 def adapter(kind: str):
