@@ -65,3 +65,19 @@ def test_rotor_cli_runs_through_the_runner_and_resumes(tmp_path, capsys):
     assert cli.main(["run", str(f), "--out", str(out)]) == 0
     assert "1 of 1 cases already done" in capsys.readouterr().out
     assert _numbers(json.loads((out / "summary.json").read_text())) == _numbers(first)
+
+
+def test_cases_that_are_the_same_computation_run_once(monkeypatch):
+    from periodic_ocp.studies import isolator
+    from periodic_ocp.studies.problem import RotorProblem
+    from periodic_ocp.studies.runner import run_cases
+    import tomllib
+
+    calls = []
+    real = isolator.run_case
+    monkeypatch.setattr(isolator, "run_case", lambda case, cfg, cache: calls.append(case["name"]) or real(case, cfg, cache))
+    p = RotorProblem.from_dict(tomllib.loads(ISOLATOR))
+    a = isolator.as_case(next(c for c in p.cases if c["name"] == "passive"))
+    recs = run_cases(p, [a, a.replace(name="again")], log=lambda m: None)
+    assert calls == ["passive"]
+    assert recs["again"].details == recs["passive"].details and recs["again"].name == "again"

@@ -255,3 +255,11 @@ def test_an_interrupt_cancels_the_dask_futures(tmp_path):
         ran = marks.read_text().split()
         assert len(ran) <= 2, ran                     # the first, at most the one already started
         assert not client.processing()[next(iter(client.processing()))]
+
+
+def test_a_torn_header_starts_the_file_afresh(tmp_path):
+    f = tmp_path / "h.csv"
+    f.write_text("x,y,err")                           # killed while writing the header
+    with pytest.warns(RuntimeWarning, match="torn last line"):
+        rows = run_sweep([{"x": 1.0}], square, f, log=lambda m: None)
+    assert rows[0]["y"] == 1.0 and f.read_text().splitlines()[0] == "x,y,error,fingerprint"

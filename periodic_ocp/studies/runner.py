@@ -42,6 +42,7 @@ import hashlib
 import importlib
 import json
 import time
+from dataclasses import replace
 from concurrent.futures import Executor
 from pathlib import Path
 from typing import Callable, Iterable
@@ -132,12 +133,15 @@ def run_cases(problem: RotorProblem, cases: Iterable[Case] | None = None, *, out
         cdir = Path(out) / "cases"
         cdir.mkdir(parents=True, exist_ok=True)
     records: dict = {}
-    todo = []
+    todo, twins, first = [], {}, {}
     for c in cases:
         rec = _read_done(cdir, problem, c)
         if rec is not None:
             records[c.name] = rec
+        elif c.fingerprint in first:     # the same computation under another name: run it once
+            twins.setdefault(first[c.fingerprint], []).append(c.name)
         else:
+            first[c.fingerprint] = c.name
             todo.append(c)
     n, done = len(cases), [len(records)]
     if records:
@@ -146,6 +150,8 @@ def run_cases(problem: RotorProblem, cases: Iterable[Case] | None = None, *, out
         return {name: records[name] for name in names if name in records}
 
     def finish(rec: CaseRecord):
+        for twin in twins.get(rec.name, ()):
+            finish(replace(rec, name=twin))
         records[rec.name] = rec
         done[0] += 1
         if cdir is not None:

@@ -49,6 +49,8 @@ def _key(point: dict, fields) -> tuple:
 
 
 def _number(v):
+    if v is None:
+        return ""      # written as an empty cell
     if isinstance(v, bool):
         return str(v)
     if isinstance(v, (int, float)):
@@ -99,6 +101,8 @@ def _load(path: Path, log) -> tuple[list | None, list[dict]]:
         warnings.warn(msg, RuntimeWarning, stacklevel=3)
         log(f"warning: {msg}")
         path.write_text("".join(lines[:-1]))
+        if len(lines) <= 1:          # the header itself was torn
+            return None, []
         body = body[:-1]
     return header, [_convert(dict(zip(header, r))) for r in body]
 
