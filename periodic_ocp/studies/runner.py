@@ -6,7 +6,8 @@ Resumable and fingerprinted: with ``out``, every finished case is written at onc
 ``out/cases/<name>.json`` together with its fingerprint (the problem's physics — every key but
 ``cases`` and ``title`` — and the case's fields).  A second run reuses a record only if its
 fingerprint matches, so an interrupted study continues where it stopped and a changed problem or case
-is recomputed, never mixed in.
+is recomputed, never mixed in.  Cases that are the same computation under different names (equal
+:attr:`~.case.Case.fingerprint`) run once; the record is copied under each name.
 
 Spawn-safe: a worker gets everything as arguments — the :class:`~.problem.RotorProblem` (pickled as
 its data), the :class:`~.case.Case` objects of one model group and the model kind — and builds its
