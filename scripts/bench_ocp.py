@@ -45,6 +45,7 @@ sys.path.insert(0, str(ROOT))
 
 from periodic_ocp.core import compiled  # noqa: E402
 from periodic_ocp.studies.problem import RotorProblem  # noqa: E402
+from periodic_ocp.core.interrupt import run_main  # noqa: E402
 from periodic_ocp.studies.semi_active import make_rotor  # noqa: E402
 
 SEED_JZ = 52.87          # Table 8.8 (free wake)
@@ -232,4 +233,4 @@ def write(out: Path, cfg, case, grid, rows, times, timing, comp, ref, args):
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(run_main(main))
