@@ -26,7 +26,7 @@ __all__ = ["OSEEN_ALPHA", "vatistas_swirl", "core_radius", "segment_velocity"]
 OSEEN_ALPHA = 1.25643
 
 #: points × segments per vectorised block (keeps the work arrays at a few MB)
-_BLOCK = 200_000
+_BLOCK = 20_000
 
 
 def vatistas_swirl(h, gamma, rc):
@@ -44,36 +44,51 @@ def core_radius(age, rc0: float, delta: float, nu_hat: float):
 
 
 def segment_velocity(points, a, b, gamma, rc):
-    """Velocity induced at ``points`` (P, 3) by the segments ``a → b`` (S, 3) of circulation
-    ``gamma`` (S,) and core radius ``rc`` (S,) — the sum over segments, shape (P, 3).
+    """Velocity induced at ``points`` (…, P, 3) by the segments ``a → b`` (…, S, 3) of circulation
+    ``gamma`` (…, S) and core radius ``rc`` (…, S) — summed over segments, shape (…, P, 3).
 
-    Vectorised over points and segments (in blocks of points), no Python loop over pairs."""
-    points = np.atleast_2d(np.asarray(points, float))
-    a, b = np.atleast_2d(np.asarray(a, float)), np.atleast_2d(np.asarray(b, float))
-    S = a.shape[0]
-    gamma = np.broadcast_to(np.asarray(gamma, float), (S,))
-    rc = np.broadcast_to(np.asarray(rc, float), (S,))
-    keep = gamma != 0.0
-    a, b, gamma, rc = a[keep], b[keep], gamma[keep], rc[keep]
-    out = np.zeros_like(points)
-    if a.shape[0] == 0:
-        return out
+    Leading batch dimensions (e.g. one per rotor azimuth) broadcast between points and segments.
+    Vectorised componentwise in blocks (no Python loop over filament pairs)."""
+    points = np.asarray(points, float)
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    single = points.ndim == 2 and a.ndim == 2
+    if single:
+        points, a, b = points[None], a[None], b[None]
+    batch = np.broadcast_shapes(points.shape[:-2], a.shape[:-2], b.shape[:-2])
+    points = np.broadcast_to(points, batch + points.shape[-2:]).reshape((-1,) + points.shape[-2:])
+    S = a.shape[-2]
+    a = np.broadcast_to(a, batch + (S, 3)).reshape(-1, S, 3)
+    b = np.broadcast_to(b, batch + (S, 3)).reshape(-1, S, 3)
+    nb = a.shape[0]
+    gamma = np.broadcast_to(np.asarray(gamma, float), batch + (S,)).reshape(nb, S)
+    rc = np.broadcast_to(np.asarray(rc, float), batch + (S,)).reshape(nb, S)
+    out = np.zeros(points.shape)
     r0 = b - a
-    l2 = np.einsum("ij,ij->i", r0, r0)
-    l2 = np.where(l2 > 0, l2, np.inf)  # a zero-length segment induces nothing
-    rc4 = rc**4
-    coef = gamma / (4.0 * np.pi)
-    step = max(1, _BLOCK // a.shape[0])
-    for i in range(0, points.shape[0], step):
-        p = points[i:i + step, None, :]
-        r1, r2 = p - a, p - b
-        n1 = np.sqrt(np.einsum("pij,pij->pi", r1, r1))
-        n2 = np.sqrt(np.einsum("pij,pij->pi", r2, r2))
-        cr = np.cross(r1, r2)
-        h2 = np.einsum("pij,pij->pi", cr, cr) / l2
-        tiny = 1e-300
-        dot = (np.einsum("pij,ij->pi", r1, r0) / np.maximum(n1, tiny)
-               - np.einsum("pij,ij->pi", r2, r0) / np.maximum(n2, tiny))
-        f = coef * dot / (l2 * np.sqrt(rc4 + h2 * h2))
-        out[i:i + step] = np.einsum("pij,pi->pj", cr, f)
-    return out
+    l2 = np.sum(r0 * r0, axis=-1)
+    inv_l2 = np.where(l2 > 0, 1.0 / np.where(l2 > 0, l2, 1.0), 0.0)   # zero-length segments: nothing
+    coef = (gamma / (4.0 * np.pi) * inv_l2)[:, None, :]
+    rc4 = (rc**4)[:, None, :]
+    ax, ay, az = (a[:, None, :, k] for k in range(3))
+    bx, by, bz = (b[:, None, :, k] for k in range(3))
+    r0x, r0y, r0z = (r0[:, None, :, k] for k in range(3))
+    il2 = inv_l2[:, None, :]
+    P = points.shape[1]
+    step = max(1, _BLOCK // max(1, S * nb))
+    for i in range(0, P, step):
+        p = points[:, i:i + step, None, :]
+        px, py, pz = p[..., 0], p[..., 1], p[..., 2]
+        x1, y1, z1 = px - ax, py - ay, pz - az
+        x2, y2, z2 = px - bx, py - by, pz - bz
+        cx, cy, cz = y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2
+        n1 = np.sqrt(x1 * x1 + y1 * y1 + z1 * z1)
+        n2 = np.sqrt(x2 * x2 + y2 * y2 + z2 * z2)
+        h2 = (cx * cx + cy * cy + cz * cz) * il2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dot = (x1 * r0x + y1 * r0y + z1 * r0z) / n1 - (x2 * r0x + y2 * r0y + z2 * r0z) / n2
+        dot = np.nan_to_num(dot, nan=0.0, posinf=0.0, neginf=0.0)   # a point on a segment end
+        f = coef * dot / np.sqrt(rc4 + h2 * h2)
+        out[:, i:i + step, 0] = np.sum(cx * f, axis=-1)
+        out[:, i:i + step, 1] = np.sum(cy * f, axis=-1)
+        out[:, i:i + step, 2] = np.sum(cz * f, axis=-1)
+    out = out.reshape(batch + out.shape[1:])
+    return out[0] if single else out

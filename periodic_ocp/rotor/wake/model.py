@@ -1,0 +1,339 @@
+"""Periodic free-vortex wake of an N-bladed rotor and its relaxation (seed Appendix C.2, Ref. [116]).
+
+Lengths /R, velocities /ΩR, time = rotor azimuth ψ (rad), hub axes of :mod:`..inflow` (x aft, y to
+the advancing side, z up the shaft; blade m at azimuth ψ + 2πm/N, ψ = 0 over the tail, counter-
+clockwise).  The air moves at V∞ = (μ cos α_s, 0, −μ sin α_s) relative to the hub.
+
+Wake of each blade (App. C.2):
+
+* **near wake** — a vortex lattice of trailed and shed vorticity (vortex rings) over wake ages
+  0 ≤ ζ ≤ ζ_nw (≈ 30°) behind the lifting line, ``n_panels`` spanwise panels; ring (k, j) between the
+  ages ζ_j, ζ_j+1 carries the bound circulation Γ_k it had when shed, so adjacent rings leave the
+  trailed (ΔΓ across the span) and shed (ΔΓ in ψ) filaments.  Its row-0 leading edges are the bound
+  vortex.  Its geometry is rigid: convected by V∞ and the mean induced inflow (assumption: the near
+  wake lives < 1/12 rev, so its own distortion is neglected, as in most comprehensive codes).
+* **far wake** — one rolled-up tip vortex per blade, free, from ζ_nw to the wake length: a chain of
+  straight segments between markers at ages ζ_j = jΔψ, of strength Γ_v = peak bound circulation at
+  release, released at the radial centroid of the circulation outboard of the peak,
+  x_v = ∫ x dΓ / ∫ dΓ.  Its markers for ages < ζ_nw ride with the rigid near wake and carry no circulation.
+
+Periodicity: in steady flight the wake of blade m at time ψ is that of blade 0 at ψ + 2πm/N, so
+only blade 0's markers r(ψ_i, ζ_j) are unknowns (Δψ must divide 360°/N).  They satisfy the wake
+transport equation ∂r/∂ψ + ∂r/∂ζ = V(r) with r(ψ, 0) on the blade, solved by relaxation: with the
+velocities of the current geometry, the trapezoidal rule along each characteristic ψ − ζ = const
+(second order, implicit in the marker pair — the pseudo-implicit form of Bagai & Leishman 1995 with
+the velocity lagged one iteration) gives a new geometry, periodic in ψ by construction, accepted
+under-relaxed r ← r + ω (r_new − r) until both the RMS marker change and the inflow change are
+below the tolerances.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..inflow import free_stream, momentum_inflow
+from .biot_savart import core_radius, segment_velocity
+
+__all__ = ["WakeSettings", "WakeSolution", "FreeWake", "KINEMATIC_VISCOSITY_FT2_S"]
+
+#: kinematic viscosity of sea-level air, ft²/s (ISA 1.46e-5 m²/s) — for ν̂ = ν/(ΩR²)
+KINEMATIC_VISCOSITY_FT2_S = 1.572e-4
+
+
+class WakeError(ValueError):
+    """Bad wake settings; ``key`` names the offending input."""
+
+    def __init__(self, key: str, message: str):
+        super().__init__(f"{key}: {message}")
+        self.key = key
+
+
+@dataclass(frozen=True)
+class WakeSettings:
+    """Discretisation and physics inputs of the free wake.
+
+    step_deg : azimuthal step Δψ = Δζ, deg (must divide 360°/N)
+    length_revs : wake length (tip-vortex age), revolutions (≥ 1)
+    core_radius : initial tip-vortex core radius r_c0/R (assumption 0.05: larger than the physical
+        ≈ 0.1c so that the coarse 10° segments stay smooth at blade–vortex passages)
+    near_wake_core : core radius of the near-wake filaments /R (assumption: ≈ one panel width,
+        the usual desingularisation of a vortex-lattice sheet)
+    delta : Bhagwat–Leishman turbulent-viscosity factor δ (assumption 1000, of the order they
+        recommend for full-scale rotors)
+    nu_hat : ν/(ΩR²) (default: sea-level air with Table H.1's Ω, R)
+    near_wake_deg : near-wake extent ζ_nw, deg (App. C.2: "usually around 30°")
+    n_panels : near-wake spanwise panels between the root cut-out and the tip
+    root_cutout : x of the inner end of the lifting line
+    relaxation : under-relaxation factor ω in (0, 1]
+    tol_geometry : RMS marker change /R that ends the relaxation
+    tol_inflow : max inflow change / mean |λ_i| that ends it
+    max_iter : relaxation iterations before failure
+    """
+
+    step_deg: float = 10.0
+    length_revs: float = 2.0
+    core_radius: float = 0.05
+    near_wake_core: float = 0.08
+    delta: float = 1000.0
+    nu_hat: float = KINEMATIC_VISCOSITY_FT2_S / (40.1234 * 16.2**2)
+    near_wake_deg: float = 30.0
+    n_panels: int = 10
+    root_cutout: float = 0.2
+    relaxation: float = 0.5
+    tol_geometry: float = 1e-4
+    tol_inflow: float = 1e-3
+    max_iter: int = 200
+
+    def __post_init__(self):
+        if not self.core_radius > 0:
+            raise WakeError("core_radius", f"must be > 0, got {self.core_radius}")
+        if not self.near_wake_core > 0:
+            raise WakeError("near_wake_core", f"must be > 0, got {self.near_wake_core}")
+        if not self.length_revs >= 1:
+            raise WakeError("length_revs", f"the wake must be at least 1 revolution long, got {self.length_revs}")
+        if not (self.step_deg > 0 and abs(360.0 / self.step_deg - round(360.0 / self.step_deg)) < 1e-9):
+            raise WakeError("step_deg", f"the azimuthal step must divide 360 deg, got {self.step_deg}")
+        nw = self.near_wake_deg / self.step_deg
+        if not (self.near_wake_deg >= self.step_deg and abs(nw - round(nw)) < 1e-9):
+            raise WakeError("near_wake_deg", f"must be a positive multiple of step_deg = {self.step_deg}, "
+                                             f"got {self.near_wake_deg}")
+        if not self.delta >= 0 or not self.nu_hat >= 0:
+            raise WakeError("delta", "delta and nu_hat must be >= 0")
+        if not 2 <= self.n_panels <= 100:
+            raise WakeError("n_panels", f"must be in 2..100, got {self.n_panels}")
+        if not 0 <= self.root_cutout < 0.9:
+            raise WakeError("root_cutout", f"must be in [0, 0.9), got {self.root_cutout}")
+        if not 0 < self.relaxation <= 1:
+            raise WakeError("relaxation", f"must be in (0, 1], got {self.relaxation}")
+        if not (self.tol_geometry > 0 and self.tol_inflow > 0):
+            raise WakeError("tol_geometry", "tolerances must be > 0")
+        if self.max_iter < 1:
+            raise WakeError("max_iter", f"must be >= 1, got {self.max_iter}")
+
+    @property
+    def n_psi(self) -> int:
+        return int(round(360.0 / self.step_deg))
+
+    @property
+    def n_age(self) -> int:
+        """Tip-vortex segments per blade (markers: n_age + 1)."""
+        return int(round(self.length_revs * self.n_psi))
+
+    @property
+    def n_near(self) -> int:
+        return int(round(self.near_wake_deg / self.step_deg))
+
+    def edges(self) -> np.ndarray:
+        """Panel edges: sine spacing, finer toward the tip (where Γ falls to zero)."""
+        s = np.linspace(0.0, 1.0, self.n_panels + 1)
+        return self.root_cutout + (1.0 - self.root_cutout) * np.sin(0.5 * np.pi * s)
+
+    def stations(self) -> np.ndarray:
+        """Panel mid-points: where Γ is given and λ is returned."""
+        e = self.edges()
+        return 0.5 * (e[1:] + e[:-1])
+
+
+@dataclass
+class WakeSolution:
+    """A relaxed wake: geometry, inflow at the lifting line, convergence record."""
+
+    settings: WakeSettings
+    psi: np.ndarray                 # (n_psi,) rotor azimuth = blade-0 azimuth, rad
+    stations: np.ndarray            # (n_panels,) x of the panel mid-points
+    inflow: np.ndarray              # (n_panels, n_psi) induced inflow λ_i (positive down) on blade 0
+    tip: np.ndarray                 # (n_psi, n_age + 1, 3) blade-0 tip-vortex markers
+    gamma_v: np.ndarray             # (n_psi,) tip-vortex strength by release azimuth
+    x_v: np.ndarray                 # (n_psi,) release radius
+    iterations: int
+    converged: bool
+    history: list = field(default_factory=list)   # (geometry change, inflow change) per iteration
+    C_T: float = 0.0
+    mean_inflow: float = 0.0        # disk mean induced inflow (area weighted over the stations)
+
+
+def _peak_and_centroid(gamma: np.ndarray, edges: np.ndarray):
+    """Peak Γ and centroid of the trailed circulation outboard of the peak, per azimuth (App. C.2)."""
+    n = gamma.shape[0]
+    kmax = np.argmax(gamma, axis=0)
+    gmax = gamma[kmax, np.arange(gamma.shape[1])]
+    # trailed strengths at the edges outboard of the peak panel: Γ_k − Γ_{k+1}, the tip edge Γ_n−1
+    g_ext = np.vstack([gamma, np.zeros((1, gamma.shape[1]))])
+    dG = g_ext[:-1] - g_ext[1:]                       # at edges 1..n (edge k+1 between panels k, k+1)
+    k = np.arange(n)[:, None]
+    w = np.where(k >= kmax[None, :], np.maximum(dG, 0.0), 0.0)
+    wsum = w.sum(axis=0)
+    xv = np.where(wsum > 0, (w * edges[1:, None]).sum(axis=0) / np.where(wsum > 0, wsum, 1.0), edges[-1])
+    return gmax, xv
+
+
+class FreeWake:
+    """The free wake of an N-bladed rotor at advance ratio ``mu`` and shaft tilt ``alpha_s``."""
+
+    def __init__(self, n_blades: int, settings: WakeSettings | None = None):
+        if n_blades < 1:
+            raise WakeError("n_blades", f"must be >= 1, got {n_blades}")
+        self.N = int(n_blades)
+        self.s = s = settings or WakeSettings()
+        if s.n_psi % self.N:
+            raise WakeError("step_deg", f"must divide 360/N = {360 / self.N:g} deg for N = {self.N} blades, "
+                                        f"got {s.step_deg}")
+        self.psi = 2 * np.pi * np.arange(s.n_psi) / s.n_psi
+        self.dpsi = 2 * np.pi / s.n_psi
+        self.edges, self.stations = s.edges(), s.stations()
+        self.age = self.dpsi * np.arange(s.n_age + 1)
+
+    # -- helpers -----------------------------------------------------------------------------
+    def thrust_coefficient(self, gamma: np.ndarray, mu: float) -> float:
+        """C_T = (N/π) ⟨∫ Γ U_T dx⟩_ψ (Kutta–Joukowski with U_T = x + μ sin ψ)."""
+        dx = np.diff(self.edges)[:, None]
+        UT = self.stations[:, None] + mu * np.sin(self.psi)[None, :]
+        return float(self.N / np.pi * np.mean(np.sum(gamma * UT * dx, axis=0)))
+
+    def mean_over_disk(self, lam: np.ndarray) -> float:
+        """Area-weighted mean over the annulus root cut-out … tip."""
+        dA = (self.edges[1:] ** 2 - self.edges[:-1] ** 2)[:, None]
+        return float(np.sum(lam * dA) / (dA.sum() * lam.shape[1]))
+
+    def _blade_point(self, x, psi):
+        x, psi = np.broadcast_arrays(np.asarray(x, float), np.asarray(psi, float))
+        return np.stack([x * np.cos(psi), x * np.sin(psi), np.zeros_like(x)], axis=-1)
+
+    def _near_wake(self, gamma, V0):
+        """Near-wake segments of blade 0 at every time ψ_i: (n_psi, S, 3) ends, (n_psi, S) Γ."""
+        s = self.s
+        nn, npan, npsi = s.n_near, s.n_panels, s.n_psi
+        j = np.arange(nn + 1)
+        zeta = self.dpsi * j
+        # points P[i, k, j] at edge k, age ζ_j: blade point at azimuth ψ_i − ζ_j, convected by V0 ζ_j
+        P = self._blade_point(self.edges[None, :, None], self.psi[:, None, None] - zeta[None, None, :])
+        P = P + zeta[None, None, :, None] * V0[None, None, None, :]
+        # ring (k, j) strength: Γ_k at release index i − j (rows j = 0 … nn−1)
+        rel = (np.arange(npsi)[:, None] - j[None, :nn]) % npsi          # (npsi, nn)
+        G = gamma[:, rel].transpose(1, 0, 2)                              # (npsi, npan, nn)
+        a, b, g = [], [], []
+        # spanwise filaments at age ζ_j (j = 0 … nn−1): Γ(k, j) − Γ(k, j−1) (the j = 0 row is bound);
+        # the last row's trailing edge is released into the far wake (not modelled as a filament)
+        Gprev = np.concatenate([np.zeros((npsi, npan, 1)), G[:, :, :-1]], axis=2)
+        a.append(P[:, :-1, :nn]); b.append(P[:, 1:, :nn]); g.append(G - Gprev)
+        # trailed filaments along each edge k from age ζ_j to ζ_j+1: Γ(k−1, j) − Γ(k, j)
+        Gpad = np.concatenate([np.zeros((npsi, 1, nn)), G, np.zeros((npsi, 1, nn))], axis=1)
+        a.append(P[:, :, :nn]); b.append(P[:, :, 1:]); g.append(Gpad[:, :-1] - Gpad[:, 1:])
+        a = np.concatenate([x.reshape(npsi, -1, 3) for x in a], axis=1)
+        b = np.concatenate([x.reshape(npsi, -1, 3) for x in b], axis=1)
+        g = np.concatenate([x.reshape(npsi, -1) for x in g], axis=1)
+        return a, b, g
+
+    def _all_blades(self, arr):
+        """Stack an (n_psi, …) per-time quantity of blade 0 for blades m = 0 … N−1 at each time."""
+        shift = self.s.n_psi // self.N
+        idx = (np.arange(self.s.n_psi)[:, None] + shift * np.arange(self.N)[None, :]) % self.s.n_psi
+        out = arr[idx]                                    # (n_psi, N, …)
+        return out.reshape((arr.shape[0], -1) + arr.shape[2:])
+
+    def _segments(self, tip, gamma_v, nw):
+        """Every vortex segment at each time: (n_psi, S, 3) a, b; (n_psi, S) Γ, r_c."""
+        s = self.s
+        npsi, na, nn = s.n_psi, s.n_age, s.n_near
+        # tip vortex of blade 0 at time i: markers j → j+1 of strength Γ_v(release i − j), active j ≥ nn
+        j = np.arange(na)
+        rel = (np.arange(npsi)[:, None] - j[None, :]) % npsi
+        gv = np.where(j[None, :] >= nn, gamma_v[rel], 0.0)
+        rc = np.broadcast_to(core_radius(self.dpsi * (j + 0.5), s.core_radius, s.delta, s.nu_hat), (npsi, na))
+        ta, tb = tip[:, :-1], tip[:, 1:]
+        na_, nb_, ng_ = nw
+        rc_nw = np.full(ng_.shape, s.near_wake_core)
+        a = np.concatenate([self._all_blades(ta), self._all_blades(na_)], axis=1)
+        b = np.concatenate([self._all_blades(tb), self._all_blades(nb_)], axis=1)
+        g = np.concatenate([self._all_blades(gv), self._all_blades(ng_)], axis=1)
+        r = np.concatenate([self._all_blades(rc), self._all_blades(rc_nw)], axis=1)
+        return a, b, g, r
+
+    def _velocities(self, tip, gamma_v, nw):
+        """Induced velocity at the tip markers (n_psi, n_age+1, 3) and at blade 0's stations
+        (n_psi, n_panels, 3)."""
+        a, b, g, r = self._segments(tip, gamma_v, nw)
+        lifting_line = self._blade_point(self.stations[None, :], self.psi[:, None])
+        nm = tip.shape[1]
+        v = segment_velocity(np.concatenate([tip, lifting_line], axis=1), a, b, g, r)
+        Vm, Vl = v[:, :nm], v[:, nm:]
+        return Vm, Vl
+
+    def _transport(self, V, start, V0):
+        """New markers from the trapezoidal rule along the characteristics ψ − ζ = const.
+
+        A marker released at ψ_c sits on the blade at x_v(ψ_c); up to the near-wake age ζ_nw it moves
+        with the rigid near wake (velocity ``V0``), then freely with the velocities ``V``."""
+        npsi, nm = V.shape[0], V.shape[1]
+        nn = self.s.n_near
+        j = np.arange(nm)
+        c = np.arange(npsi)[:, None]
+        W = V[(c + j[None, :]) % npsi, j[None, :]]                    # W[c, j]: release c, age j
+        inc = 0.5 * self.dpsi * (W[:, 1:] + W[:, :-1])
+        inc[:, :nn] = self.dpsi * V0                                   # ages 0 … ζ_nw: rigid
+        Rc = start[:, None, :] + np.concatenate([np.zeros((npsi, 1, 3)), np.cumsum(inc, axis=1)], axis=1)
+        i = np.arange(npsi)[:, None]
+        return Rc[(i - j[None, :]) % npsi, j[None, :]]
+
+    # -- the relaxation ----------------------------------------------------------------------
+    def relax(self, gamma, mu: float, alpha_s: float = 0.0, *, initial: WakeSolution | None = None,
+              raise_on_failure: bool = True) -> WakeSolution:
+        """Relax the wake for the bound circulation ``gamma`` (n_panels, n_psi) — Γ/(ΩR²) on blade 0's
+        panels at the azimuths ``self.psi`` — at advance ratio ``mu`` and forward shaft tilt ``alpha_s``.
+
+        Raises :class:`WakeNotConverged` (with the iteration record) when the tolerances are not met
+        within ``max_iter`` iterations (unless ``raise_on_failure`` is false)."""
+        s = self.s
+        gamma = np.asarray(gamma, float)
+        if gamma.shape != (s.n_panels, s.n_psi):
+            raise ValueError(f"gamma must have shape (n_panels, n_psi) = {(s.n_panels, s.n_psi)}, got {gamma.shape}")
+        mu_x, lam_inf = free_stream(mu, alpha_s)
+        Vinf = np.array([mu_x, 0.0, -lam_inf])
+        C_T = self.thrust_coefficient(gamma, mu)
+        lam_mom = momentum_inflow(max(C_T, 0.0), mu, alpha_s) - lam_inf   # induced part
+        V0 = Vinf + np.array([0.0, 0.0, -lam_mom])
+        gamma_v, x_v = _peak_and_centroid(gamma, self.edges)
+        start = self._blade_point(x_v, self.psi)
+        nw = self._near_wake(gamma, V0)
+        if initial is not None and initial.tip.shape == (s.n_psi, s.n_age + 1, 3):
+            tip = initial.tip.copy()
+            tip[:, 0] = start
+        else:  # rigid helix/cycloid at the momentum inflow
+            tip = self._transport(np.broadcast_to(V0, (s.n_psi, s.n_age + 1, 3)), start, V0)
+        lam_old = None
+        hist = []
+        converged = False
+        it = 0
+        for it in range(1, s.max_iter + 1):
+            Vm, Vl = self._velocities(tip, gamma_v, nw)
+            lam = -Vl[..., 2].T                                          # (n_panels, n_psi)
+            new = self._transport(Vm + Vinf, start, V0)
+            dgeo = float(np.sqrt(np.mean(np.sum((new - tip) ** 2, axis=-1))))
+            scale = max(abs(self.mean_over_disk(lam)), 1e-8)
+            dlam = float(np.max(np.abs(lam - lam_old)) / scale) if lam_old is not None else np.inf
+            hist.append((dgeo, dlam))
+            tip = tip + s.relaxation * (new - tip)
+            lam_old = lam
+            if dgeo < s.tol_geometry and dlam < s.tol_inflow:
+                converged = True
+                break
+        Vm, Vl = self._velocities(tip, gamma_v, nw)
+        lam = -Vl[..., 2].T
+        sol = WakeSolution(settings=s, psi=self.psi, stations=self.stations, inflow=lam, tip=tip,
+                           gamma_v=gamma_v, x_v=x_v, iterations=it, converged=converged, history=hist,
+                           C_T=C_T, mean_inflow=self.mean_over_disk(lam))
+        if not converged and raise_on_failure:
+            raise WakeNotConverged(sol)
+        return sol
+
+
+class WakeNotConverged(RuntimeError):
+    """The relaxation did not meet its tolerances; ``solution`` holds the last iterate."""
+
+    def __init__(self, sol: WakeSolution):
+        g, l = sol.history[-1] if sol.history else (float("nan"), float("nan"))
+        super().__init__(f"free wake not converged after {sol.iterations} iterations "
+                         f"(geometry change {g:.2e} /R, inflow change {l:.2e})")
+        self.solution = sol

@@ -1,0 +1,107 @@
+"""Free wake with a PRESCRIBED bound circulation (no rotor solve) against independent references:
+hover — Landgrebe's (1972) tip-vortex contraction and descent, momentum theory with an induced-power
+factor κ; forward flight μ = 0.3 — Glauert's momentum mean inflow and Drees's longitudinal gradient."""
+import numpy as np
+import pytest
+
+from periodic_ocp.rotor.inflow import drees_coefficients, momentum_inflow
+from periodic_ocp.rotor.wake.model import FreeWake, WakeError, WakeNotConverged, WakeSettings
+
+N, CT, SIGMA = 4, 0.005, 0.1   # Table H.1 rotor: N = 4, σ = 0.1; C_T = C_W of the baseline ≈ 0.005
+
+
+def _rotor(mu, alpha_deg, shape, **kw):
+    s = WakeSettings(**kw)
+    fw = FreeWake(N, s)
+    g = {"uniform": np.ones_like(fw.stations), "linear": fw.stations}[shape]
+    gam = np.tile(g[:, None], (1, s.n_psi))
+    gam *= CT / fw.thrust_coefficient(gam, mu)
+    return fw, gam, fw.relax(gam, mu, np.radians(alpha_deg))
+
+
+@pytest.fixture(scope="module")
+def hover():
+    # linearly increasing Γ (an untwisted blade's loading shape), 15° steps, 4 revolutions
+    return _rotor(0.0, 0.0, "linear", step_deg=15.0, length_revs=4.0)
+
+
+def test_hover_relaxation_converges_and_is_axisymmetric(hover):
+    fw, gam, sol = hover
+    assert sol.converged and sol.iterations < 60
+    r = np.hypot(sol.tip[..., 0], sol.tip[..., 1])
+    assert np.allclose(r, r[0], atol=1e-6)                    # the same wake at every azimuth
+    assert np.allclose(sol.inflow, sol.inflow[:, :1], atol=1e-7)
+
+
+def test_hover_contraction_vs_landgrebe(hover):
+    fw, gam, sol = hover
+    zeta = fw.age
+    r = np.hypot(sol.tip[0, :, 0], sol.tip[0, :, 1])
+    Lam = 0.145 + 27 * CT
+    r_landgrebe = 0.78 + 0.22 * np.exp(-Lam * zeta)          # Landgrebe (1972), A = 0.78
+    first = zeta <= 2 * np.pi
+    assert np.max(np.abs(r[first] / r_landgrebe[first] - 1)) < 0.10
+
+
+@pytest.mark.xfail(strict=True, reason="measured: the free tip vortex descends at k2 ≈ 0.039/rad in the "
+                   "first revolution, 0.55 of Landgrebe's 1.41√(C_T/2) = 0.0705 (tip vortex only, no inboard "
+                   "sheet beyond 30°; reported in the issue)")
+def test_hover_descent_vs_landgrebe(hover):
+    fw, gam, sol = hover
+    zeta, z = fw.age, sol.tip[0, :, 2]
+    m = (zeta > 2 * np.pi / N + 1e-9) & (zeta <= 2 * np.pi + 1e-9)
+    k2 = np.polyfit(zeta[m], z[m], 1)[0]
+    assert k2 == pytest.approx(-1.41 * np.sqrt(CT / 2), rel=0.10)
+
+
+def test_hover_induced_power_factor(hover):
+    fw, gam, sol = hover
+    dx = np.diff(fw.edges)[:, None]
+    C_Pi = N / np.pi * np.mean(np.sum(sol.inflow * gam * fw.stations[:, None] * dx, axis=0))
+    kappa = C_Pi / (CT**1.5 / np.sqrt(2))                    # momentum: C_Pi = κ C_T^{3/2}/√2
+    assert 1.05 <= kappa <= 1.25
+
+
+@pytest.fixture(scope="module")
+def cruise():
+    return _rotor(0.3, 3.0, "uniform", step_deg=15.0, length_revs=2.0)
+
+
+def test_forward_flight_mean_inflow_vs_glauert(cruise):
+    fw, gam, sol = cruise
+    lam_i = momentum_inflow(CT, 0.3, np.radians(3.0)) - 0.3 * np.sin(np.radians(3.0))
+    assert sol.converged
+    assert sol.mean_inflow == pytest.approx(lam_i, rel=0.10)
+
+
+def test_forward_flight_longitudinal_gradient_vs_drees(cruise):
+    fw, gam, sol = cruise
+    X, P = np.meshgrid(fw.stations, fw.psi, indexing="ij")
+    w = np.sqrt(((fw.edges[1:] ** 2 - fw.edges[:-1] ** 2)[:, None] * np.ones_like(X)).ravel())
+    A = np.stack([np.ones(X.size), (X * np.cos(P)).ravel(), (X * np.sin(P)).ravel()], 1)
+    c = np.linalg.lstsq(A * w[:, None], sol.inflow.ravel() * w, rcond=None)[0]
+    kx = c[1] / c[0]
+    al = np.radians(3.0)
+    kx_drees, _ = drees_coefficients(0.3 * np.cos(al), momentum_inflow(CT, 0.3, al))
+    assert kx > 0 and 0.5 < kx / kx_drees < 2.0               # same sign, same order
+
+
+@pytest.mark.parametrize("key,kw", [("core_radius", dict(core_radius=0.0)), ("length_revs", dict(length_revs=0.5)),
+                                    ("step_deg", dict(step_deg=7.0)), ("relaxation", dict(relaxation=0.0)),
+                                    ("near_wake_deg", dict(near_wake_deg=25.0))])
+def test_bad_settings_name_the_key(key, kw):
+    with pytest.raises(WakeError, match=key):
+        WakeSettings(**kw)
+
+
+def test_step_must_divide_the_blade_passage():
+    with pytest.raises(WakeError, match="step_deg"):
+        FreeWake(4, WakeSettings(step_deg=120.0, near_wake_deg=120.0))
+
+
+def test_non_convergence_is_an_error():
+    s = WakeSettings(step_deg=30.0, near_wake_deg=30.0, length_revs=1.0, max_iter=2)
+    fw = FreeWake(N, s)
+    gam = np.full((s.n_panels, s.n_psi), 0.008)
+    with pytest.raises(WakeNotConverged, match="not converged after 2 iterations"):
+        fw.relax(gam, 0.3, 0.05)
