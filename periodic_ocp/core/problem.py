@@ -179,6 +179,14 @@ class PeriodicOCP:
         self._data[name] = (int(size), as_column(default, int(size), name))
         self._built = None
 
+    def set_data(self, name: str, value) -> None:
+        """Change the value a datum takes when ``solve`` is not given it — the NLP is not rebuilt
+        (e.g. an inflow field updated between solves)."""
+        if name not in self._data:
+            raise KeyError(f"unknown problem data {name!r}")
+        n = self._data[name][0]
+        self._data[name] = (n, as_column(value, n, name))
+
     def set_objective(self, fn: Callable[[Symbols], ca.MX]) -> None:
         """``fn(sym) -> scalar``; default is 0 (a pure periodic response / feasibility problem)."""
         self._objective = fn

@@ -130,7 +130,8 @@ class BladeModel:
         Returns
         -------
         dict with ``residual`` (nm), ``F`` (3: radial, lead, up) and ``M`` (3: about e_x, e_y, e_z)
-        at the hub centre, and ``tip`` (w, v, φ at x = 1).
+        at the hub centre, ``tip`` (w, v, φ at x = 1) and, at the stations, the out-of-plane section
+        force ``lift`` and the velocities ``UT``, ``UP`` (for the bound circulation of a wake model).
         """
         b, a = self.basis, self.aero
         s = self.state(p, pd, pdd)
@@ -206,4 +207,4 @@ class BladeModel:
         M = ca.vertcat(ca.dot(w, s.v * fz - s.w * fy + qx), ca.dot(w, s.w * fx - r * fz),
                        ca.dot(w, r * fy - s.v * fx))
         tip = ca.mtimes(ca.DM(b.tip[[0, 3, 6], :]), p)
-        return dict(residual=res, F=F, M=M, tip=tip)
+        return dict(residual=res, F=F, M=M, tip=tip, lift=fz_s, UT=UT, UP=UP)  # lift, UT, UP: sections

@@ -171,13 +171,50 @@ class CoupledRotor:
             th = s.p["trim"]
             return trim_residuals(steady[:3], steady[3:], th[3], th[4], th[5], mu, rotor)
 
+        field = getattr(self.inflow, "data_size", 0)  # an inflow given as NLP data (a wake's field)
+        if field:
+            ocp.add_data("inflow_field", field, self.inflow.data)
+
         def inflow_eq(s):
             C_T = N * s.coef["hub"][2, 0] * rotor.ct_per_force
-            return ca.vertcat(*self.inflow.residuals(s.p["inflow"], C_T, mu, s.p["trim"][3]))
+            kw = {"data": s.q["inflow_field"]} if field else {}
+            return ca.vertcat(*self.inflow.residuals(s.p["inflow"], C_T, mu, s.p["trim"][3], **kw))
 
         ocp.add_constraint("trim", trim_eq, 0.0, 0.0)
         ocp.add_constraint("inflow", inflow_eq, 0.0, 0.0)
         self.ocp = ocp
+
+    def set_inflow_field(self, z) -> None:
+        """Give an :class:`.inflow.InflowField` model its new field (NLP data: no rebuild)."""
+        if not getattr(self.inflow, "data_size", 0):
+            raise ValueError(f"the {self.inflow.name!r} inflow has no field to set")
+        self.inflow.data = np.asarray(z, float).ravel().copy()
+        self.ocp.set_data("inflow_field", self.inflow.data)
+
+    def section_circulation(self, sol: Solution, psi) -> np.ndarray:
+        """Bound circulation Γ/(ΩR²) = L/(ρU) (Kutta–Joukowski) at the aerodynamic stations
+        ``self.basis.x`` and blade azimuths ``psi``, shape (n_stations, len(psi)); zero off the
+        aerodynamic span.  With L = m0Ω²R f_z, ρcR/m0 = γ/(3a): Γ = f_z · c/(2k U), k = γ/(6a)."""
+        if not hasattr(self, "_circulation"):
+            nm, nu = self.basis.n_modes, len(self.controls)
+            t = ca.SX.sym("psi")
+            x, xd, u = ca.SX.sym("x", 2 * nm), ca.SX.sym("xd", 2 * nm), ca.SX.sym("u", nu)
+            p = ca.SX.sym("p", 6 + self.inflow.n_states)
+            z, alpha_s = p[6:], p[3]
+            mu_x, _ = free_stream(self.mu, alpha_s)
+            out = self.model.evaluate(t, x[:nm], x[nm:], xd[nm:], u, (p[0], p[1], p[2]), mu_x, 0.0,
+                                      lambda xs, ps: self.inflow.local_inflow(z, xs, ps, self.mu, alpha_s))
+            U = ca.sqrt(out["UT"] ** 2 + out["UP"] ** 2 + 1e-8)
+            gam = ca.DM(self.basis.aero.astype(float)) * out["lift"] * self.aero.chord / (2 * self.aero.k * U)
+            self._circulation = ca.Function("circulation", [t, x, xd, u, p], [gam])
+        psi = np.atleast_1d(np.asarray(psi, float))
+        t = psi - self.psi_offset
+        X, XD, U = sol.x(t), sol.xdot(t), sol.u(t)
+        P = sol.p
+        out = np.empty((self.basis.x.size, psi.size))
+        for i in range(psi.size):
+            out[:, i] = np.asarray(self._circulation(t[i], X[:, i], XD[:, i], U[:, i] if U.size else [], P)).ravel()
+        return out
 
     # -- initial guess ---------------------------------------------------------------------------
     def initial_trim(self) -> tuple[np.ndarray, np.ndarray, dict]:

@@ -44,10 +44,10 @@ from abc import ABC, abstractmethod
 import numpy as np
 import scipy.optimize
 
-from ._backend import backend, component
+from ._backend import backend, component, is_casadi
 
 __all__ = ["free_stream", "momentum_inflow", "drees_coefficients", "wake_skew_angle",
-           "InflowModel", "UniformInflow", "DreesInflow", "inflow_model"]
+           "InflowModel", "UniformInflow", "DreesInflow", "InflowField", "inflow_model"]
 
 
 def free_stream(mu, alpha_s):
@@ -249,6 +249,111 @@ class DreesInflow(UniformInflow):
         k_x, k_y = self.gradients(z, mu, alpha_s)
         bk = backend(lam_i, x, psi, mu, alpha_s)
         return lam_inf + lam_i * (1.0 + k_x * x * bk.cos(psi) + k_y * x * bk.sin(psi))
+
+
+class InflowField(InflowModel):
+    """A given induced-inflow field λ_i(x, ψ) (e.g. a free wake's, seed App. C.2) plus the free stream:
+
+        λ(x, ψ) = μ sin α_s + Σ_k w_k(x) [a_k0 + Σ_{n=1}^{H} (a_kn cos nψ + b_kn sin nψ)],
+
+    with w_k(x) linear interpolation between the radial ``stations`` (constant beyond the ends).
+    The unknowns z are the coefficients (station-major, ``[a0, a1, b1, …]`` per station) and their
+    equations z − d = 0 hold them at the NLP *data* d (``data_size``): a new field is a new datum,
+    not a new NLP (:meth:`CoupledRotor.set_inflow_field`).  λ_∞ follows the trimmed shaft tilt.
+    ``H`` (``n_harmonics``): assumption 12 — the blade 3–5/rev loads that make the 4/rev hub loads
+    need the inflow to at least 5/rev; 12 keeps the first blade-vortex harmonics too.
+    """
+
+    name = "free_wake"
+
+    def __init__(self, stations, n_harmonics: int = 12, settings=None):
+        st = np.asarray(stations, float)
+        if st.ndim != 1 or st.size < 2 or np.any(np.diff(st) <= 0):
+            raise ValueError("InflowField: stations must be an increasing vector of at least 2 radii")
+        if not n_harmonics >= 0:
+            raise ValueError(f"InflowField: n_harmonics must be >= 0, got {n_harmonics}")
+        self.stations, self.H = st, int(n_harmonics)
+        self.settings = settings            # the free-wake settings this field comes from (reports)
+        self.data = np.zeros(self.n_states)  # the current field (kept in step with the NLP datum)
+
+    @property
+    def n_coef(self) -> int:
+        return 2 * self.H + 1
+
+    @property
+    def n_states(self) -> int:
+        return self.stations.size * self.n_coef
+
+    @property
+    def data_size(self) -> int:
+        return self.n_states
+
+    @property
+    def state_names(self) -> tuple:
+        lab = ["c0"] + [f"{t}{n}" for n in range(1, self.H + 1) for t in ("c", "s")]
+        return tuple(f"lambda_x{x:.3f}_{l}" for x in self.stations for l in lab)
+
+    def coefficients(self, lam_i, axis: int = -1) -> np.ndarray:
+        """Field vector z from uniform ψ-samples of λ_i at the stations, shape (n_stations, n_psi)."""
+        from ..core.fourier import harmonics_from_samples
+
+        return harmonics_from_samples(np.asarray(lam_i, float), range(self.H + 1), axis=axis).ravel()
+
+    def drees_field(self, C_T: float, mu: float, alpha_s: float = 0.0, n_psi: int = 72) -> np.ndarray:
+        """The Drees induced field (:class:`DreesInflow`) at momentum inflow as a field vector z —
+        the start of a wake iteration."""
+        d = DreesInflow()
+        z = d.initial_guess(C_T, mu, alpha_s)
+        psi = 2 * np.pi * np.arange(max(n_psi, 2 * self.H + 2)) / max(n_psi, 2 * self.H + 2)
+        lam = d.local_inflow(z, self.stations[:, None], psi[None, :], mu, alpha_s) - mu * math.sin(alpha_s)
+        return self.coefficients(lam)
+
+    def initial_guess(self, C_T, mu, alpha_s=0.0):
+        return self.data.copy()
+
+    def residuals(self, z, C_T, mu, alpha_s, data=None):
+        if data is None:
+            raise ValueError("InflowField.residuals needs the field datum (data=...)")
+        return [z[i] - data[i] for i in range(self.n_states)]
+
+    def _weights(self, x) -> np.ndarray:
+        x = np.asarray(x, float).ravel()
+        eye = np.eye(self.stations.size)
+        return np.stack([np.interp(x, self.stations, eye[k]) for k in range(self.stations.size)], axis=1)
+
+    def local_inflow(self, z, x, psi, mu, alpha_s):
+        """λ at numeric radii ``x``: with CasADi ``z``/``psi`` a column over ``x`` (the aerodynamic
+        stations of :class:`.blade_dynamics.BladeModel`); with NumPy, ``x`` and ``psi`` broadcast."""
+        _, lam_inf = free_stream(mu, alpha_s)
+        try:
+            xs = np.asarray(x.full() if hasattr(x, "full") else x, float)
+        except Exception:  # a symbolic radius
+            raise ValueError("InflowField.local_inflow needs numeric radii (the aerodynamic stations)") from None
+        if is_casadi(z, psi, mu, alpha_s):
+            import casadi as ca
+
+            bk = backend(z, psi)
+            basis = ca.vertcat(1.0, *[f(n * psi) for n in range(1, self.H + 1) for f in (bk.cos, bk.sin)])
+            C = ca.reshape(z, self.n_coef, self.stations.size).T  # (n_stations, n_coef), station-major
+            return lam_inf + ca.mtimes(ca.DM(self._weights(xs)), ca.mtimes(C, basis))
+        xb, pb = np.broadcast_arrays(xs, np.asarray(psi, float))
+        p = pb.ravel()
+        B = np.stack([np.ones_like(p)] + [f(n * p) for n in range(1, self.H + 1) for f in (np.cos, np.sin)])
+        C = np.asarray(z, float).reshape(self.stations.size, self.n_coef)
+        lam_i = np.einsum("ps,sc,cp->p", self._weights(xb), C, B).reshape(xb.shape)
+        return lam_inf + lam_i
+
+    def mean_inflow(self, z, mu, alpha_s):
+        """λ_∞ + the annulus-area mean of the 0/rev field between the first and last stations."""
+        x = self.stations
+        w = np.zeros(x.size)
+        dA = np.diff(x**2) / 2                                    # trapezoid of ∫ λ 2x dx
+        w[:-1] += dA
+        w[1:] += dA
+        w /= w.sum()
+        bk = backend(z, mu, alpha_s)
+        m = sum(w[k] * component(z, k * self.n_coef) for k in range(x.size))
+        return free_stream(mu, alpha_s)[1] + m + 0.0 * bk.sin(alpha_s)
 
 
 _MODELS = {"uniform": UniformInflow, "drees": DreesInflow}

@@ -1,0 +1,144 @@
+"""Free wake ↔ periodic trimmed response: the outer iteration (seed App. C.2 with §2.1.3).
+
+IPOPT solves the trim/response (or an OCP) with the wake *frozen*: its induced inflow enters the NLP
+as data of an :class:`..inflow.InflowField` (Fourier coefficients in ψ at the wake's lifting-line
+stations), so a wake update changes a datum, not the NLP.  Between solves:
+
+1. bound circulation Γ(x, ψ) = L/(ρU) from the solution's sectional lift (Kutta–Joukowski,
+   :meth:`..coupled.CoupledRotor.section_circulation`), interpolated onto the wake panels;
+2. wake relaxation for that Γ at the solution's shaft tilt (:meth:`.model.FreeWake.relax`, warm
+   started from the previous wake);
+3. new field z ← z + ω (z_wake − z), solve again from the previous solution;
+
+until the inflow field and the 4/rev hub forces and moments each change by less than ``tol``
+(0.5 %, relative to the field's mean |λ_i| and to the 4/rev force / moment vector norms).
+The first solve uses the Drees field at the rigid-trim thrust.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..inflow import InflowField
+from .model import FreeWake, WakeSettings, WakeSolution
+
+__all__ = ["free_wake_inflow", "couple_free_wake", "FreeWakeCoupling", "CouplingNotConverged"]
+
+
+def free_wake_inflow(settings: WakeSettings | None = None, n_harmonics: int = 12) -> InflowField:
+    """The inflow model of a free wake: a field at the wake's panel mid-points (settings attached)."""
+    settings = settings or WakeSettings()
+    return InflowField(settings.stations(), n_harmonics, settings)
+
+
+@dataclass
+class FreeWakeCoupling:
+    """A converged wake ↔ response iteration."""
+
+    result: object                  # RotorResult of the last solve
+    wake: WakeSolution
+    outer_iterations: int
+    converged: bool
+    history: list = field(default_factory=list)   # per outer iteration: changes, wake iterations, time
+    wall_time_s: float = 0.0
+
+    def summary(self) -> dict:
+        return dict(outer_iterations=self.outer_iterations, converged=self.converged,
+                    wake_iterations=[h["wake_iterations"] for h in self.history],
+                    inflow_change=[h["inflow_change"] for h in self.history],
+                    hub_4p_change=[h["hub_4p_change"] for h in self.history],
+                    mean_induced_inflow=self.wake.mean_inflow, wall_time_s=self.wall_time_s)
+
+
+class CouplingNotConverged(RuntimeError):
+    def __init__(self, coupling: FreeWakeCoupling):
+        h = coupling.history[-1]
+        super().__init__(f"free wake / response iteration not converged after {coupling.outer_iterations} "
+                         f"outer iterations (inflow change {h['inflow_change']:.2e}, "
+                         f"4/rev hub-load change {h['hub_4p_change']:.2e})")
+        self.coupling = coupling
+
+
+def _hub_change(new, old) -> float:
+    """Largest relative change of the 4/rev hub force and moment vectors (cos, sin of 3 components)."""
+    out = 0.0
+    for sl in (slice(0, 3), slice(3, 6)):
+        a, b = np.asarray(new.hub_np)[sl], np.asarray(old.hub_np)[sl]
+        out = max(out, float(np.linalg.norm(a - b) / max(np.linalg.norm(a), 1e-300)))
+    return out
+
+
+def _panel_circulation(cr, sol, fw: FreeWake) -> np.ndarray:
+    gam = cr.section_circulation(sol, fw.psi)                    # (n_gauss_stations, n_psi)
+    on = np.asarray(cr.basis.aero) > 0
+    xa = np.asarray(cr.basis.x)[on]
+    return np.stack([np.interp(fw.stations, xa, gam[on, i]) for i in range(fw.psi.size)], axis=1)
+
+
+def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, tol: float = 5e-3,
+                     max_outer: int = 15, relaxation: float = 1.0, log: Callable | None = None,
+                     raise_on_failure: bool = True) -> FreeWakeCoupling:
+    """Iterate the free wake and the periodic solution of ``cr`` (a CoupledRotor whose inflow is a
+    :func:`free_wake_inflow`) to convergence.
+
+    Parameters
+    ----------
+    solve : ``solve(initial_solution_or_None) -> RotorResult`` — the frozen-wake solve; default the
+        trimmed uncontrolled rotor ``cr.solve_trim`` (limited-memory Hessian).  An OCP passes its optimisation here.
+    initial : RotorResult to start from (its field must already be set); default a first solve
+        with the Drees field.
+    tol : relative change of the inflow field and of the 4/rev hub loads that ends the iteration.
+    relaxation : under-relaxation ω of the field update.
+    """
+    inflow = cr.inflow
+    if not isinstance(inflow, InflowField) or inflow.settings is None:
+        raise ValueError("couple_free_wake needs a CoupledRotor built with inflow = free_wake_inflow(...)")
+    if not 0 < relaxation <= 1:
+        raise ValueError(f"relaxation must be in (0, 1], got {relaxation}")
+    t0 = time.perf_counter()
+    say = log or (lambda *_: None)
+    # default: the trimmed rotor, a square feasibility problem — quasi-Newton Hessian as in the
+    # response solves (the field's coefficients make an exact Hessian costly)
+    solve = solve or (lambda init: cr.solve_trim(initial=init, options=cr.response_options))
+    fw = FreeWake(cr.N, inflow.settings)
+    grid_x, grid_psi = fw.stations[:, None], fw.psi[None, :]
+
+    def field_samples(z):
+        return inflow.local_inflow(z, grid_x, grid_psi, cr.mu, 0.0)   # induced part (α_s = 0: λ_∞ = 0)
+
+    if initial is None:
+        trim, _, rigid = cr.initial_trim()
+        cr.set_inflow_field(inflow.drees_field(rigid["C_T"], cr.mu, trim[3]))
+        res = solve(None)
+    else:
+        res = initial
+    wake, hist = None, []
+    converged = False
+    for k in range(1, max_outer + 1):
+        t1 = time.perf_counter()
+        gam = _panel_circulation(cr, res.solution, fw)
+        wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake)
+        old = field_samples(inflow.data)
+        z_new = inflow.coefficients(wake.inflow)
+        scale = max(float(np.mean(np.abs(wake.inflow))), 1e-8)
+        dlam = float(np.max(np.abs(field_samples(z_new) - old)) / scale)
+        cr.set_inflow_field(inflow.data + relaxation * (z_new - inflow.data))
+        new = solve(res.solution)
+        dhub = _hub_change(new, res)
+        res = new
+        hist.append(dict(iteration=k, inflow_change=dlam, hub_4p_change=dhub, wake_iterations=wake.iterations,
+                         C_T_wake=wake.C_T, mean_induced_inflow=wake.mean_inflow,
+                         wall_time_s=time.perf_counter() - t1))
+        say(f"  free wake {k}: wake {wake.iterations} it, inflow change {dlam:.2e}, "
+            f"4/rev hub-load change {dhub:.2e} ({time.perf_counter() - t1:.1f} s)")
+        if dlam < tol and dhub < tol:
+            converged = True
+            break
+    out = FreeWakeCoupling(result=res, wake=wake, outer_iterations=len(hist), converged=converged, history=hist,
+                           wall_time_s=time.perf_counter() - t0)
+    if not converged and raise_on_failure:
+        raise CouplingNotConverged(out)
+    return out
