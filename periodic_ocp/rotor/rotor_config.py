@@ -55,9 +55,23 @@ def read_model(t: Table) -> dict:
     except ValueError as exc:
         raise t.error("mode_set", str(exc)) from None
     out = dict(mode_set=mode_set, nonlinear=t.bool("nonlinear", True), n_gauss=t.int("n_gauss", 4, ge=2, le=10),
-               inflow=inflow_model(t.str("inflow", "drees", choices=("drees", "uniform"))))
+               inflow=t.str("inflow", "drees", choices=("drees", "uniform", "free_wake")))
+    if out["inflow"] != "free_wake":  # the free wake needs the rotor: read_inflow builds it
+        out["inflow"] = inflow_model(out["inflow"])
     t.done()
     return out
+
+
+def read_inflow(problem: Table, model: dict, rotor: RotorData, aero: SectionAero) -> None:
+    """``[model] inflow = "free_wake"``: its model from ``[inflow.free_wake]`` (:mod:`.wake.config`)."""
+    if model["inflow"] == "free_wake":
+        from .wake.config import read_free_wake
+
+        inflow = problem.table("inflow", {})
+        model["inflow"] = read_free_wake(inflow.table("free_wake", {}), rotor, aero.root_cutout)
+        inflow.done()
+    elif "inflow" in problem:
+        raise problem.error("inflow", "the [inflow.free_wake] table needs [model] inflow = \"free_wake\"")
 
 
 def read_grid(t: Table, n_elements: int = 36) -> CollocationGrid:

@@ -32,7 +32,7 @@ from ..core.fourier import harmonic_amplitudes
 from ..rotor.blade_config import read_blade_and_devices
 from ..rotor.coupled import ROOT_LOADS, CoupledRotor, RotorResult
 from ..rotor.hub_loads import HUB_COMPONENTS
-from ..rotor.rotor_config import read_aero, read_grid, read_model, read_solver
+from ..rotor.rotor_config import read_aero, read_grid, read_inflow, read_model, read_solver
 from ..rotor.rotor_data import read_rotor_data
 from ..rotor.vehicle import energy_method_torque
 
@@ -66,10 +66,12 @@ def read_rotor_model(problem: Table) -> dict:
     """The tables every rotor study shares: blade and devices, rotor data, aero, model, grid, solver."""
     blade, devices = read_blade_and_devices(problem)
     rotor = read_rotor_data(problem)
-    return dict(blade=blade, devices=devices, rotor=rotor,
-                aero=read_aero(problem.table("aero", {}), rotor, blade.props.hub_offset),
-                model=read_model(problem.table("model", {})), grid=read_grid(problem.table("grid", {})),
-                solver=read_solver(problem.table("solver", {})))
+    out = dict(blade=blade, devices=devices, rotor=rotor,
+               aero=read_aero(problem.table("aero", {}), rotor, blade.props.hub_offset),
+               model=read_model(problem.table("model", {})), grid=read_grid(problem.table("grid", {})),
+               solver=read_solver(problem.table("solver", {})))
+    read_inflow(problem, out["model"], rotor, out["aero"])
+    return out
 
 
 def read_problem(problem: Table) -> dict:
@@ -167,8 +169,17 @@ def run(problem: Table, out: Path, log) -> dict:
     for i, (name, c) in enumerate(cfg["cases"].items(), 1):
         t0 = time.perf_counter()
         cr = build_rotor(cfg, c["mu"])
-        res = cr.solve_trim()
+        wake = None
+        if cr.inflow.name == "free_wake":  # frozen-wake solves and wake updates to convergence
+            from ..rotor.wake.coupling import couple_free_wake
+
+            wake = couple_free_wake(cr, log=log, **cr.inflow.coupling)
+            res = wake.result
+        else:
+            res = cr.solve_trim()
         rec = case_record(cfg, cr, res, c["mu"])
+        if wake is not None:
+            rec["free_wake"] = wake.summary()
         rec["reference"] = compare(rec, c["reference"])
         rec["wall_time_s"] = time.perf_counter() - t0
         cases[name] = rec

@@ -8,7 +8,9 @@ stations), so a wake update changes a datum, not the NLP.  Between solves:
    :meth:`..coupled.CoupledRotor.section_circulation`), interpolated onto the wake panels;
 2. wake relaxation for that Γ at the solution's shaft tilt (:meth:`.model.FreeWake.relax`, warm
    started from the previous wake);
-3. new field z ← z + ω (z_wake − z), solve again from the previous solution;
+3. new field z ← z + ω_k (z_wake − z) with Aitken's dynamic relaxation factor (Irons & Tuck 1969;
+   Küttler & Wall 2008: ω_k = −ω_k−1 r_k−1·(r_k − r_k−1)/|r_k − r_k−1|², r = z_wake − z, clipped to
+   [0.2, 1.8]), solve again from the previous solution;
 
 until the inflow field and the 4/rev hub forces and moments each change by less than ``tol``
 (0.5 %, relative to the field's mean |λ_i| and to the 4/rev force / moment vector norms).
@@ -22,6 +24,7 @@ from typing import Callable
 
 import numpy as np
 
+from ...core.solver import SolveError, SolverStats
 from ..inflow import InflowField
 from .model import FreeWake, WakeSettings, WakeSolution
 
@@ -53,13 +56,19 @@ class FreeWakeCoupling:
                     mean_induced_inflow=self.wake.mean_inflow, wall_time_s=self.wall_time_s)
 
 
-class CouplingNotConverged(RuntimeError):
+class CouplingNotConverged(SolveError):
+    """The outer iteration did not converge (a solver failure: CLI exit 3)."""
+
     def __init__(self, coupling: FreeWakeCoupling):
         h = coupling.history[-1]
-        super().__init__(f"free wake / response iteration not converged after {coupling.outer_iterations} "
-                         f"outer iterations (inflow change {h['inflow_change']:.2e}, "
-                         f"4/rev hub-load change {h['hub_4p_change']:.2e})")
-        self.coupling = coupling
+        self.stats = SolverStats(status="Free_Wake_Coupling_Not_Converged", success=False,
+                                 iterations=coupling.outer_iterations, objective=float("nan"),
+                                 primal_infeasibility=h["inflow_change"], dual_infeasibility=h["hub_4p_change"],
+                                 wall_time_s=coupling.wall_time_s, linear_solver="free wake")
+        self.x, self.attempts, self.coupling = None, [self.stats], coupling
+        RuntimeError.__init__(self, f"free wake / response iteration not converged after "
+                                    f"{coupling.outer_iterations} outer iterations (inflow change "
+                                    f"{h['inflow_change']:.2e}, 4/rev hub-load change {h['hub_4p_change']:.2e})")
 
 
 def _hub_change(new, old) -> float:
@@ -79,8 +88,8 @@ def _panel_circulation(cr, sol, fw: FreeWake) -> np.ndarray:
 
 
 def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, tol: float = 5e-3,
-                     max_outer: int = 15, relaxation: float = 1.0, log: Callable | None = None,
-                     raise_on_failure: bool = True) -> FreeWakeCoupling:
+                     max_outer: int = 15, relaxation: float = 1.0, wake_steps: int = 25,
+                     log: Callable | None = None, raise_on_failure: bool = True) -> FreeWakeCoupling:
     """Iterate the free wake and the periodic solution of ``cr`` (a CoupledRotor whose inflow is a
     :func:`free_wake_inflow`) to convergence.
 
@@ -91,7 +100,9 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, tol: fl
     initial : RotorResult to start from (its field must already be set); default a first solve
         with the Drees field.
     tol : relative change of the inflow field and of the 4/rev hub loads that ends the iteration.
-    relaxation : under-relaxation ω of the field update.
+    relaxation : first relaxation factor ω_0 of the field update (then Aitken's).
+    wake_steps : wake relaxation iterations per outer iteration after the first (warm started; the
+        wake need not converge in between, but must in the last outer iteration).
     """
     inflow = cr.inflow
     if not isinstance(inflow, InflowField) or inflow.settings is None:
@@ -117,24 +128,32 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, tol: fl
         res = initial
     wake, hist = None, []
     converged = False
+    omega, r_prev = relaxation, None
     for k in range(1, max_outer + 1):
         t1 = time.perf_counter()
         gam = _panel_circulation(cr, res.solution, fw)
-        wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake)
+        wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=wake is None,
+                        max_iter=None if wake is None else wake_steps)
         old = field_samples(inflow.data)
         z_new = inflow.coefficients(wake.inflow)
         scale = max(float(np.mean(np.abs(wake.inflow))), 1e-8)
         dlam = float(np.max(np.abs(field_samples(z_new) - old)) / scale)
-        cr.set_inflow_field(inflow.data + relaxation * (z_new - inflow.data))
+        r = z_new - inflow.data
+        if r_prev is not None:
+            dr = r - r_prev
+            omega = float(np.clip(-omega * np.dot(r_prev, dr) / max(np.dot(dr, dr), 1e-300), 0.2, 1.8))
+        r_prev = r
+        cr.set_inflow_field(inflow.data + omega * r)
         new = solve(res.solution)
         dhub = _hub_change(new, res)
         res = new
         hist.append(dict(iteration=k, inflow_change=dlam, hub_4p_change=dhub, wake_iterations=wake.iterations,
+                         wake_converged=wake.converged, omega=omega,
                          C_T_wake=wake.C_T, mean_induced_inflow=wake.mean_inflow,
                          wall_time_s=time.perf_counter() - t1))
-        say(f"  free wake {k}: wake {wake.iterations} it, inflow change {dlam:.2e}, "
+        say(f"  free wake {k}: wake {wake.iterations} it, omega {omega:.2f}, inflow change {dlam:.2e}, "
             f"4/rev hub-load change {dhub:.2e} ({time.perf_counter() - t1:.1f} s)")
-        if dlam < tol and dhub < tol:
+        if dlam < tol and dhub < tol and wake.converged:
             converged = True
             break
     out = FreeWakeCoupling(result=res, wake=wake, outer_iterations=len(hist), converged=converged, history=hist,

@@ -33,10 +33,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...core.solver import SolveError, SolverStats
 from ..inflow import free_stream, momentum_inflow
 from .biot_savart import core_radius, segment_velocity
 
-__all__ = ["WakeSettings", "WakeSolution", "FreeWake", "KINEMATIC_VISCOSITY_FT2_S"]
+__all__ = ["WakeSettings", "WakeSolution", "FreeWake", "WakeError", "WakeNotConverged", "KINEMATIC_VISCOSITY_FT2_S"]
 
 #: kinematic viscosity of sea-level air, ft²/s (ISA 1.46e-5 m²/s) — for ν̂ = ν/(ΩR²)
 KINEMATIC_VISCOSITY_FT2_S = 1.572e-4
@@ -279,12 +280,12 @@ class FreeWake:
 
     # -- the relaxation ----------------------------------------------------------------------
     def relax(self, gamma, mu: float, alpha_s: float = 0.0, *, initial: WakeSolution | None = None,
-              raise_on_failure: bool = True) -> WakeSolution:
+              raise_on_failure: bool = True, max_iter: int | None = None) -> WakeSolution:
         """Relax the wake for the bound circulation ``gamma`` (n_panels, n_psi) — Γ/(ΩR²) on blade 0's
         panels at the azimuths ``self.psi`` — at advance ratio ``mu`` and forward shaft tilt ``alpha_s``.
 
         Raises :class:`WakeNotConverged` (with the iteration record) when the tolerances are not met
-        within ``max_iter`` iterations (unless ``raise_on_failure`` is false)."""
+        within ``max_iter`` (default the settings') iterations (unless ``raise_on_failure`` is false)."""
         s = self.s
         gamma = np.asarray(gamma, float)
         if gamma.shape != (s.n_panels, s.n_psi):
@@ -306,7 +307,7 @@ class FreeWake:
         hist = []
         converged = False
         it = 0
-        for it in range(1, s.max_iter + 1):
+        for it in range(1, (max_iter or s.max_iter) + 1):
             Vm, Vl = self._velocities(tip, gamma_v, nw)
             lam = -Vl[..., 2].T                                          # (n_panels, n_psi)
             new = self._transport(Vm + Vinf, start, V0)
@@ -329,11 +330,15 @@ class FreeWake:
         return sol
 
 
-class WakeNotConverged(RuntimeError):
-    """The relaxation did not meet its tolerances; ``solution`` holds the last iterate."""
+class WakeNotConverged(SolveError):
+    """The relaxation did not meet its tolerances (a solver failure: CLI exit 3); ``solution`` holds
+    the last iterate (diagnostics only)."""
 
     def __init__(self, sol: WakeSolution):
         g, l = sol.history[-1] if sol.history else (float("nan"), float("nan"))
-        super().__init__(f"free wake not converged after {sol.iterations} iterations "
-                         f"(geometry change {g:.2e} /R, inflow change {l:.2e})")
-        self.solution = sol
+        self.stats = SolverStats(status="Wake_Not_Converged", success=False, iterations=sol.iterations,
+                                 objective=float("nan"), primal_infeasibility=g, dual_infeasibility=l,
+                                 wall_time_s=0.0, linear_solver="wake relaxation")
+        self.x, self.attempts, self.solution = None, [self.stats], sol
+        RuntimeError.__init__(self, f"free wake not converged after {sol.iterations} iterations "
+                                    f"(geometry change {g:.2e} /R, inflow change {l:.2e})")
