@@ -73,3 +73,15 @@ def test_squire_growth_constant_is_lamb_oseen_peak():
     assert core_radius(0.0, 0.05, 1000.0, 1e-8) == pytest.approx(0.05)
     with pytest.raises(ValueError, match="rc0"):
         core_radius(1.0, 0.0, 1.0, 1e-8)
+
+
+@pytest.mark.skipif(not __import__("periodic_ocp.rotor.wake.biot_savart", fromlist=["x"]).HAVE_NUMBA,
+                    reason="numba not installed")
+def test_compiled_and_numpy_kernels_agree():
+    rng = np.random.default_rng(3)
+    P, A, B = rng.normal(size=(5, 40, 3)), rng.normal(size=(5, 30, 3)), rng.normal(size=(5, 30, 3))
+    g, rc = rng.normal(size=(5, 30)), rng.uniform(0.01, 0.2, size=(5, 30))
+    A[:, 0] = P[:, 0]                                   # a point on a segment end
+    v1 = segment_velocity(P, A, B, g, rc, compiled=True)
+    v2 = segment_velocity(P, A, B, g, rc, compiled=False)
+    assert np.allclose(v1, v2, rtol=1e-12, atol=1e-14)

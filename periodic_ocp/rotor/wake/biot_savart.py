@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["OSEEN_ALPHA", "vatistas_swirl", "core_radius", "segment_velocity"]
+__all__ = ["OSEEN_ALPHA", "vatistas_swirl", "core_radius", "segment_velocity", "HAVE_NUMBA"]
 
 #: Lamb–Oseen constant α of the Squire core-growth law
 OSEEN_ALPHA = 1.25643
@@ -43,12 +43,51 @@ def core_radius(age, rc0: float, delta: float, nu_hat: float):
     return np.sqrt(rc0 * rc0 + 4.0 * OSEEN_ALPHA * delta * nu_hat * age)
 
 
-def segment_velocity(points, a, b, gamma, rc):
+try:  # optional: the compiled loop is ~10x the NumPy blocks (measured in scripts/bench_wake.py)
+    import numba
+
+    @numba.njit(cache=True, parallel=False)
+    def _kernel_numba(points, a, b, gamma, rc, out):  # pragma: no cover - compiled
+        nb, P, S = points.shape[0], points.shape[1], a.shape[1]
+        for t in range(nb):
+            for s in range(S):
+                g = gamma[t, s]
+                if g == 0.0:
+                    continue
+                ax, ay, az = a[t, s, 0], a[t, s, 1], a[t, s, 2]
+                r0x, r0y, r0z = b[t, s, 0] - ax, b[t, s, 1] - ay, b[t, s, 2] - az
+                l2 = r0x * r0x + r0y * r0y + r0z * r0z
+                if l2 == 0.0:
+                    continue
+                c = g / (4.0 * np.pi * l2)
+                rc4 = rc[t, s] ** 4
+                for p in range(P):
+                    x1, y1, z1 = points[t, p, 0] - ax, points[t, p, 1] - ay, points[t, p, 2] - az
+                    x2, y2, z2 = x1 - r0x, y1 - r0y, z1 - r0z
+                    cx, cy, cz = y1 * z2 - z1 * y2, z1 * x2 - x1 * z2, x1 * y2 - y1 * x2
+                    n1 = np.sqrt(x1 * x1 + y1 * y1 + z1 * z1)
+                    n2 = np.sqrt(x2 * x2 + y2 * y2 + z2 * z2)
+                    if n1 == 0.0 or n2 == 0.0:
+                        continue
+                    h2 = (cx * cx + cy * cy + cz * cz) / l2
+                    d = (x1 * r0x + y1 * r0y + z1 * r0z) / n1 - (x2 * r0x + y2 * r0y + z2 * r0z) / n2
+                    f = c * d / np.sqrt(rc4 + h2 * h2)
+                    out[t, p, 0] += cx * f
+                    out[t, p, 1] += cy * f
+                    out[t, p, 2] += cz * f
+
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover
+    HAVE_NUMBA = False
+
+
+def segment_velocity(points, a, b, gamma, rc, *, compiled: bool | None = None):
     """Velocity induced at ``points`` (…, P, 3) by the segments ``a → b`` (…, S, 3) of circulation
     ``gamma`` (…, S) and core radius ``rc`` (…, S) — summed over segments, shape (…, P, 3).
 
     Leading batch dimensions (e.g. one per rotor azimuth) broadcast between points and segments.
-    Vectorised componentwise in blocks (no Python loop over filament pairs)."""
+    Vectorised componentwise in NumPy blocks (no Python loop over filament pairs), or, with
+    ``compiled`` (default: when numba is installed), the same sum as a compiled loop."""
     points = np.asarray(points, float)
     a, b = np.asarray(a, float), np.asarray(b, float)
     single = points.ndim == 2 and a.ndim == 2
@@ -63,6 +102,11 @@ def segment_velocity(points, a, b, gamma, rc):
     gamma = np.broadcast_to(np.asarray(gamma, float), batch + (S,)).reshape(nb, S)
     rc = np.broadcast_to(np.asarray(rc, float), batch + (S,)).reshape(nb, S)
     out = np.zeros(points.shape)
+    if HAVE_NUMBA if compiled is None else compiled:
+        _kernel_numba(np.ascontiguousarray(points), np.ascontiguousarray(a), np.ascontiguousarray(b),
+                      np.ascontiguousarray(gamma), np.ascontiguousarray(rc), out)
+        out = out.reshape(batch + out.shape[1:])
+        return out[0] if single else out
     r0 = b - a
     l2 = np.sum(r0 * r0, axis=-1)
     inv_l2 = np.where(l2 > 0, 1.0 / np.where(l2 > 0, l2, 1.0), 0.0)   # zero-length segments: nothing

@@ -12,7 +12,9 @@ Wake of each blade (App. C.2):
   trailed (ΔΓ across the span) and shed (ΔΓ in ψ) filaments.  Its row-0 leading edges are the bound
   vortex.  Its geometry is rigid: convected by V∞ and the mean induced inflow (assumption: the near
   wake lives < 1/12 rev, so its own distortion is neglected, as in most comprehensive codes).
-* **far wake** — one rolled-up tip vortex per blade, free, from ζ_nw to the wake length: a chain of
+* **far wake** — one rolled-up tip vortex per blade (and, by default, its root vortex: the trailed
+  vorticity inboard of the peak rolled up at its centroid with −Γ_v, see ``root_vortex``), free, from
+  ζ_nw to the wake length: a chain of
   straight segments between markers at ages ζ_j = jΔψ, of strength Γ_v = peak bound circulation at
   release, released at the radial centroid of the circulation outboard of the peak,
   x_v = ∫ x dΓ / ∫ dΓ.  Its markers for ages < ζ_nw ride with the rigid near wake and carry no circulation.
@@ -71,6 +73,11 @@ class WakeSettings:
     tol_geometry : RMS marker change /R that ends the relaxation
     tol_inflow : max inflow change / mean |λ_i| that ends it
     max_iter : relaxation iterations before failure
+    root_vortex : roll the trailed vorticity inboard of the peak into a free root vortex of strength
+        −Γ_v at its centroid (assumption beyond App. C.2, whose far wake is the tip vortex alone: without
+        it the far wake does not conserve circulation, and the mean inflow of a blade with Γ ∝ x at
+        μ = 0.3 comes out 45 % above Glauert's — measured, tests/test_wake_model.py — against 0 % with
+        the whole trailed sheet kept for a revolution)
     """
 
     step_deg: float = 10.0
@@ -86,6 +93,7 @@ class WakeSettings:
     tol_geometry: float = 1e-4
     tol_inflow: float = 1e-3
     max_iter: int = 200
+    root_vortex: bool = True
 
     def __post_init__(self):
         if not self.core_radius > 0:
@@ -153,6 +161,9 @@ class WakeSolution:
     history: list = field(default_factory=list)   # (geometry change, inflow change) per iteration
     C_T: float = 0.0
     mean_inflow: float = 0.0        # disk mean induced inflow (area weighted over the stations)
+    root: np.ndarray | None = None  # (n_psi, n_age + 1, 3) root-vortex markers (strength −Γ_v)
+    x_root: np.ndarray | None = None
+    chains: np.ndarray | None = None  # (C, n_psi, n_age + 1, 3) all free-vortex markers
 
 
 def _peak_and_centroid(gamma: np.ndarray, edges: np.ndarray):
@@ -168,6 +179,17 @@ def _peak_and_centroid(gamma: np.ndarray, edges: np.ndarray):
     wsum = w.sum(axis=0)
     xv = np.where(wsum > 0, (w * edges[1:, None]).sum(axis=0) / np.where(wsum > 0, wsum, 1.0), edges[-1])
     return gmax, xv
+
+
+def _root_centroid(gamma: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """Centroid of the (negative) trailed circulation inboard of the peak, per azimuth."""
+    kmax = np.argmax(gamma, axis=0)
+    g_ext = np.vstack([np.zeros((1, gamma.shape[1])), gamma])
+    dG = g_ext[1:] - g_ext[:-1]                        # shed inboard of panel k at edge k: Γ_k − Γ_k−1
+    k = np.arange(gamma.shape[0])[:, None]
+    w = np.where(k <= kmax[None, :], np.maximum(dG, 0.0), 0.0)
+    wsum = w.sum(axis=0)
+    return np.where(wsum > 0, (w * edges[:-1, None]).sum(axis=0) / np.where(wsum > 0, wsum, 1.0), edges[0])
 
 
 class FreeWake:
@@ -234,33 +256,38 @@ class FreeWake:
         out = arr[idx]                                    # (n_psi, N, …)
         return out.reshape((arr.shape[0], -1) + arr.shape[2:])
 
-    def _segments(self, tip, gamma_v, nw):
-        """Every vortex segment at each time: (n_psi, S, 3) a, b; (n_psi, S) Γ, r_c."""
+    def _segments(self, chains, strengths, nw):
+        """Every vortex segment at each time: (n_psi, S, 3) a, b; (n_psi, S) Γ, r_c.
+
+        ``chains`` (C, n_psi, n_age+1, 3) free-vortex markers of blade 0, ``strengths`` (C, n_psi) by
+        release azimuth; segment j → j+1 of a chain carries the strength released at ψ_i − ζ_j and
+        is active from the near-wake age on."""
         s = self.s
         npsi, na, nn = s.n_psi, s.n_age, s.n_near
-        # tip vortex of blade 0 at time i: markers j → j+1 of strength Γ_v(release i − j), active j ≥ nn
         j = np.arange(na)
         rel = (np.arange(npsi)[:, None] - j[None, :]) % npsi
-        gv = np.where(j[None, :] >= nn, gamma_v[rel], 0.0)
         rc = np.broadcast_to(core_radius(self.dpsi * (j + 0.5), s.core_radius, s.delta, s.nu_hat), (npsi, na))
-        ta, tb = tip[:, :-1], tip[:, 1:]
         na_, nb_, ng_ = nw
-        rc_nw = np.full(ng_.shape, s.near_wake_core)
-        a = np.concatenate([self._all_blades(ta), self._all_blades(na_)], axis=1)
-        b = np.concatenate([self._all_blades(tb), self._all_blades(nb_)], axis=1)
-        g = np.concatenate([self._all_blades(gv), self._all_blades(ng_)], axis=1)
-        r = np.concatenate([self._all_blades(rc), self._all_blades(rc_nw)], axis=1)
-        return a, b, g, r
+        A, B, G, Rc = [self._all_blades(na_)], [self._all_blades(nb_)], [self._all_blades(ng_)], \
+            [self._all_blades(np.full(ng_.shape, s.near_wake_core))]
+        for m, gam in zip(chains, strengths):
+            A.append(self._all_blades(m[:, :-1]))
+            B.append(self._all_blades(m[:, 1:]))
+            G.append(self._all_blades(np.where(j[None, :] >= nn, gam[rel], 0.0)))
+            Rc.append(self._all_blades(rc))
+        return (np.concatenate(A, axis=1), np.concatenate(B, axis=1), np.concatenate(G, axis=1),
+                np.concatenate(Rc, axis=1))
 
-    def _velocities(self, tip, gamma_v, nw):
-        """Induced velocity at the tip markers (n_psi, n_age+1, 3) and at blade 0's stations
+    def _velocities(self, chains, strengths, nw):
+        """Induced velocity at the markers (C, n_psi, n_age+1, 3) and at blade 0's stations
         (n_psi, n_panels, 3)."""
-        a, b, g, r = self._segments(tip, gamma_v, nw)
+        a, b, g, r = self._segments(chains, strengths, nw)
         lifting_line = self._blade_point(self.stations[None, :], self.psi[:, None])
-        nm = tip.shape[1]
-        v = segment_velocity(np.concatenate([tip, lifting_line], axis=1), a, b, g, r)
-        Vm, Vl = v[:, :nm], v[:, nm:]
-        return Vm, Vl
+        C, npsi, nm = chains.shape[0], chains.shape[1], chains.shape[2]
+        pts = np.concatenate([chains.transpose(1, 0, 2, 3).reshape(npsi, C * nm, 3), lifting_line], axis=1)
+        v = segment_velocity(pts, a, b, g, r)
+        Vm = v[:, :C * nm].reshape(npsi, C, nm, 3).transpose(1, 0, 2, 3)
+        return Vm, v[:, C * nm:]
 
     def _transport(self, V, start, V0):
         """New markers from the trapezoidal rule along the characteristics ψ − ζ = const.
@@ -296,35 +323,42 @@ class FreeWake:
         lam_mom = momentum_inflow(max(C_T, 0.0), mu, alpha_s) - lam_inf   # induced part
         V0 = Vinf + np.array([0.0, 0.0, -lam_mom])
         gamma_v, x_v = _peak_and_centroid(gamma, self.edges)
-        start = self._blade_point(x_v, self.psi)
+        x_rel, strengths = [x_v], [gamma_v]
+        if s.root_vortex:
+            x_rel.append(_root_centroid(gamma, self.edges))
+            strengths.append(-gamma_v)
+        strengths = np.array(strengths)
+        starts = [self._blade_point(x, self.psi) for x in x_rel]
         nw = self._near_wake(gamma, V0)
-        if initial is not None and initial.tip.shape == (s.n_psi, s.n_age + 1, 3):
-            tip = initial.tip.copy()
-            tip[:, 0] = start
+        shape = (len(starts), s.n_psi, s.n_age + 1, 3)
+        if initial is not None and initial.chains is not None and initial.chains.shape == shape:
+            chains = initial.chains.copy()
         else:  # rigid helix/cycloid at the momentum inflow
-            tip = self._transport(np.broadcast_to(V0, (s.n_psi, s.n_age + 1, 3)), start, V0)
+            chains = np.array([self._transport(np.broadcast_to(V0, shape[1:]), st, V0) for st in starts])
         lam_old = None
         hist = []
         converged = False
         it = 0
         for it in range(1, (max_iter or s.max_iter) + 1):
-            Vm, Vl = self._velocities(tip, gamma_v, nw)
+            Vm, Vl = self._velocities(chains, strengths, nw)
             lam = -Vl[..., 2].T                                          # (n_panels, n_psi)
-            new = self._transport(Vm + Vinf, start, V0)
-            dgeo = float(np.sqrt(np.mean(np.sum((new - tip) ** 2, axis=-1))))
+            new = np.array([self._transport(v + Vinf, st, V0) for v, st in zip(Vm, starts)])
+            dgeo = float(np.sqrt(np.mean(np.sum((new - chains) ** 2, axis=-1))))
             scale = max(abs(self.mean_over_disk(lam)), 1e-8)
             dlam = float(np.max(np.abs(lam - lam_old)) / scale) if lam_old is not None else np.inf
             hist.append((dgeo, dlam))
-            tip = tip + s.relaxation * (new - tip)
+            chains = chains + s.relaxation * (new - chains)
             lam_old = lam
             if dgeo < s.tol_geometry and dlam < s.tol_inflow:
                 converged = True
                 break
-        Vm, Vl = self._velocities(tip, gamma_v, nw)
+        Vm, Vl = self._velocities(chains, strengths, nw)
         lam = -Vl[..., 2].T
-        sol = WakeSolution(settings=s, psi=self.psi, stations=self.stations, inflow=lam, tip=tip,
+        sol = WakeSolution(settings=s, psi=self.psi, stations=self.stations, inflow=lam, tip=chains[0],
                            gamma_v=gamma_v, x_v=x_v, iterations=it, converged=converged, history=hist,
-                           C_T=C_T, mean_inflow=self.mean_over_disk(lam))
+                           C_T=C_T, mean_inflow=self.mean_over_disk(lam),
+                           root=chains[1] if s.root_vortex else None,
+                           x_root=x_rel[1] if s.root_vortex else None, chains=chains)
         if not converged and raise_on_failure:
             raise WakeNotConverged(sol)
         return sol
