@@ -43,8 +43,8 @@ def test_hover_contraction_vs_landgrebe(hover):
     assert np.max(np.abs(r[first] / r_landgrebe[first] - 1)) < 0.10
 
 
-@pytest.mark.xfail(strict=True, reason="measured: the free tip vortex descends at k2 = 0.0495/rad after the "
-                   "first blade passage, 0.70 of Landgrebe's 1.41√(C_T/2) = 0.0705 (k1: 0.0093 vs 0.0125)")
+@pytest.mark.xfail(strict=True, reason="measured: the free tip vortex descends at k2 = 0.047/rad after the "
+                   "first blade passage, 0.67 of Landgrebe's 1.41√(C_T/2) = 0.0705 (k1: 0.005 vs 0.0125)")
 def test_hover_descent_vs_landgrebe(hover):
     fw, gam, sol = hover
     zeta, z = fw.age, sol.tip[0, :, 2]
@@ -53,8 +53,8 @@ def test_hover_descent_vs_landgrebe(hover):
     assert k2 == pytest.approx(-1.41 * np.sqrt(CT / 2), rel=0.10)
 
 
-@pytest.mark.xfail(strict=True, reason="measured: κ = 0.90 and mean λ_i 0.78 of momentum theory in hover with "
-                   "the rolled-up root vortex (1.08 and 1.18 without it, when forward flight fails instead)")
+@pytest.mark.xfail(strict=True, reason="measured: κ = 0.975 and mean λ_i 0.91 of momentum theory in hover with "
+                   "the rigid root vortex (1.08 and 1.18 without it, when forward flight fails instead)")
 def test_hover_induced_power_factor(hover):
     fw, gam, sol = hover
     dx = np.diff(fw.edges)[:, None]

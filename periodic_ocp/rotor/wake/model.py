@@ -13,7 +13,7 @@ Wake of each blade (App. C.2):
   vortex.  Its geometry is rigid: convected by V∞ and the mean induced inflow (assumption: the near
   wake lives < 1/12 rev, so its own distortion is neglected, as in most comprehensive codes).
 * **far wake** — one rolled-up tip vortex per blade (and, by default, its root vortex: the trailed
-  vorticity inboard of the peak rolled up at its centroid with −Γ_v, see ``root_vortex``), free, from
+  vorticity inboard of the peak rolled up at its centroid with −Γ_v, see ``root_vortex``; rigid), from
   ζ_nw to the wake length: a chain of
   straight segments between markers at ages ζ_j = jΔψ, of strength Γ_v = peak bound circulation at
   release, released at the radial centroid of the circulation outboard of the peak,
@@ -77,7 +77,9 @@ class WakeSettings:
         −Γ_v at its centroid (assumption beyond App. C.2, whose far wake is the tip vortex alone: without
         it the far wake does not conserve circulation, and the mean inflow of a blade with Γ ∝ x at
         μ = 0.3 comes out 45 % above Glauert's — measured, tests/test_wake_model.py — against 0 % with
-        the whole trailed sheet kept for a revolution)
+        the whole trailed sheet kept for a revolution).  Its geometry is rigid (convected like the near
+        wake): left free, the inboard vortex is cut by the following blades and the relaxation of the
+        trimmed Ch. 8 rotor (μ = 0.35) did not converge in 200 iterations (measured)
     """
 
     step_deg: float = 10.0
@@ -342,7 +344,8 @@ class FreeWake:
         for it in range(1, (max_iter or s.max_iter) + 1):
             Vm, Vl = self._velocities(chains, strengths, nw)
             lam = -Vl[..., 2].T                                          # (n_panels, n_psi)
-            new = np.array([self._transport(v + Vinf, st, V0) for v, st in zip(Vm, starts)])
+            new = chains.copy()
+            new[0] = self._transport(Vm[0] + Vinf, starts[0], V0)        # the root vortex stays rigid
             dgeo = float(np.sqrt(np.mean(np.sum((new - chains) ** 2, axis=-1))))
             scale = max(abs(self.mean_over_disk(lam)), 1e-8)
             dlam = float(np.max(np.abs(lam - lam_old)) / scale) if lam_old is not None else np.inf
