@@ -8,7 +8,7 @@
   3. convergence (--convergence): the same case with the azimuthal step halved and the wake length
      doubled, warm started from (2): change of the 4/rev hub loads (target < 5 %).
 Writes results/bench/wake.md, results/wake/ch8_table82_fw.json and results/wake/ch8_fw_wake.npz (for
-scripts/free_wake.py).  Usage: python scripts/bench_wake.py [--convergence] [--out results]
+scripts/free_wake.py).  Usage: python scripts/bench_wake.py [--convergence step|length|both] [--out results]
 """
 from __future__ import annotations
 
@@ -94,7 +94,8 @@ def hub_change(a, b) -> dict:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--convergence", action="store_true")
+    ap.add_argument("--convergence", choices=("step", "length", "both"), default=None,
+                    help="also rerun with the step halved and/or the wake length doubled")
     ap.add_argument("--out", type=Path, default=ROOT / "results")
     a = ap.parse_args(argv)
     md = ["# Free-vortex wake benchmark (scripts/bench_wake.py)", ""]
@@ -125,7 +126,10 @@ def main(argv=None):
         md += ["## Convergence (warm started from the case above)", "",
                "| variant | outer it. | wall s | Fx | Fy | Fz | Mx | My | Mz | forces | moments |", "|---|---|---|---|---|---|---|---|---|---|---|"]
         base = cr.inflow.settings
-        for label, kw in (("step 5°", dict(step_deg=base.step_deg / 2)), ("length 4 rev", dict(length_revs=2 * base.length_revs))):
+        variants = {"step": (f"step {base.step_deg / 2:g}°", dict(step_deg=base.step_deg / 2)),
+                    "length": (f"length {2 * base.length_revs:g} rev", dict(length_revs=2 * base.length_revs))}
+        for key in (("step", "length") if a.convergence == "both" else (a.convergence,)):
+            label, kw = variants[key]
             cr.inflow.settings = dataclasses.replace(base, **kw)
             t0 = time.perf_counter()
             cv = couple_free_wake(cr, initial=res, log=print, **cr.inflow.coupling)
@@ -137,7 +141,8 @@ def main(argv=None):
         md.append("")
     bench = a.out / "bench"
     bench.mkdir(parents=True, exist_ok=True)
-    (bench / "wake.md").write_text("\n".join(md) + "\n")
+    name = "wake.md" if not a.convergence else f"wake_convergence_{a.convergence}.md"
+    (bench / name).write_text("\n".join(md) + "\n")
     print("\n".join(md))
 
 

@@ -102,7 +102,8 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, tol: fl
     tol : relative change of the inflow field and of the 4/rev hub loads that ends the iteration.
     relaxation : first relaxation factor ω_0 of the field update (then Aitken's).
     wake_steps : wake relaxation iterations per outer iteration after the first (warm started; the
-        wake need not converge in between, but must in the last outer iteration).
+        wake need not converge in between; once the outer changes are below ``tol`` it is relaxed to
+        its own tolerances, and a wake that does not get there raises WakeNotConverged).
     """
     inflow = cr.inflow
     if not isinstance(inflow, InflowField) or inflow.settings is None:
@@ -132,8 +133,10 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, tol: fl
     for k in range(1, max_outer + 1):
         t1 = time.perf_counter()
         gam = _panel_circulation(cr, res.solution, fw)
-        wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=wake is None,
-                        max_iter=None if wake is None else wake_steps)
+        # the full relaxation (to its tolerances) first and once the outer changes are small
+        full = wake is None or (hist and hist[-1]["inflow_change"] < tol and hist[-1]["hub_4p_change"] < tol)
+        wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=bool(full),
+                        max_iter=None if full else wake_steps)
         old = field_samples(inflow.data)
         z_new = inflow.coefficients(wake.inflow)
         scale = max(float(np.mean(np.abs(wake.inflow))), 1e-8)
