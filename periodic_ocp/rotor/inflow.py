@@ -256,7 +256,8 @@ class InflowField(InflowModel):
 
         λ(x, ψ) = μ sin α_s + Σ_k w_k(x) [a_k0 + Σ_{n=1}^{H} (a_kn cos nψ + b_kn sin nψ)],
 
-    with w_k(x) linear interpolation between the radial ``stations`` (constant beyond the ends).
+    with w_k(x) linear interpolation between the radial ``stations`` (linear extrapolation beyond
+    the end ones: the wake's stations are panel mid-points, inside the aerodynamic span).
     The unknowns z are the coefficients (station-major, ``[a0, a1, b1, …]`` per station) and their
     equations z − d = 0 hold them at the NLP *data* d (``data_size``): a new field is a new datum,
     not a new NLP (:meth:`CoupledRotor.set_inflow_field`).  λ_∞ follows the trimmed shaft tilt.
@@ -317,9 +318,15 @@ class InflowField(InflowModel):
         return [z[i] - data[i] for i in range(self.n_states)]
 
     def _weights(self, x) -> np.ndarray:
+        """Linear interpolation between the stations, linear extrapolation beyond the end ones."""
         x = np.asarray(x, float).ravel()
-        eye = np.eye(self.stations.size)
-        return np.stack([np.interp(x, self.stations, eye[k]) for k in range(self.stations.size)], axis=1)
+        st = self.stations
+        k = np.clip(np.searchsorted(st, x) - 1, 0, st.size - 2)
+        t = (x - st[k]) / (st[k + 1] - st[k])
+        W = np.zeros((x.size, st.size))
+        W[np.arange(x.size), k] = 1.0 - t
+        W[np.arange(x.size), k + 1] += t
+        return W
 
     def local_inflow(self, z, x, psi, mu, alpha_s):
         """λ at numeric radii ``x``: with CasADi ``z``/``psi`` a column over ``x`` (the aerodynamic
