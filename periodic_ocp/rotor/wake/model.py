@@ -70,7 +70,7 @@ class WakeSettings:
     n_panels : near-wake spanwise panels between the root cut-out and the tip
     root_cutout : x of the inner end of the lifting line
     relaxation : under-relaxation factor ω in (0, 1]
-    tol_geometry : RMS marker change /R that ends the relaxation
+    tol_geometry : RMS marker change /R over the first revolution of wake age that ends the relaxation
     tol_inflow : max inflow change / mean |λ_i| that ends it
     max_iter : relaxation iterations before failure
     root_vortex : roll the trailed vorticity inboard of the peak into a free root vortex of strength
@@ -346,7 +346,9 @@ class FreeWake:
             lam = -Vl[..., 2].T                                          # (n_panels, n_psi)
             new = chains.copy()
             new[0] = self._transport(Vm[0] + Vinf, starts[0], V0)        # the root vortex stays rigid
-            dgeo = float(np.sqrt(np.mean(np.sum((new - chains) ** 2, axis=-1))))
+            # geometry change over the first revolution of wake age: the far end of a free wake keeps
+            # creeping downstream (measured ~1e-2 R/it on the trimmed rotors) with no effect on the disk
+            dgeo = float(np.sqrt(np.mean(np.sum((new - chains)[:, :, :s.n_psi + 1] ** 2, axis=-1))))
             scale = max(abs(self.mean_over_disk(lam)), 1e-8)
             dlam = float(np.max(np.abs(lam - lam_old)) / scale) if lam_old is not None else np.inf
             hist.append((dgeo, dlam))
