@@ -136,7 +136,8 @@ class BladeModel:
         Returns
         -------
         dict with ``residual`` (nm), ``F`` (3: radial, lead, up) and ``M`` (3: about e_x, e_y, e_z)
-        at the hub centre, and ``tip`` (w, v, φ at x = 1).
+        at the hub centre, ``tip`` (w, v, φ at x = 1) and, at the stations, the out-of-plane section
+        force ``lift`` and the velocities ``UT``, ``UP`` (for the bound circulation of a wake model).
         """
         b, a = self.basis, self.aero
         s = self.state(p, pd, pdd)
@@ -220,4 +221,5 @@ class BladeModel:
         if ex is not None:
             F, M = F + ex["F"], M + ex["M"]
         tip = ca.mtimes(ca.DM(b.tip[[0, 3, 6], :]), p)
-        return dict(residual=res, F=F, M=M, tip=tip, extra=ex)
+        # lift, UT, UP: the blade's own sections (the wake's bound circulation; flap lift is in extra)
+        return dict(residual=res, F=F, M=M, tip=tip, extra=ex, lift=fz_s, UT=UT, UP=UP)
