@@ -75,3 +75,24 @@ def test_verify_agreement_and_failure():
     bad = verify(z, {"shooting": lambda: (None, {"shooting_error": "diverged"})})
     assert not bad["verified"] and bad["shooting_error"] == "diverged"
     assert not verify(z, {}, violation=1e-3)["verified"]
+
+
+def _quadratic_failing_above(u):
+    """(u − (0.3, −0.2))², failing for u₀ > 0.9 (module level: sent to worker processes)."""
+    if u[0] > 0.9:
+        raise RuntimeError("no convergence")
+    return float(np.sum((u - np.array([0.3, -0.2])) ** 2))
+
+
+def test_nongradient_search_on_a_process_pool_equals_the_same_search_in_process():
+    """A generation evaluated on two processes is the same deferred-update search as the one mapped
+    in this process (same seed → the same best point and count), and it finds the known minimum."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    kw = dict(population=20, generations=40, seed=1, failures=(RuntimeError,))
+    here = nongradient_search(_quadratic_failing_above, 2, 1.0, workers=map, **kw)
+    with ProcessPoolExecutor(2) as ex:
+        pool = nongradient_search(_quadratic_failing_above, 2, 1.0, workers=ex.map, **kw)
+    assert pool.fun == here.fun and np.array_equal(pool.x, here.x) and pool.nfev == here.nfev
+    assert pool.success and pool.fun < 1e-4 and np.allclose(pool.x, [0.3, -0.2], atol=2e-2)
+    assert pool.nfev < 20 * 41  # the failures (u₀ > 0.9) are not counted

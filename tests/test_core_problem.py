@@ -202,3 +202,25 @@ def test_one_sided_harmonic_bound_holds_between_samples():
     u = sol.u(np.linspace(0, 2 * np.pi, 200001))[0]
     assert np.min(u) >= -0.3 - 1e-7
     assert np.min(u) < -0.29  # the floor is active
+
+
+def test_fixed_input_beyond_its_bound_gives_the_closed_form_response_without_path_rows():
+    """x'' + C x' + K x = u(t), u = 2 cos t fixed although the control is bounded by ±0.5: the
+    response solve drops the control's path rows (no slack for them) and still gives the closed form
+    x = Re(2 e^{it} / (K − 1 + iC)); the optimum afterwards keeps the bound (its rows are back)."""
+    t, x, xd, u, p = sym(nu=1)
+    res = ca.Function("r", [t, x, xd, u, p], [ca.vertcat(xd[0] - x[1], xd[1] + C * x[1] + K * x[0] - u[0] - ca.sin(t))])
+    out = ca.Function("y", [t, x, xd, u, p], [x[0]])
+    g = CollocationGrid(30, 3, "legendre")
+    ocp = PeriodicOCP(g, 2, res, controls=[HarmonicControl("u", [1], -0.5, 0.5)], outputs=out, output_names=["x"])
+    ocp.add_harmonics("h", [1])
+    ocp.set_objective(lambda s: ca.sumsqr(s.coef["h"]))
+    sol = ocp.solve(fix_controls={"u": [2.0, 0.0]})
+    H = 1 / (K - 1 + 1j * C)
+    z = 2 * H - 1j * H  # forcing 2 cos t + sin t = Re((2 - i) e^{it})
+    np.testing.assert_allclose(sol.coef["h"][0], [z.real, -z.imag], atol=1e-9)
+    b = ocp._built
+    assert ("path:u",) in b.variants and sol._lam_g.size == b.lbg.size
+    opt = ocp.solve(initial=sol)
+    assert opt.stats.success and opt.problem.controls[0].max_violation(opt.controls["u"], 2 * np.pi) <= 1e-7
+    assert np.max(np.abs(opt.u(np.linspace(0, 2 * np.pi, 400)))) > 0.49  # the bound is active

@@ -7,6 +7,12 @@ solve that did not converge) scores ``penalty``.  The uncontrolled input u = 0 i
 population, so the search never ends above it.  The result is a
 :class:`scipy.optimize.OptimizeResult` with ``x`` (the best *transformed* input seen), ``fun``,
 ``nfev`` (successful evaluations), ``nit``, ``population``, ``status``, ``success``, ``message``.
+
+``workers``: a map callable ``(func, iterable) -> values`` (e.g. ``Executor.map`` of a process pool)
+that evaluates a whole generation at once — scipy's ``workers=``, which needs the population updated
+once per generation ("deferred") instead of after every member ("immediate", the serial default):
+the two are different searches, each reproducible from its seed.  ``func`` is then sent to the
+workers, so ``J`` and ``transform`` must be picklable.
 """
 from __future__ import annotations
 
@@ -21,12 +27,13 @@ __all__ = ["nongradient_search"]
 
 def nongradient_search(J: Callable, n: int, bound: float, *, population: int = 20, generations: int = 50,
                        seed: int = 0, transform: Callable | None = None, failures: tuple = (),
-                       penalty: float = 1e6, progress: Callable | None = None) -> OptimizeResult:
+                       penalty: float = 1e6, progress: Callable | None = None,
+                       workers: Callable | None = None) -> OptimizeResult:
     """Minimise ``J(transform(u))`` over the box |u_i| ≤ ``bound`` by differential evolution with
     about ``population`` members (``popsize`` = ⌈population / n⌉ per dimension) for ``generations``."""
     if n < 1 or not (bound > 0 and np.isfinite(bound)):
         raise ValueError(f"need n >= 1 and a positive finite bound, got n = {n}, bound = {bound}")
-    tf = transform or (lambda u: u)
+    tf = transform or _identity
     count = [0]
     best = [np.inf, None]
 
@@ -46,9 +53,42 @@ def nongradient_search(J: Callable, n: int, bound: float, *, population: int = 2
             progress(f"generation: best J = {best[0]:.3f} after {count[0]} response solves")
 
     popsize = max(1, math.ceil(population / n))
+    kw = {}
+    if workers is not None:
+        fp = _Penalised(J, tf, tuple(failures), penalty)
+
+        def mapper(func, xs):  # evaluate in the workers, keep the books here
+            xs = [np.asarray(x) for x in xs]
+            vals = list(workers(func, xs))
+            for x, (val, ok) in zip(xs, vals):
+                if ok:
+                    count[0] += 1
+                    if val < best[0]:
+                        best[0], best[1] = val, tf(x).copy()
+            return [v for v, _ in vals]
+
+        f, kw = fp, dict(workers=mapper, updating="deferred")
     r = differential_evolution(f, [(-bound, bound)] * n, popsize=popsize, maxiter=generations, seed=seed,
-                               polish=False, tol=1e-6, callback=cb, init="latinhypercube", x0=np.zeros(n))
+                               polish=False, tol=1e-6, callback=cb, init="latinhypercube", x0=np.zeros(n), **kw)
     x = best[1] if best[1] is not None else tf(r.x)
     return OptimizeResult(x=x, fun=best[0], nfev=count[0], nit=int(r.nit), population=popsize * n,
                           status=0 if best[1] is not None else 2, success=best[1] is not None,
                           message=r.message if best[1] is not None else "every candidate failed")
+
+
+class _Penalised:
+    """``u -> (J(transform(u)), True)``, or ``(penalty, False)`` when the evaluation raises one of
+    ``failures`` (picklable when ``J`` and ``transform`` are: it runs in the workers)."""
+
+    def __init__(self, J, transform, failures, penalty):
+        self.J, self.transform, self.failures, self.penalty = J, transform, failures, penalty
+
+    def __call__(self, u):
+        try:
+            return float(self.J(self.transform(np.asarray(u)))), True
+        except self.failures:
+            return self.penalty, False
+
+
+def _identity(u):
+    return u

@@ -117,6 +117,21 @@ class Transcription:
     solvers: dict = field(default_factory=dict)
     solver: object = None
     jac_g: ca.Function | None = None
+    groups: list = field(default_factory=list)  # (name, expression) of every constraint group, in order
+    variants: dict = field(default_factory=dict)  # dropped groups -> (nlp, kept rows, NodeCall)
+
+    def without(self, drop: tuple) -> tuple[dict, np.ndarray, object]:
+        """The NLP without the constraint groups ``drop`` (e.g. the path rows of fixed inputs, which a
+        periodic-response solve would otherwise carry as unbounded inequalities with slacks), the
+        indices of the kept rows in the full ``g`` and its own :class:`NodeCall` (its explicit
+        derivatives belong to that NLP; the node blocks and compiled library are shared)."""
+        if drop not in self.variants:
+            kept = [(nm, e) for nm, e in self.groups if nm not in drop]
+            rows = np.concatenate([np.arange(self.gsl[nm].start, self.gsl[nm].stop) for nm, _ in kept])
+            nc = self.node_call
+            call = None if nc is None else NodeCall(nc.fn, nc.inputs, nc.outputs)
+            self.variants[drop] = (dict(self.nlp, g=ca.vertcat(*[e for _, e in kept])), rows, call)
+        return self.variants[drop]
 
 
 class PeriodicOCP:
@@ -384,7 +399,8 @@ class PeriodicOCP:
         self._built = Transcription(
             nlp={"x": w, "f": f, "g": gexpr, "p": pnlp}, lbx=lbx, ubx=ubx,
             lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), gsl=slices, wsl=wsl, nA=nA,
-            out_rows=rows, node=node, node_call=node_call, transcription_time_s=time.perf_counter() - t0)
+            out_rows=rows, node=node, node_call=node_call, transcription_time_s=time.perf_counter() - t0,
+            groups=[(nm, e) for nm, e, _, _ in groups])
 
     # -- solving ---------------------------------------------------------------------------
     def _initial_w(self, initial) -> np.ndarray:
@@ -475,9 +491,13 @@ class PeriodicOCP:
             self.build()
         b = self._built
         options = options or IpoptOptions()
-        key = repr(options)
+        # a given input is evaluated, not constrained: its path rows would only make the problem
+        # infeasible when the input touches its limit, so the NLP is solved without them
+        drop = tuple(sorted(f"path:{n}" for n in (fix_controls or {}) if f"path:{n}" in b.gsl))
+        nlp, rows, call = b.without(drop) if drop else (b.nlp, None, b.node_call)
+        key = (repr(options), drop)
         if key not in b.solvers:
-            b.solvers[key] = NlpSolver(b.nlp, options, self.name, node_call=b.node_call)
+            b.solvers[key] = NlpSolver(nlp, options, self.name, node_call=call)
         b.solver = b.solvers[key]
         lbx, ubx = b.lbx.copy(), b.ubx.copy()
         lbg, ubg = b.lbg.copy(), b.ubg.copy()
@@ -489,12 +509,6 @@ class PeriodicOCP:
             if sl is None:
                 raise KeyError(f"unknown {what} {name!r}")
             lbx[sl] = ubx[sl] = w0[sl] = as_column(val, sl.stop - sl.start, name)
-        for name in fix_controls or {}:
-            # a given input is evaluated, not constrained: its path rows would only make the
-            # problem infeasible when the input touches its limit
-            gp = b.gsl.get(f"path:{name}")
-            if gp is not None:
-                lbg[gp], ubg[gp] = -np.inf, np.inf
         if fix_params or fix_controls:
             self._fill_lifted(w0)
         for name in disable:
@@ -513,7 +527,14 @@ class PeriodicOCP:
             raise KeyError(f"unknown problem data {sorted(unknown)}")
         pvals = [objective_weight] + [v for name, (n, d) in self._data.items()
                                       for v in (as_column(data[name], n, name) if name in data else d)]
+        if rows is not None:
+            lbg, ubg = lbg[rows], ubg[rows]
+            lam_g0 = None if lam_g0 is None else lam_g0[rows]
         res, stats = b.solver.solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=pvals)
+        if rows is not None:  # multipliers of the full g (zero on the dropped rows)
+            lam = np.zeros(b.lbg.size)
+            lam[rows] = np.array(res["lam_g"]).ravel()
+            res = dict(res, lam_g=lam)
         sol = self._solution(res, stats, objective_weight)
         worst = max([c.max_violation(sol.controls[c.name], self.grid.period)
                      for c in self.controls if c.bounded and c.name not in (fix_controls or {})] + [0.0])

@@ -309,23 +309,71 @@ class SemiActiveRotor:
 
     # -- non-gradient search (§3.1.2) -----------------------------------------------------------
     def nongradient(self, *, population: int = 20, generations: int = 50, seed: int = 0,
-                    bound: float | None = None, progress=None) -> ControlResult:
+                    bound: float | None = None, progress=None, workers=None) -> ControlResult:
         """The non-gradient search (:func:`~periodic_ocp.control.search.nongradient_search`; the seed's
         genetic algorithm of §3.1.2) on J(u) = Jz + Ju through trimmed response solves; candidates
-        outside the device limits are scaled down to them (as the seed scales its inputs)."""
+        outside the device limits are scaled down to them (as the seed scales its inputs).
+
+        ``workers``: ``None`` or 1 evaluates the members one after the other (scipy's "immediate"
+        updating); an int > 1 evaluates each generation on that many forked processes, each with a
+        copy of this rotor (its NLPs and compiled functions already built); a map callable
+        ``(func, iterable)`` is used as given (``func`` refers to this rotor through a per-process
+        registry, so it suits executors forked from this process).  Parallel searches update the
+        population once per generation ("deferred"): a different, equally seeded search."""
         from ..control.search import nongradient_search
 
         t0 = time.perf_counter()
         self.baseline()
         lim = bound if bound is not None else max(
             [abs(v) for i in self.inputs for v in (i.lower, i.upper) if np.isfinite(v)] + [1.0])
+        key = id(self)
+        _ROTORS[key] = self
+        J, tf = _RotorJ(key), _RotorScale(key)
+        pool = None
+        try:
+            if isinstance(workers, int) and workers > 1:
+                import multiprocessing as mp
+                from concurrent.futures import ProcessPoolExecutor
 
-        def J(u):
-            return self.Jz(self.evaluate(self.split(u))) + self.Ju(self.split(u))
-
-        r = nongradient_search(J, self.n_params, lim, population=population, generations=generations, seed=seed,
-                               transform=lambda u: self.scale_to_limits(u)[0], failures=(SolveError,),
-                               progress=progress)
+                # build this rotor's response NLP before forking, so no worker builds it again
+                self.evaluate(self.zero())
+                pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("fork"))
+                mapper = pool.map
+            elif workers is None or workers == 1:
+                mapper = None
+            elif callable(workers):
+                mapper = workers
+            else:
+                raise ValueError(f"workers must be None, a positive int or a map callable, got {workers!r}")
+            r = nongradient_search(J, self.n_params, lim, population=population, generations=generations, seed=seed,
+                                   transform=tf, failures=(SolveError,), progress=progress, workers=mapper)
+        finally:
+            if pool is not None:
+                pool.shutdown()
+            _ROTORS.pop(key, None)
         res = self.evaluate(self.split(r.x))
         return self.control_result("ga", self.split(r.x), res, r.nfev + 1, time.perf_counter() - t0,
-                                   generations=r.nit, population=r.population, status=r.status, message=r.message)
+                                   generations=r.nit, population=r.population, status=r.status, message=r.message,
+                                   workers=workers if isinstance(workers, int) else (None if workers is None else "map"))
+
+
+_ROTORS: dict = {}  # rotors of running searches, by id: forked workers inherit them
+
+
+class _RotorJ:
+    """J(u) = Jz + Ju of a registered rotor (picklable: it carries the registry key only)."""
+
+    def __init__(self, key):
+        self.key = key
+
+    def __call__(self, u):
+        sa = _ROTORS[self.key]
+        inputs = sa.split(u)
+        return sa.Jz(sa.evaluate(inputs)) + sa.Ju(inputs)
+
+
+class _RotorScale(_RotorJ):
+    """The scaling of a candidate down to a registered rotor's device limits."""
+
+    def __call__(self, u):
+        return _ROTORS[self.key].scale_to_limits(u)[0]
