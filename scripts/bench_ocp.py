@@ -9,8 +9,9 @@ One table, every wall time also as a ratio to the cold OCP:
 
 * ``ocp`` — the joint OCP after the trimmed baseline (its IPOPT instance is built here: the OCP's
   options differ from the baseline's); ``ocp again`` — the same solve with everything built;
-* ``ocp warm (limit ±79 %)`` — a 0.01 change of the limit: a new NLP (same model, so the same
-  compiled node functions), warm-started from the ±80 % optimum with its multipliers;
+* ``ocp warm (limit ±79 %)`` — a 0.01 change of the limit: the same NLP with new path bounds
+  (``SemiActiveRotor.solve_ocp(bounds=...)``), warm-started from the ±80 % optimum with its
+  multipliers; ``ocp cold (limit ±79 %)`` — the same from the baseline;
 * ``tmatrix_scaled``, ``tmatrix`` — the seed's controller (Eq. 3.3–3.5, §9.2.2);
 * ``response solve`` — one trimmed periodic response with the inputs fixed (what the controllers
   and the search repeat);
@@ -81,9 +82,13 @@ def with_derivatives(sa, mode: str, flags: str):
     return sa
 
 
+CPU = [0.0]  # this process's CPU time of the last timed call (robust to the load of a shared machine)
+
+
 def timed(fn):
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     out = fn()
+    CPU[0] = time.process_time() - c0
     return out, time.perf_counter() - t0
 
 
@@ -93,6 +98,8 @@ def main(argv=None) -> int:
     ap.add_argument("--elements", type=int, default=None, help="collocation elements (default: the problem file's)")
     ap.add_argument("--generations", type=int, default=1, help="non-gradient generations (seed: 50-200)")
     ap.add_argument("--population", type=int, default=20)
+    ap.add_argument("--workers", type=int, default=1,
+                    help="processes evaluating each non-gradient generation (>1: deferred updating, another search)")
     ap.add_argument("--derivatives", default="compiled", choices=("graph", "nodes", "compiled"))
     ap.add_argument("--compile-flags", default="-O1")
     ap.add_argument("--profile", action="store_true", help="re-solve the OCP with IPOPT timing statistics")
@@ -117,7 +124,7 @@ def main(argv=None) -> int:
     rows = []
 
     def add(method, r, wall, iterations=None, solves=0, note=""):
-        rows.append(dict(method=method, Jz=r.Jz, Ju=r.Ju, wall_s=wall, iterations=iterations,
+        rows.append(dict(method=method, Jz=r.Jz, Ju=r.Ju, wall_s=wall, cpu_s=CPU[0], iterations=iterations,
                          response_solves=solves, violation=sa.peak_violation(r.inputs), note=note))
         it = f"{iterations} IPOPT iterations" if iterations is not None else f"{solves} response solves"
         print(f"  {method}: Jz = {r.Jz:.6f} in {wall:.2f} s ({it}) {note}", flush=True)
@@ -127,22 +134,19 @@ def main(argv=None) -> int:
     oc2, t = timed(sa.solve_ocp)
     add("ocp again", oc2, t, oc2.info["iterations"])
 
-    # a 0.01 change of the limit: new NLP on the same model, warm start with multipliers
-    def warm():
-        sa2 = with_derivatives(make_rotor(cfg, replace(case, limit=case.limit - 0.01)), args.derivatives,
-                               args.compile_flags)
-        sa2.reference_amp = sa.baseline_amp
-        return sa2, sa2.solve_ocp(initial=oc.result.solution, warm_multipliers=True)
-    (sa2, ow), t = timed(warm)
-    rows.append(dict(method=f"ocp warm (limit ±{100 * (case.limit - 0.01):.0f} %)", Jz=ow.Jz, Ju=ow.Ju, wall_s=t,
-                     iterations=ow.info["iterations"], response_solves=0, violation=sa2.peak_violation(ow.inputs),
-                     note=f"{ow.result.solution.stats.wall_time_s:.2f} s in IPOPT, the rest builds the new NLP"))
+    # a 0.01 change of the limit: the same NLP with other path bounds, warm start with multipliers
+    lim2 = case.limit - 0.01
+    b2 = sa.damping_bounds(lim2)
+    ow, t = timed(lambda: sa.solve_ocp(initial=oc.result.solution, warm_multipliers=True, bounds=b2))
+    rows.append(dict(method=f"ocp warm (limit ±{100 * lim2:.0f} %)", Jz=ow.Jz, Ju=ow.Ju, wall_s=t, cpu_s=CPU[0],
+                     iterations=ow.info["iterations"], response_solves=0, violation=sa.peak_violation(ow.inputs, bounds=b2),
+                     note=f"{ow.result.solution.stats.wall_time_s:.2f} s in IPOPT; same NLP, new path bounds"))
     print(f"  warm: Jz = {ow.Jz:.6f} in {t:.2f} s ({ow.info['iterations']} iterations, "
           f"{ow.result.solution.stats.wall_time_s:.2f} s in IPOPT)", flush=True)
-    cold2, t = timed(lambda: sa2.solve_ocp(initial=base.solution))
-    rows.append(dict(method=f"ocp cold (limit ±{100 * (case.limit - 0.01):.0f} %)", Jz=cold2.Jz, Ju=cold2.Ju,
-                     wall_s=t, iterations=cold2.info["iterations"], response_solves=0,
-                     violation=sa2.peak_violation(cold2.inputs), note="same NLP as the warm row, from the baseline"))
+    cold2, t = timed(lambda: sa.solve_ocp(initial=base.solution, bounds=b2))
+    rows.append(dict(method=f"ocp cold (limit ±{100 * lim2:.0f} %)", Jz=cold2.Jz, Ju=cold2.Ju,
+                     wall_s=t, cpu_s=CPU[0], iterations=cold2.info["iterations"], response_solves=0,
+                     violation=sa.peak_violation(cold2.inputs, bounds=b2), note="same NLP as the warm row, from the baseline"))
     print(f"  same limit from the baseline: Jz = {cold2.Jz:.6f} in {t:.2f} s ({cold2.info['iterations']} iterations)",
           flush=True)
 
@@ -159,18 +163,20 @@ def main(argv=None) -> int:
         add(tm.method, tm, t, solves=tm.response_solves)
 
     r, t = timed(lambda: sa.evaluate(tms["tmatrix_scaled"].inputs))
-    rows.append(dict(method="response solve", Jz=sa.Jz(r), Ju=sa.Ju(tms["tmatrix_scaled"].inputs), wall_s=t,
+    rows.append(dict(method="response solve", Jz=sa.Jz(r), Ju=sa.Ju(tms["tmatrix_scaled"].inputs), wall_s=t, cpu_s=CPU[0],
                      iterations=r.extra.get("iterations"), response_solves=1,
                      violation=sa.peak_violation(tms["tmatrix_scaled"].inputs), note="the scaled T-matrix input"))
     print(f"  one response solve: {t:.2f} s", flush=True)
 
     ga, t = timed(lambda: sa.nongradient(population=args.population, generations=args.generations, seed=0,
-                                         progress=lambda m: print("    " + m, flush=True)))
+                                         progress=lambda m: print("    " + m, flush=True),
+                                         workers=args.workers if args.workers > 1 else None))
     add("ga", ga, t, solves=ga.response_solves)
     rows.append(dict(method="non-gradient, per generation", Jz=float("nan"), Ju=float("nan"),
-                     wall_s=t / (args.generations + 1), iterations=None,
+                     wall_s=t / (args.generations + 1), cpu_s=CPU[0] / (args.generations + 1), iterations=None,
                      response_solves=round(ga.response_solves / (args.generations + 1)), violation=float("nan"),
-                     note=f"population {ga.info['population']}"))
+                     note=f"population {ga.info['population']}"
+                          + (f", {args.workers} worker processes (deferred updating)" if args.workers > 1 else "")))
 
     timing = {}
     if args.profile:
@@ -191,6 +197,7 @@ def main(argv=None) -> int:
 
 def write(out: Path, cfg, case, grid, rows, times, timing, comp, ref, args):
     t_ocp = next(r for r in rows if r["method"] == "ocp")["wall_s"]
+    c_ocp = next(r for r in rows if r["method"] == "ocp")["cpu_s"]
     tm = next(r for r in rows if r["method"] == "tmatrix_scaled")
     load = os.getloadavg()[0]
     lines = ["# OCP vs T-matrix vs non-gradient search: Ch. 8 flap + lag dampers (seed Table 8.8)", "",
@@ -199,19 +206,23 @@ def write(out: Path, cfg, case, grid, rows, times, timing, comp, ref, args):
              f"{grid.n_elements} Legendre elements of degree {grid.degree}; derivatives: {args.derivatives}; "
              f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}, 2 shared cores (load average "
              f"{load:.1f} at the end).  Seed Table 8.8: Jz = {SEED_JZ} (free wake).", "",
-             "| method | Jz | Ju | wall time [s] | / OCP | IPOPT iterations | response solves | max limit violation | note |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| method | Jz | Ju | wall time [s] | / OCP | CPU time [s] | / OCP | IPOPT iterations | response solves | max limit violation | note |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         it = "" if r["iterations"] is None else str(r["iterations"])
         jz = "" if r["Jz"] != r["Jz"] else f"{r['Jz']:.4f}"
         ju = "" if r["Ju"] != r["Ju"] else f"{r['Ju']:.2f}"
         vi = "" if r["violation"] != r["violation"] else f"{r['violation']:.1e}"
-        lines.append(f"| {r['method']} | {jz} | {ju} | {r['wall_s']:.2f} | {r['wall_s'] / t_ocp:.2f} | {it} | "
+        lines.append(f"| {r['method']} | {jz} | {ju} | {r['wall_s']:.2f} | {r['wall_s'] / t_ocp:.2f} | "
+                     f"{r['cpu_s']:.2f} | {r['cpu_s'] / c_ocp:.2f} | {it} | "
                      f"{r['response_solves']} | {vi} | {r['note']} |")
     lines += ["", f"Shared: rotor setup {times['setup']:.1f} s, trimmed baseline {times['baseline']:.1f} s (not in the "
               f"rows; it builds the NLP).  The non-gradient search ran {args.generations} generation(s) of population "
               f"{args.population} (seed: 50–200).", "",
-              f"Scaled T-matrix / OCP wall time: {tm['wall_s'] / t_ocp:.2f} (issue 15 asks for ≥ 5)."]
+              f"Scaled T-matrix / OCP wall time: {tm['wall_s'] / t_ocp:.2f}, CPU time {tm['cpu_s'] / c_ocp:.2f} (issue 15 "
+              "asks for ≥ 5).  CPU time is this process's (single-threaded: OMP_NUM_THREADS=1), the measure "
+              "that the load of other processes on the shared cores does not inflate; worker processes of the "
+              "search are not in it."]
     for c in comp:
         lines.append(f"Compiled node functions ({c.flags}): {'cache hit' if c.cache_hit else 'compiled'}"
                      f"{'' if c.cache_hit else f' in {c.compile_time_s:.1f} s'}, C source {c.source_bytes / 1e6:.1f} MB "

@@ -204,17 +204,39 @@ def test_one_sided_harmonic_bound_holds_between_samples():
     assert np.min(u) < -0.29  # the floor is active
 
 
+def cancelled_forcing(bound):
+    """x'' + C x' + K x = u(t) + sin t with |u| ≤ bound, minimising the 1/rev response of x."""
+    t, x, xd, u, p = sym(nu=1)
+    res = ca.Function("r", [t, x, xd, u, p], [ca.vertcat(xd[0] - x[1], xd[1] + C * x[1] + K * x[0] - u[0] - ca.sin(t))])
+    out = ca.Function("y", [t, x, xd, u, p], [x[0]])
+    ocp = PeriodicOCP(CollocationGrid(30, 3, "legendre"), 2, res, controls=[HarmonicControl("u", [1], -bound, bound)],
+                      outputs=out, output_names=["x"])
+    ocp.add_harmonics("h", [1])
+    ocp.set_objective(lambda s: ca.sumsqr(s.coef["h"]))
+    return ocp
+
+
+def test_per_solve_control_bounds_equal_a_problem_declared_with_them():
+    """A limit given per solve (same NLP, warm from the ±0.5 optimum) gives the optimum of a problem
+    declared with that limit (second transcription), with the bound active."""
+    ocp = cancelled_forcing(0.5)
+    wide = ocp.solve()
+    n_solvers = len(ocp._built.solvers)
+    narrow = ocp.solve(initial=wide, warm_multipliers=True, control_bounds={"u": (-0.3, 0.3)})
+    ref = cancelled_forcing(0.3).solve()
+    np.testing.assert_allclose(narrow.controls["u"], ref.controls["u"], atol=1e-7)
+    np.testing.assert_allclose(narrow.coef["h"], ref.coef["h"], atol=1e-8)
+    assert abs(np.max(np.abs(narrow.u(np.linspace(0, 2 * np.pi, 2000)))) - 0.3) < 1e-4
+    assert len(ocp._built.solvers) == n_solvers  # no new NLP
+    with pytest.raises(KeyError, match="'v'"):
+        ocp.solve(control_bounds={"v": (-1, 1)})
+
+
 def test_fixed_input_beyond_its_bound_gives_the_closed_form_response_without_path_rows():
     """x'' + C x' + K x = u(t), u = 2 cos t fixed although the control is bounded by ±0.5: the
     response solve drops the control's path rows (no slack for them) and still gives the closed form
     x = Re(2 e^{it} / (K − 1 + iC)); the optimum afterwards keeps the bound (its rows are back)."""
-    t, x, xd, u, p = sym(nu=1)
-    res = ca.Function("r", [t, x, xd, u, p], [ca.vertcat(xd[0] - x[1], xd[1] + C * x[1] + K * x[0] - u[0] - ca.sin(t))])
-    out = ca.Function("y", [t, x, xd, u, p], [x[0]])
-    g = CollocationGrid(30, 3, "legendre")
-    ocp = PeriodicOCP(g, 2, res, controls=[HarmonicControl("u", [1], -0.5, 0.5)], outputs=out, output_names=["x"])
-    ocp.add_harmonics("h", [1])
-    ocp.set_objective(lambda s: ca.sumsqr(s.coef["h"]))
+    ocp = cancelled_forcing(0.5)
     sol = ocp.solve(fix_controls={"u": [2.0, 0.0]})
     H = 1 / (K - 1 + 1j * C)
     z = 2 * H - 1j * H  # forcing 2 cos t + sin t = Re((2 - i) e^{it})

@@ -58,3 +58,10 @@ def test_ocp_beats_tmatrix_and_is_verified_independently(lag_damper_rotor):
     psi = np.linspace(0, 2 * np.pi, 20001)
     m = sa.cr.controls[0].evaluate(oc.inputs["lag_damper"], psi, 2 * np.pi)
     assert np.max(np.abs(m)) <= 0.8 + 1e-7
+    # a narrower limit per solve (same NLP, warm from this optimum): held on the dense grid, active
+    # (the ±80 % optimum exceeds it), and no better than the wider limit's optimum
+    narrow = sa.solve_ocp(initial=oc.result.solution, warm_multipliers=True, bounds=sa.damping_bounds(0.3))
+    m3 = sa.cr.controls[0].evaluate(narrow.inputs["lag_damper"], psi, 2 * np.pi)
+    assert np.max(np.abs(m)) > 0.3 + 1e-3 and abs(np.max(np.abs(m3)) - 0.3) < 1e-3
+    assert sa.peak_violation(narrow.inputs, bounds=sa.damping_bounds(0.3)) <= 1e-7
+    assert narrow.J >= oc.J * (1 - 1e-9)

@@ -460,7 +460,8 @@ class PeriodicOCP:
 
     def solve(self, *, initial=None, fix_params: dict | None = None, fix_controls: dict | None = None,
               disable: tuple = (), options: IpoptOptions | None = None, warm_multipliers: bool = False,
-              path_tol: float = 1e-7, objective_weight: float = 1.0, data: dict | None = None) -> "Solution":
+              path_tol: float = 1e-7, objective_weight: float = 1.0, data: dict | None = None,
+              control_bounds: dict | None = None) -> "Solution":
         """Solve the NLP and return a :class:`Solution` (or raise :class:`SolveError`).
 
         Parameters
@@ -483,6 +484,10 @@ class PeriodicOCP:
         objective_weight : float
             Multiplies the objective (0: a feasibility solve, e.g. the periodic response with every
             input fixed, whatever objective the problem carries).
+        control_bounds : dict
+            ``{name: (lower, upper)}``: path bounds of bounded harmonic controls for this solve instead
+            of their declared ones (the same NLP: only its constraint bounds change, so a sweep of
+            device limits re-solves one problem, warm with ``initial``/``warm_multipliers``).
         path_tol : float
             Allowed violation of a control's path bound on a dense check grid (IPOPT itself relaxes
             bounds by ~1e-8, its ``bound_relax_factor``); a worse violation raises SolveError.
@@ -511,6 +516,7 @@ class PeriodicOCP:
             lbx[sl] = ubx[sl] = w0[sl] = as_column(val, sl.stop - sl.start, name)
         if fix_params or fix_controls:
             self._fill_lifted(w0)
+        rebounded = self._rebound(control_bounds or {}, lbg, ubg)
         for name in disable:
             sl = b.gsl.get(f"user:{name}")
             if sl is None:
@@ -537,12 +543,36 @@ class PeriodicOCP:
             res = dict(res, lam_g=lam)
         sol = self._solution(res, stats, objective_weight)
         worst = max([c.max_violation(sol.controls[c.name], self.grid.period)
-                     for c in self.controls if c.bounded and c.name not in (fix_controls or {})] + [0.0])
+                     for c in (rebounded.get(c.name, c) for c in self.controls)
+                     if c.bounded and c.name not in (fix_controls or {})] + [0.0])
         if worst > path_tol:
             bad = SolverStats(**{**stats.to_dict(), "status": f"Path_Bound_Violated({worst:.2e})",
                                  "success": False})
             raise SolveError(f"{self.name}: control bound violated between samples", bad)
         return sol
+
+    def _rebound(self, bounds: dict, lbg: np.ndarray, ubg: np.ndarray) -> dict:
+        """Set the path rows of ``bounds`` = {control: (lower, upper)} in ``lbg``/``ubg``; return the
+        re-bounded copies of those controls (for the dense post-solve check)."""
+        from dataclasses import replace
+
+        out = {}
+        for name, lim in bounds.items():
+            c = next((c for c in self.controls if c.name == name), None)
+            if c is None:
+                raise KeyError(f"control_bounds: unknown control {name!r}")
+            sl = self._built.gsl.get(f"path:{name}")
+            if not isinstance(c, HarmonicControl) or sl is None:
+                raise ValueError(f"control_bounds: {name!r} is not a harmonic control declared with path bounds")
+            lo, hi = (float(v) for v in lim)
+            c2 = replace(c, lower=lo, upper=hi, initial=c.initial.copy())
+            pc = c2.path_constraint(self.grid)
+            if pc is None:
+                lbg[sl], ubg[sl] = -np.inf, np.inf
+            else:
+                lbg[sl], ubg[sl] = pc[1], pc[2]
+            out[name] = c2
+        return out
 
     def sensitivity(self, sol: "Solution", of: str, wrt, implicit_params=(), constraints=()) -> np.ndarray:
         """Exact derivative of a harmonic set with respect to control variables / parameters.

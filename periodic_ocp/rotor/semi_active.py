@@ -176,9 +176,20 @@ class SemiActiveRotor:
     def zero(self) -> dict:
         return {c.name: np.zeros(c.n_params) for c in self.cr.controls}
 
-    def peak_violation(self, inputs: dict, n_dense: int = 20000) -> float:
-        """Largest violation of a device limit on a dense ψ grid (0 if none)."""
-        return max([c.max_violation(inputs[c.name], 2 * np.pi, n_dense) for c in self.cr.controls] + [0.0])
+    def peak_violation(self, inputs: dict, n_dense: int = 20000, bounds: dict | None = None) -> float:
+        """Largest violation of a device limit (or of ``bounds``, as in :meth:`solve_ocp`) on a dense ψ
+        grid (0 if none)."""
+        from dataclasses import replace
+
+        bounds = bounds or {}
+        ctrls = [replace(c, lower=bounds[c.name][0], upper=bounds[c.name][1]) if c.name in bounds else c
+                 for c in self.cr.controls]
+        return max([c.max_violation(inputs[c.name], 2 * np.pi, n_dense) for c in ctrls] + [0.0])
+
+    def damping_bounds(self, limit: float) -> dict:
+        """``{damper: (−limit, +limit)}`` for every damping input: the ``bounds`` of :meth:`solve_ocp`
+        for another damper limit L (C(ψ) ∈ [(1 − L) C̄, (1 + L) C̄], §2.3.1)."""
+        return {i.device: (-float(limit), float(limit)) for i in self.inputs if i.kind == "damping"}
 
     def scale_to_limits(self, u: np.ndarray) -> tuple[np.ndarray, float]:
         """The seed's "scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor to the device
@@ -235,11 +246,16 @@ class SemiActiveRotor:
 
     # -- the joint OCP --------------------------------------------------------------------------
     def solve_ocp(self, seed: dict | None = None, options: IpoptOptions | None = None,
-                  initial: Solution | None = None, warm_multipliers: bool = False) -> ControlResult:
+                  initial: Solution | None = None, warm_multipliers: bool = False,
+                  bounds: dict | None = None) -> ControlResult:
         """Trim, response and modulation in one IPOPT solve, warm-started from the baseline (and the
         coefficients of ``seed``, e.g. the scaled T-matrix answer, clipped into the limits), or from
         ``initial`` (e.g. the optimum of a neighbouring limit, with its multipliers if
-        ``warm_multipliers``: no baseline solve when ``reference_amp`` is given)."""
+        ``warm_multipliers``: no baseline solve when ``reference_amp`` is given).  ``bounds``
+        ({device: (lower, upper)} of m(ψ), e.g. :meth:`damping_bounds`) replaces the device limits
+        for this solve on the same NLP (a limit sweep builds nothing new)."""
+        if seed is not None and bounds:
+            raise ValueError("bounds: a seed is scaled to the declared limits; give one or the other")
         t0 = time.perf_counter()
         init = initial if initial is not None else self.baseline().solution
         if seed is not None:
@@ -253,12 +269,12 @@ class SemiActiveRotor:
             opts = replace(opts, extra={**opts.extra, "mu_strategy": "adaptive"})
         # J ≈ 100 at the baseline: scale it to O(1) for IPOPT's tolerances (DESIGN/ocp_anchors §4.2)
         sol = self.cr.ocp.solve(initial=init, options=opts, objective_weight=0.01, data=self.objective_data,
-                                warm_multipliers=warm_multipliers)
+                                warm_multipliers=warm_multipliers, control_bounds=bounds)
         res = self.cr.result(sol, time.perf_counter() - t0, {})
         inputs = {c.name: sol.controls[c.name].copy() for c in self.cr.controls}
         out = self.control_result("ocp_free" if self.free_form else "ocp", inputs, res, 0,
                                   time.perf_counter() - t0, iterations=sol.stats.iterations,
-                                  status=sol.stats.status)
+                                  status=sol.stats.status, bounds=dict(bounds or {}))
         out.info["objective"] = sol.objective
         return out
 
