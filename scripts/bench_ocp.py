@@ -5,7 +5,8 @@ Case: ``problems/ch8_dampers.toml`` — 4F/4L/2T (10 modes), trim re-solved, Dre
 Ch. 8 uses free wake), 2,3/rev flap and lag damping, ±80 % limits (§2.3.1), μ = 0.35.  Seed Table
 8.8: Jz = 52.87 (free wake, its own optimiser).
 
-One table, every wall time also as a ratio to the cold OCP:
+One table, every wall time and this process's CPU time also as a ratio to the cold OCP (CPU time:
+single-threaded with OMP_NUM_THREADS=1, so other processes on the shared cores do not inflate it):
 
 * ``ocp`` — the joint OCP after the trimmed baseline (its IPOPT instance is built here: the OCP's
   options differ from the baseline's); ``ocp again`` — the same solve with everything built;
@@ -16,7 +17,9 @@ One table, every wall time also as a ratio to the cold OCP:
 * ``response solve`` — one trimmed periodic response with the inputs fixed (what the controllers
   and the search repeat);
 * ``non-gradient, per generation`` — the search's wall time over its generations + 1 (the initial
-  population is one more generation of response solves).
+  population is one more generation of response solves); ``--workers 2`` evaluates each generation
+  on two forked processes (deferred updating: another, equally seeded search; their CPU time is not
+  in this process's).
 
 ``--derivatives`` picks how the NLP's Jacobian and Hessian are evaluated (``graph``: CasADi's AD of
 the whole NLP graph, the code before issue 15; ``nodes``: explicit per-node SX blocks; ``compiled``:

@@ -16,6 +16,10 @@ Transcription (research/ocp_anchors.md §4.2, §8): the per-element residuals, e
 contributions are one SX ``Function`` mapped over the elements; periodicity is folded into the last
 continuity equation; Fourier coefficients are lifted as running-sum accumulator variables (banded
 Jacobian, sparse Hessian); ``nlpsol(..., expand=True)``.
+
+A solve with inputs fixed (the periodic response of the controllers and the search) uses the same
+transcription without those inputs' path rows (:meth:`Transcription.without`); control path bounds
+may be given per solve (``solve(control_bounds=...)``) on the same NLP.
 """
 from __future__ import annotations
 
