@@ -123,6 +123,7 @@ class Transcription:
     jac_g: ca.Function | None = None
     groups: list = field(default_factory=list)  # (name, expression) of every constraint group, in order
     variants: dict = field(default_factory=dict)  # dropped groups -> (nlp, kept rows, NodeCall)
+    fourier: object = None  # the sparse node-output -> accumulator map (PeriodicOCP._fourier_matrix)
 
     def without(self, drop: tuple) -> tuple[dict, np.ndarray, object]:
         """The NLP without the constraint groups ``drop`` (e.g. the path rows of fixed inputs, which a
@@ -340,8 +341,10 @@ class PeriodicOCP:
         if nu:
             Urows = [ca.mtimes(ca.DM(c.node_matrix(g)), cv).T for c, cv in zip(self.controls, Cv)]
             groups.append(("controls", ca.vec(Un - ca.vertcat(*Urows)), 0.0, 0.0))
+        L = None
         if nA:
-            contrib = ca.reshape(ca.mtimes(sp(self._fourier_matrix(rows)), ca.vec(Yn)), nA, N)
+            L = self._fourier_matrix(rows)
+            contrib = ca.reshape(ca.mtimes(sp(L), ca.vec(Yn)), nA, N)
             Aprev = ca.horzcat(ca.MX.zeros(nA, 1), A[:, :-1])
             groups.append(("fourier", ca.vec(A - Aprev - contrib), 0.0, 0.0))
         for c, cv in zip(self.controls, Cv):
@@ -404,7 +407,7 @@ class PeriodicOCP:
             nlp={"x": w, "f": f, "g": gexpr, "p": pnlp}, lbx=lbx, ubx=ubx,
             lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), gsl=slices, wsl=wsl, nA=nA,
             out_rows=rows, node=node, node_call=node_call, transcription_time_s=time.perf_counter() - t0,
-            groups=[(nm, e) for nm, e, _, _ in groups])
+            groups=[(nm, e) for nm, e, _, _ in groups], fourier=L)
 
     # -- solving ---------------------------------------------------------------------------
     def _initial_w(self, initial) -> np.ndarray:
@@ -458,7 +461,7 @@ class PeriodicOCP:
             _, Y, _ = b.node(g.t_nodes[None, :], Xc, XD, U, pvec)
             Y = np.array(Y)
             w[b.wsl["Y"]] = Y.ravel(order="F")
-            L = self._fourier_matrix(b.out_rows)
+            L = b.fourier if b.fourier is not None else self._fourier_matrix(b.out_rows)
             contrib = (L @ Y.ravel(order="F")).reshape(b.nA, N, order="F")
             w[b.wsl["A"]] = np.cumsum(contrib, axis=1).ravel(order="F")
 
