@@ -65,3 +65,15 @@ def test_ocp_beats_tmatrix_and_is_verified_independently(lag_damper_rotor):
     assert np.max(np.abs(m)) > 0.3 + 1e-3 and abs(np.max(np.abs(m3)) - 0.3) < 1e-3
     assert sa.peak_violation(narrow.inputs, bounds=sa.damping_bounds(0.3)) <= 1e-7
     assert narrow.J >= oc.J * (1 - 1e-9)
+
+
+def test_nongradient_generations_on_two_processes_equal_the_same_search_here(lag_damper_rotor):
+    """workers=2 (forked copies of the rotor) runs the same deferred-update search as mapping the
+    generation in this process: the same best input, J and number of response solves."""
+    sa = lag_damper_rotor
+    kw = dict(population=4, generations=1, seed=0)
+    here = sa.nongradient(workers=map, **kw)
+    pool = sa.nongradient(workers=2, **kw)
+    assert pool.response_solves == here.response_solves >= 2 * 4 + 1
+    np.testing.assert_array_equal(sa.flat(pool.inputs), sa.flat(here.inputs))
+    assert pool.J == pytest.approx(here.J, rel=1e-9)
