@@ -58,3 +58,22 @@ def test_ocp_beats_tmatrix_and_is_verified_independently(lag_damper_rotor):
     psi = np.linspace(0, 2 * np.pi, 20001)
     m = sa.cr.controls[0].evaluate(oc.inputs["lag_damper"], psi, 2 * np.pi)
     assert np.max(np.abs(m)) <= 0.8 + 1e-7
+    # a narrower limit per solve (same NLP, warm from this optimum): held on the dense grid, active
+    # (the ±80 % optimum exceeds it), and no better than the wider limit's optimum
+    narrow = sa.solve_ocp(initial=oc.result.solution, warm_multipliers=True, bounds=sa.damping_bounds(0.3))
+    m3 = sa.cr.controls[0].evaluate(narrow.inputs["lag_damper"], psi, 2 * np.pi)
+    assert np.max(np.abs(m)) > 0.3 + 1e-3 and abs(np.max(np.abs(m3)) - 0.3) < 1e-3
+    assert sa.peak_violation(narrow.inputs, bounds=sa.damping_bounds(0.3)) <= 1e-7
+    assert narrow.J >= oc.J * (1 - 1e-9)
+
+
+def test_nongradient_generations_on_two_processes_equal_the_same_search_here(lag_damper_rotor):
+    """workers=2 (forked copies of the rotor) runs the same deferred-update search as mapping the
+    generation in this process: the same best input, J and number of response solves."""
+    sa = lag_damper_rotor
+    kw = dict(population=4, generations=1, seed=0)
+    here = sa.nongradient(workers=map, **kw)
+    pool = sa.nongradient(workers=2, **kw)
+    assert pool.response_solves == here.response_solves >= 2 * 4 + 1
+    np.testing.assert_array_equal(sa.flat(pool.inputs), sa.flat(here.inputs))
+    assert pool.J == pytest.approx(here.J, rel=1e-9)

@@ -16,6 +16,10 @@ Transcription (research/ocp_anchors.md §4.2, §8): the per-element residuals, e
 contributions are one SX ``Function`` mapped over the elements; periodicity is folded into the last
 continuity equation; Fourier coefficients are lifted as running-sum accumulator variables (banded
 Jacobian, sparse Hessian); ``nlpsol(..., expand=True)``.
+
+A solve with inputs fixed (the periodic response of the controllers and the search) uses the same
+transcription without those inputs' path rows (:meth:`Transcription.without`); control path bounds
+may be given per solve (``solve(control_bounds=...)``) on the same NLP.
 """
 from __future__ import annotations
 
@@ -117,6 +121,22 @@ class Transcription:
     solvers: dict = field(default_factory=dict)
     solver: object = None
     jac_g: ca.Function | None = None
+    groups: list = field(default_factory=list)  # (name, expression) of every constraint group, in order
+    variants: dict = field(default_factory=dict)  # dropped groups -> (nlp, kept rows, NodeCall)
+    fourier: object = None  # the sparse node-output -> accumulator map (PeriodicOCP._fourier_matrix)
+
+    def without(self, drop: tuple) -> tuple[dict, np.ndarray, object]:
+        """The NLP without the constraint groups ``drop`` (e.g. the path rows of fixed inputs, which a
+        periodic-response solve would otherwise carry as unbounded inequalities with slacks), the
+        indices of the kept rows in the full ``g`` and its own :class:`NodeCall` (its explicit
+        derivatives belong to that NLP; the node blocks and compiled library are shared)."""
+        if drop not in self.variants:
+            kept = [(nm, e) for nm, e in self.groups if nm not in drop]
+            rows = np.concatenate([np.arange(self.gsl[nm].start, self.gsl[nm].stop) for nm, _ in kept])
+            nc = self.node_call
+            call = None if nc is None else NodeCall(nc.fn, nc.inputs, nc.outputs)
+            self.variants[drop] = (dict(self.nlp, g=ca.vertcat(*[e for _, e in kept])), rows, call)
+        return self.variants[drop]
 
 
 class PeriodicOCP:
@@ -329,8 +349,10 @@ class PeriodicOCP:
         if nu:
             Urows = [ca.mtimes(ca.DM(c.node_matrix(g)), cv).T for c, cv in zip(self.controls, Cv)]
             groups.append(("controls", ca.vec(Un - ca.vertcat(*Urows)), 0.0, 0.0))
+        L = None
         if nA:
-            contrib = ca.reshape(ca.mtimes(sp(self._fourier_matrix(rows)), ca.vec(Yn)), nA, N)
+            L = self._fourier_matrix(rows)
+            contrib = ca.reshape(ca.mtimes(sp(L), ca.vec(Yn)), nA, N)
             Aprev = ca.horzcat(ca.MX.zeros(nA, 1), A[:, :-1])
             groups.append(("fourier", ca.vec(A - Aprev - contrib), 0.0, 0.0))
         for c, cv in zip(self.controls, Cv):
@@ -392,7 +414,8 @@ class PeriodicOCP:
         self._built = Transcription(
             nlp={"x": w, "f": f, "g": gexpr, "p": pnlp}, lbx=lbx, ubx=ubx,
             lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), gsl=slices, wsl=wsl, nA=nA,
-            out_rows=rows, node=node, node_call=node_call, transcription_time_s=time.perf_counter() - t0)
+            out_rows=rows, node=node, node_call=node_call, transcription_time_s=time.perf_counter() - t0,
+            groups=[(nm, e) for nm, e, _, _ in groups], fourier=L)
 
     # -- solving ---------------------------------------------------------------------------
     def _initial_w(self, initial) -> np.ndarray:
@@ -446,13 +469,14 @@ class PeriodicOCP:
             _, Y, _ = b.node(g.t_nodes[None, :], Xc, XD, U, pvec)
             Y = np.array(Y)
             w[b.wsl["Y"]] = Y.ravel(order="F")
-            L = self._fourier_matrix(b.out_rows)
+            L = b.fourier if b.fourier is not None else self._fourier_matrix(b.out_rows)
             contrib = (L @ Y.ravel(order="F")).reshape(b.nA, N, order="F")
             w[b.wsl["A"]] = np.cumsum(contrib, axis=1).ravel(order="F")
 
     def solve(self, *, initial=None, fix_params: dict | None = None, fix_controls: dict | None = None,
               disable: tuple = (), options: IpoptOptions | None = None, warm_multipliers: bool = False,
-              path_tol: float = 1e-7, objective_weight: float = 1.0, data: dict | None = None) -> "Solution":
+              path_tol: float = 1e-7, objective_weight: float = 1.0, data: dict | None = None,
+              control_bounds: dict | None = None) -> "Solution":
         """Solve the NLP and return a :class:`Solution` (or raise :class:`SolveError`).
 
         Parameters
@@ -475,6 +499,10 @@ class PeriodicOCP:
         objective_weight : float
             Multiplies the objective (0: a feasibility solve, e.g. the periodic response with every
             input fixed, whatever objective the problem carries).
+        control_bounds : dict
+            ``{name: (lower, upper)}``: path bounds of bounded harmonic controls for this solve instead
+            of their declared ones (the same NLP: only its constraint bounds change, so a sweep of
+            device limits re-solves one problem, warm with ``initial``/``warm_multipliers``).
         path_tol : float
             Allowed violation of a control's path bound on a dense check grid (IPOPT itself relaxes
             bounds by ~1e-8, its ``bound_relax_factor``); a worse violation raises SolveError.
@@ -483,9 +511,13 @@ class PeriodicOCP:
             self.build()
         b = self._built
         options = options or IpoptOptions()
-        key = repr(options)
+        # a given input is evaluated, not constrained: its path rows would only make the problem
+        # infeasible when the input touches its limit, so the NLP is solved without them
+        drop = tuple(sorted(f"path:{n}" for n in (fix_controls or {}) if f"path:{n}" in b.gsl))
+        nlp, rows, call = b.without(drop) if drop else (b.nlp, None, b.node_call)
+        key = (repr(options), drop)
         if key not in b.solvers:
-            b.solvers[key] = NlpSolver(b.nlp, options, self.name, node_call=b.node_call)
+            b.solvers[key] = NlpSolver(nlp, options, self.name, node_call=call)
         b.solver = b.solvers[key]
         lbx, ubx = b.lbx.copy(), b.ubx.copy()
         lbg, ubg = b.lbg.copy(), b.ubg.copy()
@@ -497,14 +529,9 @@ class PeriodicOCP:
             if sl is None:
                 raise KeyError(f"unknown {what} {name!r}")
             lbx[sl] = ubx[sl] = w0[sl] = as_column(val, sl.stop - sl.start, name)
-        for name in fix_controls or {}:
-            # a given input is evaluated, not constrained: its path rows would only make the
-            # problem infeasible when the input touches its limit
-            gp = b.gsl.get(f"path:{name}")
-            if gp is not None:
-                lbg[gp], ubg[gp] = -np.inf, np.inf
         if fix_params or fix_controls:
             self._fill_lifted(w0)
+        rebounded = self._rebound(control_bounds or {}, lbg, ubg)
         for name in disable:
             sl = b.gsl.get(f"user:{name}")
             if sl is None:
@@ -521,15 +548,46 @@ class PeriodicOCP:
             raise KeyError(f"unknown problem data {sorted(unknown)}")
         pvals = [objective_weight] + [v for name, (n, d) in self._data.items()
                                       for v in (as_column(data[name], n, name) if name in data else d)]
+        if rows is not None:
+            lbg, ubg = lbg[rows], ubg[rows]
+            lam_g0 = None if lam_g0 is None else lam_g0[rows]
         res, stats = b.solver.solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=pvals)
+        if rows is not None:  # multipliers of the full g (zero on the dropped rows)
+            lam = np.zeros(b.lbg.size)
+            lam[rows] = np.array(res["lam_g"]).ravel()
+            res = dict(res, lam_g=lam)
         sol = self._solution(res, stats, objective_weight)
         worst = max([c.max_violation(sol.controls[c.name], self.grid.period)
-                     for c in self.controls if c.bounded and c.name not in (fix_controls or {})] + [0.0])
+                     for c in (rebounded.get(c.name, c) for c in self.controls)
+                     if c.bounded and c.name not in (fix_controls or {})] + [0.0])
         if worst > path_tol:
             bad = SolverStats(**{**stats.to_dict(), "status": f"Path_Bound_Violated({worst:.2e})",
                                  "success": False})
             raise SolveError(f"{self.name}: control bound violated between samples", bad)
         return sol
+
+    def _rebound(self, bounds: dict, lbg: np.ndarray, ubg: np.ndarray) -> dict:
+        """Set the path rows of ``bounds`` = {control: (lower, upper)} in ``lbg``/``ubg``; return the
+        re-bounded copies of those controls (for the dense post-solve check)."""
+        from dataclasses import replace
+
+        out = {}
+        for name, lim in bounds.items():
+            c = next((c for c in self.controls if c.name == name), None)
+            if c is None:
+                raise KeyError(f"control_bounds: unknown control {name!r}")
+            sl = self._built.gsl.get(f"path:{name}")
+            if not isinstance(c, HarmonicControl) or sl is None:
+                raise ValueError(f"control_bounds: {name!r} is not a harmonic control declared with path bounds")
+            lo, hi = (float(v) for v in lim)
+            c2 = replace(c, lower=lo, upper=hi, initial=c.initial.copy())
+            pc = c2.path_constraint(self.grid)
+            if pc is None:
+                lbg[sl], ubg[sl] = -np.inf, np.inf
+            else:
+                lbg[sl], ubg[sl] = pc[1], pc[2]
+            out[name] = c2
+        return out
 
     def sensitivity(self, sol: "Solution", of: str, wrt, implicit_params=(), constraints=()) -> np.ndarray:
         """Exact derivative of a harmonic set with respect to control variables / parameters.

@@ -176,9 +176,20 @@ class SemiActiveRotor:
     def zero(self) -> dict:
         return {c.name: np.zeros(c.n_params) for c in self.cr.controls}
 
-    def peak_violation(self, inputs: dict, n_dense: int = 20000) -> float:
-        """Largest violation of a device limit on a dense ψ grid (0 if none)."""
-        return max([c.max_violation(inputs[c.name], 2 * np.pi, n_dense) for c in self.cr.controls] + [0.0])
+    def peak_violation(self, inputs: dict, n_dense: int = 20000, bounds: dict | None = None) -> float:
+        """Largest violation of a device limit (or of ``bounds``, as in :meth:`solve_ocp`) on a dense ψ
+        grid (0 if none)."""
+        from dataclasses import replace
+
+        bounds = bounds or {}
+        ctrls = [replace(c, lower=bounds[c.name][0], upper=bounds[c.name][1]) if c.name in bounds else c
+                 for c in self.cr.controls]
+        return max([c.max_violation(inputs[c.name], 2 * np.pi, n_dense) for c in ctrls] + [0.0])
+
+    def damping_bounds(self, limit: float) -> dict:
+        """``{damper: (−limit, +limit)}`` for every damping input: the ``bounds`` of :meth:`solve_ocp`
+        for another damper limit L (C(ψ) ∈ [(1 − L) C̄, (1 + L) C̄], §2.3.1)."""
+        return {i.device: (-float(limit), float(limit)) for i in self.inputs if i.kind == "damping"}
 
     def scale_to_limits(self, u: np.ndarray) -> tuple[np.ndarray, float]:
         """The seed's "scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor to the device
@@ -235,11 +246,16 @@ class SemiActiveRotor:
 
     # -- the joint OCP --------------------------------------------------------------------------
     def solve_ocp(self, seed: dict | None = None, options: IpoptOptions | None = None,
-                  initial: Solution | None = None, warm_multipliers: bool = False) -> ControlResult:
+                  initial: Solution | None = None, warm_multipliers: bool = False,
+                  bounds: dict | None = None) -> ControlResult:
         """Trim, response and modulation in one IPOPT solve, warm-started from the baseline (and the
         coefficients of ``seed``, e.g. the scaled T-matrix answer, clipped into the limits), or from
         ``initial`` (e.g. the optimum of a neighbouring limit, with its multipliers if
-        ``warm_multipliers``: no baseline solve when ``reference_amp`` is given)."""
+        ``warm_multipliers``: no baseline solve when ``reference_amp`` is given).  ``bounds``
+        ({device: (lower, upper)} of m(ψ), e.g. :meth:`damping_bounds`) replaces the device limits
+        for this solve on the same NLP (a limit sweep builds nothing new)."""
+        if seed is not None and bounds:
+            raise ValueError("bounds: a seed is scaled to the declared limits; give one or the other")
         t0 = time.perf_counter()
         init = initial if initial is not None else self.baseline().solution
         if seed is not None:
@@ -253,12 +269,12 @@ class SemiActiveRotor:
             opts = replace(opts, extra={**opts.extra, "mu_strategy": "adaptive"})
         # J ≈ 100 at the baseline: scale it to O(1) for IPOPT's tolerances (DESIGN/ocp_anchors §4.2)
         sol = self.cr.ocp.solve(initial=init, options=opts, objective_weight=0.01, data=self.objective_data,
-                                warm_multipliers=warm_multipliers)
+                                warm_multipliers=warm_multipliers, control_bounds=bounds)
         res = self.cr.result(sol, time.perf_counter() - t0, {})
         inputs = {c.name: sol.controls[c.name].copy() for c in self.cr.controls}
         out = self.control_result("ocp_free" if self.free_form else "ocp", inputs, res, 0,
                                   time.perf_counter() - t0, iterations=sol.stats.iterations,
-                                  status=sol.stats.status)
+                                  status=sol.stats.status, bounds=dict(bounds or {}))
         out.info["objective"] = sol.objective
         return out
 
@@ -309,23 +325,71 @@ class SemiActiveRotor:
 
     # -- non-gradient search (§3.1.2) -----------------------------------------------------------
     def nongradient(self, *, population: int = 20, generations: int = 50, seed: int = 0,
-                    bound: float | None = None, progress=None) -> ControlResult:
+                    bound: float | None = None, progress=None, workers=None) -> ControlResult:
         """The non-gradient search (:func:`~periodic_ocp.control.search.nongradient_search`; the seed's
         genetic algorithm of §3.1.2) on J(u) = Jz + Ju through trimmed response solves; candidates
-        outside the device limits are scaled down to them (as the seed scales its inputs)."""
+        outside the device limits are scaled down to them (as the seed scales its inputs).
+
+        ``workers``: ``None`` or 1 evaluates the members one after the other (scipy's "immediate"
+        updating); an int > 1 evaluates each generation on that many forked processes, each with a
+        copy of this rotor (its NLPs and compiled functions already built); a map callable
+        ``(func, iterable)`` is used as given (``func`` refers to this rotor through a per-process
+        registry, so it suits executors forked from this process).  Parallel searches update the
+        population once per generation ("deferred"): a different, equally seeded search."""
         from ..control.search import nongradient_search
 
         t0 = time.perf_counter()
         self.baseline()
         lim = bound if bound is not None else max(
             [abs(v) for i in self.inputs for v in (i.lower, i.upper) if np.isfinite(v)] + [1.0])
+        key = id(self)
+        _ROTORS[key] = self
+        J, tf = _RotorJ(key), _RotorScale(key)
+        pool = None
+        try:
+            if isinstance(workers, int) and workers > 1:
+                import multiprocessing as mp
+                from concurrent.futures import ProcessPoolExecutor
 
-        def J(u):
-            return self.Jz(self.evaluate(self.split(u))) + self.Ju(self.split(u))
-
-        r = nongradient_search(J, self.n_params, lim, population=population, generations=generations, seed=seed,
-                               transform=lambda u: self.scale_to_limits(u)[0], failures=(SolveError,),
-                               progress=progress)
+                # build this rotor's response NLP before forking, so no worker builds it again
+                self.evaluate(self.zero())
+                pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("fork"))
+                mapper = pool.map
+            elif workers is None or workers == 1:
+                mapper = None
+            elif callable(workers):
+                mapper = workers
+            else:
+                raise ValueError(f"workers must be None, a positive int or a map callable, got {workers!r}")
+            r = nongradient_search(J, self.n_params, lim, population=population, generations=generations, seed=seed,
+                                   transform=tf, failures=(SolveError,), progress=progress, workers=mapper)
+        finally:
+            if pool is not None:
+                pool.shutdown()
+            _ROTORS.pop(key, None)
         res = self.evaluate(self.split(r.x))
         return self.control_result("ga", self.split(r.x), res, r.nfev + 1, time.perf_counter() - t0,
-                                   generations=r.nit, population=r.population, status=r.status, message=r.message)
+                                   generations=r.nit, population=r.population, status=r.status, message=r.message,
+                                   workers=workers if isinstance(workers, int) else (None if workers is None else "map"))
+
+
+_ROTORS: dict = {}  # rotors of running searches, by id: forked workers inherit them
+
+
+class _RotorJ:
+    """J(u) = Jz + Ju of a registered rotor (picklable: it carries the registry key only)."""
+
+    def __init__(self, key):
+        self.key = key
+
+    def __call__(self, u):
+        sa = _ROTORS[self.key]
+        inputs = sa.split(u)
+        return sa.Jz(sa.evaluate(inputs)) + sa.Ju(inputs)
+
+
+class _RotorScale(_RotorJ):
+    """The scaling of a candidate down to a registered rotor's device limits."""
+
+    def __call__(self, u):
+        return _ROTORS[self.key].scale_to_limits(u)[0]
