@@ -9,17 +9,78 @@ message is a single line naming the offending key, e.g.::
     ch9.toml: isolator.C0_over_m: must be > 0, got -0.4
 
 The CLI turns a :class:`ConfigError` into that line on stderr and exit status 2.
+
+Recording mode: inside ``with recording() as keys:`` every reader call (``Table.float(key, default,
+ge=...)`` …) also appends a :class:`KeySpec` (dotted key, type, default, range, choices) to ``keys``,
+and the top-level :meth:`Table.done` raises :class:`ReadComplete` once the whole file has been
+validated, so a study's ``run`` stops before it computes anything.  The problem-file reference of the
+documentation is generated this way from the readers themselves (:mod:`periodic_ocp.reference`).
 """
 from __future__ import annotations
 
+import contextvars
 import math
 import tomllib
+from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Iterable, Iterator
 
-__all__ = ["ConfigError", "Table", "load_problem", "problem_from_dict"]
+__all__ = ["ConfigError", "Table", "load_problem", "problem_from_dict", "KeySpec", "ReadComplete", "recording"]
 
-_MISSING = object()
+
+class _Missing:
+    def __repr__(self) -> str:
+        return "<required>"
+
+
+_MISSING = _Missing()
+
+_RECORDER: contextvars.ContextVar = contextvars.ContextVar("periodic_ocp_config_recorder", default=None)
+
+
+@dataclass(frozen=True)
+class KeySpec:
+    """One key a reader read: ``path`` (dotted; ``<name>`` for a named table's entries, ``[]`` for an
+    array of tables), the reader's ``type``, its ``default`` (``required`` if none) and constraints."""
+
+    path: str
+    type: str
+    default: Any
+    required: bool
+    constraints: tuple = ()
+
+    @property
+    def table(self) -> str:
+        """The dotted path of the table holding the key (``""`` for the top level)."""
+        return self.path.rpartition(".")[0]
+
+
+class ReadComplete(Exception):
+    """Raised by the top-level :meth:`Table.done` in :func:`recording` mode with ``stop=True``."""
+
+
+@contextmanager
+def recording(stop: bool = True) -> Iterator[list]:
+    """Collect a :class:`KeySpec` for every key read inside the block.
+
+    Parameters
+    ----------
+    stop : bool
+        Raise :class:`ReadComplete` at the top-level :meth:`Table.done` (the file is validated; the
+        study's computation must not start).
+
+    Yields
+    ------
+    list of KeySpec
+        Filled as the readers run.
+    """
+    keys: list = []
+    token = _RECORDER.set((keys, stop))
+    try:
+        yield keys
+    finally:
+        _RECORDER.reset(token)
 
 
 class ConfigError(ValueError):
@@ -60,6 +121,7 @@ class Table:
         self._where = where
         self._source = source
         self._read: set[str] = set()
+        self._schema = where   # the generalised path used by recording mode
 
     # -- helpers ---------------------------------------------------------------------------
     def _key(self, key: str) -> str:
@@ -88,6 +150,20 @@ class Table:
     @property
     def source(self) -> str:
         return self._source
+
+    def _note(self, kind: str, key: str, default: Any, **constraints) -> None:
+        rec = _RECORDER.get()
+        if rec is None:
+            return
+        path = f"{self._schema}.{key}" if self._schema else key
+        cons = tuple((k, list(v) if k == "choices" else v) for k, v in constraints.items() if v not in (None, 0, False)
+                     or (k in ("gt", "ge", "lt", "le") and v is not None))
+        rec[0].append(KeySpec(path, kind, None if default is _MISSING else default, default is _MISSING, cons))
+
+    def _sub(self, value: dict, where: str, schema: str) -> "Table":
+        t = Table(value, where, self._source)
+        t._schema = schema
+        return t
 
     def _get(self, key: str, default: Any) -> Any:
         self._read.add(key)
@@ -118,6 +194,7 @@ class Table:
     # -- scalar readers --------------------------------------------------------------------
     def float(self, key: str, default: Any = _MISSING, *, gt=None, ge=None, lt=None, le=None) -> float:
         """A real number, optionally range-checked."""
+        self._note("float", key, default, gt=gt, ge=ge, lt=lt, le=le)
         value = self._get(key, default)
         if value is None and default is None:
             return None
@@ -127,6 +204,7 @@ class Table:
 
     def int(self, key: str, default: Any = _MISSING, *, ge=None, le=None, gt=None, lt=None) -> int:
         """An integer, optionally range-checked."""
+        self._note("int", key, default, gt=gt, ge=ge, lt=lt, le=le)
         value = self._get(key, default)
         if value is None and default is None:
             return None
@@ -137,6 +215,8 @@ class Table:
 
     def str(self, key: str, default: Any = _MISSING, *, choices: Iterable[str] | None = None) -> str:
         """A string, optionally one of ``choices``."""
+        choices = None if choices is None else list(choices)
+        self._note("str", key, default, choices=choices)
         value = self._get(key, default)
         if value is None and default is None:
             return None
@@ -149,6 +229,8 @@ class Table:
         return value
 
     def bool(self, key: str, default: Any = _MISSING) -> bool:
+        """``true`` or ``false``."""
+        self._note("bool", key, default)
         value = self._get(key, default)
         if not isinstance(value, bool):
             raise self.error(key, f"expected true or false, got {_type_name(value)} ({value!r})")
@@ -158,6 +240,7 @@ class Table:
     def floats(self, key: str, default: Any = _MISSING, *, length: int | None = None,
                min_length: int = 0, gt=None, ge=None, lt=None, le=None) -> list[float]:
         """A list of real numbers, each range-checked."""
+        self._note("list of floats", key, default, length=length, min_length=min_length, gt=gt, ge=ge, lt=lt, le=le)
         value = self._get(key, default)
         if not isinstance(value, list):
             raise self.error(key, f"expected a list of numbers, got {_type_name(value)} ({value!r})")
@@ -175,6 +258,7 @@ class Table:
     def ints(self, key: str, default: Any = _MISSING, *, min_length: int = 0, ge=None, le=None,
              unique: bool = False) -> list[int]:
         """A list of integers, each range-checked."""
+        self._note("list of ints", key, default, min_length=min_length, ge=ge, le=le, unique=unique)
         value = self._get(key, default)
         if not isinstance(value, list):
             raise self.error(key, f"expected a list of integers, got {_type_name(value)} ({value!r})")
@@ -191,6 +275,9 @@ class Table:
         return out
 
     def strs(self, key: str, default: Any = _MISSING, *, choices: Iterable[str] | None = None) -> list[str]:
+        """A list of strings, each optionally one of ``choices``."""
+        choices = None if choices is None else list(choices)
+        self._note("list of strs", key, default, choices=choices)
         value = self._get(key, default)
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
             raise self.error(key, f"expected a list of strings, got {value!r}")
@@ -204,20 +291,23 @@ class Table:
     # -- nested tables ---------------------------------------------------------------------
     def table(self, key: str, default: Any = _MISSING) -> "Table":
         """A sub-table; with ``default={}`` a missing table reads as empty."""
+        self._note("table", key, default)
         value = self._get(key, default)
         if not isinstance(value, dict):
             raise self.error(key, f"expected a table, got {_type_name(value)}")
-        return Table(value, self._key(key), self._source)
+        return self._sub(value, self._key(key), self._skey(key))
 
     def tables(self, key: str, default: Any = _MISSING) -> list["Table"]:
         """An array of tables (``[[key]]`` in TOML)."""
+        self._note("array of tables", key, default)
         value = self._get(key, default)
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
             raise self.error(key, "expected an array of tables ([[...]])")
-        return [Table(v, f"{self._key(key)}[{i}]", self._source) for i, v in enumerate(value)]
+        return [self._sub(v, f"{self._key(key)}[{i}]", f"{self._skey(key)}[]") for i, v in enumerate(value)]
 
     def named_tables(self, key: str, default: Any = _MISSING) -> dict[str, "Table"]:
         """A table whose every entry is itself a table, e.g. ``[cases.name]``."""
+        self._note("table of tables", key, default)
         value = self._get(key, default)
         if not isinstance(value, dict):
             raise self.error(key, f"expected a table, got {_type_name(value)}")
@@ -225,15 +315,22 @@ class Table:
         for name, sub in value.items():
             if not isinstance(sub, dict):
                 raise ConfigError(f"{self._source}: {self._key(key)}.{name}: expected a table, got {_type_name(sub)}")
-            out[name] = Table(sub, f"{self._key(key)}.{name}", self._source)
+            out[name] = self._sub(sub, f"{self._key(key)}.{name}", f"{self._skey(key)}.<name>")
         return out
 
+    def _skey(self, key: str) -> str:
+        return f"{self._schema}.{key}" if self._schema else key
+
     def done(self) -> None:
-        """Refuse every key that was not read."""
+        """Refuse every key that was not read (in :func:`recording` mode the top level then raises
+        :class:`ReadComplete`)."""
         unknown = [k for k in self._data if k not in self._read]
         if unknown:
             k = unknown[0]
             raise self.error(k, "unknown key" + (f" (also unknown: {', '.join(unknown[1:])})" if len(unknown) > 1 else ""))
+        rec = _RECORDER.get()
+        if rec is not None and rec[1] and self._where == "":
+            raise ReadComplete(self._source)
 
 
 def _deep_merge(base: dict, over: dict) -> dict:
