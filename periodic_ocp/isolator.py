@@ -114,7 +114,27 @@ TABLE_9_1 = IsolatorParams()
 
 
 def passive_transmissibility(p: IsolatorParams) -> float:
-    """|Ko + iΩCo| / |Ko − mΩ² + iΩCo| — the closed-form passive force transmissibility."""
+    """|Ko + iΩCo| / |Ko − mΩ² + iΩCo| — the closed-form passive force transmissibility (u ≡ 0 in
+    Eq. 9.1–9.4).
+
+    Parameters
+    ----------
+    p : IsolatorParams
+        The system (Table 9.1 by default).
+
+    Returns
+    -------
+    float
+        |Fs(Ω)| / F0 of the passive isolator.
+
+    Examples
+    --------
+    Table 9.1 (m = 1, Co = 0.4, Ko = 1, Ω = 2): √(1 + 0.8²) / √((1 − 4)² + 0.8²):
+
+    >>> import periodic_ocp as po
+    >>> round(po.passive_transmissibility(po.IsolatorParams()), 6)
+    0.412461
+    """
     w = p.omega
     return abs(p.K0 + 1j * w * p.C0) / abs(p.K0 - p.m * w**2 + 1j * w * p.C0)
 
@@ -207,6 +227,37 @@ def periodic_steady_state(p: IsolatorParams, u_of_t: Callable = lambda t: 0.0, *
     With u fixed the equations are ``y' = A(t) y + b(t)``; ``x0 = (I − Φ)⁻¹ y_p(T)`` where Φ is the
     monodromy matrix and ``y_p`` the response from rest.  ``breakpoints`` are the times in [0, T]
     where u(t) is discontinuous (integration restarts there).
+
+    Parameters
+    ----------
+    p : IsolatorParams
+        The system; ``p.device`` says which of K or C ``u`` modulates.
+    u_of_t : callable
+        The T-periodic control u(t) [-], |u| ≤ 1 for the semi-active device (Eq. 9.8–9.9).
+    phase : float
+        Disturbance phase φ [rad] of F0 sin(Ωt + φ).
+    breakpoints : sequence of float
+        Discontinuities of u in [0, T] [s].
+    n_samples : int
+        Uniform samples of the returned orbit over one period.
+    rtol, atol : float
+        ``solve_ivp`` tolerances.
+
+    Returns
+    -------
+    SteadyState
+        ``t``, ``x``, ``v``, ``u``, ``Fs`` sampled over one period, the Floquet multipliers,
+        ``support_amplitudes()`` (|Fs(nΩ)| / F0).
+
+    Examples
+    --------
+    Without control the shot reproduces the closed-form transmissibility:
+
+    >>> import periodic_ocp as po
+    >>> p = po.IsolatorParams(device="damper")
+    >>> a = po.periodic_steady_state(p).support_amplitudes()
+    >>> abs(a[1] - po.passive_transmissibility(p)) < 1e-9, a[2] < 1e-9
+    (True, True)
     """
     T = p.period
     f = _rhs(p, u_of_t, phase)
@@ -272,6 +323,26 @@ def build_isolator_ocp(p: IsolatorParams, grid, control, objective: str = "first
       (1/T)∫(Fs − F̄s)² dt = ½ Σ_n≥1 (a_n² + b_n²), all harmonics at once.
 
     Harmonic sets registered: ``"Fs"`` (harmonics 0…n_report of Fs) and ``"power"`` (mean of Fs²).
+
+    Parameters
+    ----------
+    p : IsolatorParams
+        The system (Table 9.1 by default).
+    grid : CollocationGrid
+        Collocation grid over one period T = 2π/Ω.
+    control : control parametrisation
+        The control u(t) with its path bound (:mod:`periodic_ocp.core.controls`: harmonic or free).
+    objective : {"first_harmonic", "total_force"}
+        See above.
+    phase : float
+        Disturbance phase φ [rad].
+    n_report : int
+        Highest harmonic of Fs registered for reporting.
+
+    Returns
+    -------
+    PeriodicOCP
+        Ready to ``solve()``.
     """
     from .core.problem import PeriodicOCP
 

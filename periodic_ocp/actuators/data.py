@@ -219,8 +219,22 @@ def _identified(path: str, mtime: float) -> Identified:
 
 
 def build_actuator(source, kind: str = "preisach_dynamic"):
-    """The actuator the flap rotor calls: ``kind`` one of :data:`KINDS`; ``source`` a data-file path
-    (identification cached per file) or an :class:`Identified`."""
+    """The actuator the flap rotor calls (flap paper Sec. II, Eq. 1–4).
+
+    Parameters
+    ----------
+    source : str, Path or Identified
+        An actuator data file (``problems/data/actuator_apa.toml``; identification cached per file) or
+        an :class:`Identified`.
+    kind : str
+        One of :data:`KINDS`: ``"linear"``, ``"preisach"``, ``"preisach_dynamic"``.
+
+    Returns
+    -------
+    actuator
+        ``delta_of_voltage(u, psi)`` [deg], ``bias_for_zero_mean``, ``u_min``/``u_max`` [V] and the
+        CasADi surrogate (``n_states``, ``residual()``, ``delta()``) (see :mod:`periodic_ocp.actuators`).
+    """
     if kind not in KINDS:
         raise ValueError(f"actuator kind must be one of {KINDS}, got {kind!r}")
     ident = source if isinstance(source, Identified) else _identified(str(Path(source).resolve()),

@@ -54,7 +54,19 @@ def _bias(delta_mean, u_h, lo, hi) -> float:
 
 @dataclass
 class LinearActuator:
-    """No hysteresis: δ = gain·(u − u_bias) [deg]; no extra states."""
+    """No hysteresis: δ = gain·(u − u_bias) [deg]; no extra states.
+
+    Attributes
+    ----------
+    gain : float
+        Flap angle per volt [deg/V].
+    u_bias : float
+        Voltage of zero flap angle [V].
+    u_min, u_max : float
+        Voltage range [V] (Sec. VI.C: −20, 150).
+    n_states : int
+        Extra periodic states in the NLP (0).
+    """
 
     gain: float            # deg/V
     u_bias: float          # V, the voltage of zero flap angle

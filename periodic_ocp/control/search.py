@@ -23,7 +23,43 @@ def nongradient_search(J: Callable, n: int, bound: float, *, population: int = 2
                        seed: int = 0, transform: Callable | None = None, failures: tuple = (),
                        penalty: float = 1e6, progress: Callable | None = None) -> OptimizeResult:
     """Minimise ``J(transform(u))`` over the box |u_i| ≤ ``bound`` by differential evolution with
-    about ``population`` members (``popsize`` = ⌈population / n⌉ per dimension) for ``generations``."""
+    about ``population`` members (``popsize`` = ⌈population / n⌉ per dimension) for ``generations``
+    (the seed's non-gradient search, §3.1.2).
+
+    Parameters
+    ----------
+    J : callable
+        Objective ``u (n,) -> float`` (e.g. Jz + Ju of a trimmed response, Eq. 3.4).
+    n : int
+        Number of inputs.
+    bound : float
+        Box half-width on each input.
+    population, generations : int
+        Population size (seed: 20) and generations.
+    seed : int
+        Random seed.
+    transform : callable, optional
+        Candidate map before evaluation (e.g. scaling to the device limits).
+    failures : tuple of exception types
+        Evaluations raising these score ``penalty`` (a plant solve that did not converge).
+    penalty : float
+        Score of a failed evaluation.
+    progress : callable, optional
+        Receives one line per generation.
+
+    Returns
+    -------
+    scipy.optimize.OptimizeResult
+        ``x`` (best transformed input), ``fun``, ``nfev`` (successful evaluations), ``nit``,
+        ``population``, ``success``, ``message``.
+
+    Examples
+    --------
+    >>> import numpy as np, periodic_ocp as po
+    >>> r = po.nongradient_search(lambda u: float(np.sum((u - 0.3) ** 2)), 2, 1.0, generations=60)
+    >>> r.success, np.allclose(r.x, 0.3, atol=0.05)
+    (True, True)
+    """
     if n < 1 or not (bound > 0 and np.isfinite(bound)):
         raise ValueError(f"need n >= 1 and a positive finite bound, got n = {n}, bound = {bound}")
     tf = transform or (lambda u: u)

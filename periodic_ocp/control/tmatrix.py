@@ -385,6 +385,46 @@ def tmatrix_control(z_of_u: Callable, u0, delta, W1=1.0, W2=0.0, *, peak: Callab
     ``limit / peak(u)`` (one-sided, |u(t)| ≤ limit, :func:`scale_to_limit`); ``scale(u) -> (u_scaled,
     factor)`` any other rule, e.g. :func:`scale_to_bounds` for two-sided bounds on several signals.
     ``verify``: evaluate the plant once more at the applied input (``z_achieved``).
+
+    Parameters
+    ----------
+    z_of_u : callable
+        The plant, ``u (n,) -> z (m,)`` (e.g. the 4/rev hub-load cos/sin coefficients of a trimmed
+        periodic response).
+    u0 : array_like, shape (n,)
+        Input about which T is identified (usually zero: the uncontrolled rotor).
+    delta : float or array_like, shape (n,)
+        Perturbation of each input for the identification (Eq. 3.3 / 9.12).
+    W1, W2 : float or ndarray
+        Output and input weights of J = zᵀW1z + uᵀW2u (Eq. 3.4 / 9.6).
+    peak, limit : callable and float, optional
+        One-sided scaling: ``u ← u · limit / peak(u)`` when ``peak(u) > limit`` (Eq. 9.10).
+    scale : callable, optional
+        ``scale(u) -> (u_scaled, factor)``, any other limit rule (:func:`scale_to_bounds`).
+    iterations : int
+        Controller updates (1: the seed's one-step controller).
+    relinearise : bool
+        Identify T again about each new input.
+    central : bool
+        Central instead of forward differences in the identification.
+    verify : bool
+        Evaluate the plant at the applied input (``z_achieved``).
+
+    Returns
+    -------
+    TMatrixResult
+        ``u`` (applied), ``u_unscaled``, ``scale``, ``gain`` T̄, ``identification``, ``z_predicted``,
+        ``z_achieved``, ``n_evaluations``, ``wall_time``.
+
+    Examples
+    --------
+    On a linear plant z = z0 + T u the one-step controller with W2 = 0 cancels z exactly:
+
+    >>> import numpy as np, periodic_ocp as po
+    >>> T, z0 = np.array([[2.0, 0.5], [0.0, 1.0]]), np.array([1.0, -1.0])
+    >>> r = po.tmatrix_control(lambda u: z0 + T @ u, np.zeros(2), 1e-3)
+    >>> np.allclose(r.u, np.linalg.solve(T, -z0)), np.allclose(r.z_achieved, 0.0)
+    (True, True)
     """
     t0 = time.perf_counter()
     if (peak is None) != (limit is None):

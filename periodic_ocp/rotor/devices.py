@@ -186,6 +186,17 @@ class RootElementStiffness(_Device):
     ``unit_matrix`` is element ``element``'s elastic stiffness from that property alone (Eq. B.2
     rebuilt in :func:`~.fem.element_elastic`); the nominal part is already in the blade.  Its loads
     are carried by the flexure itself, so :meth:`loads` reports the change of generalised force only.
+
+    Attributes
+    ----------
+    property : {"EIy", "EIz", "GJ"}
+        The varied root-element property.
+    element : int
+        The element index (0: the root element).
+    modulation : Modulation
+        m(ψ) and its limits.
+    name : str
+        The device name used by problem files and cases.
     """
 
     property: str = "EIy"
@@ -258,7 +269,21 @@ class DualSpring(_NodalDevice):
 
 @dataclass(frozen=True)
 class TorsionSpring(_NodalDevice):
-    """Torsion spring K_φ on φ at ``node`` (Eq. 2.15, 2.22c: M = −K_φ φ), both spring models."""
+    """Torsion spring K_φ on φ at ``node`` (Eq. 2.15, 2.22c: M = −K_φ φ), both spring models.
+
+    Attributes
+    ----------
+    node : int
+        FEM node of the spring.
+    stiffness : float
+        Nominal K_φ, nondimensional (m0 Ω² R³).
+    modulation : Modulation
+        m(ψ) and its limits.
+    name : str
+        The device name used by problem files and cases.
+    direction : str
+        ``"torsion"``.
+    """
 
     node: int = 1
     stiffness: float = 0.0

@@ -255,7 +255,24 @@ _MODELS = {"uniform": UniformInflow, "drees": DreesInflow}
 
 
 def inflow_model(name: str) -> InflowModel:
-    """An inflow model by name (``"uniform"`` or ``"drees"``)."""
+    """An inflow model by name (``"uniform"`` or ``"drees"``).
+
+    Parameters
+    ----------
+    name : str
+        ``"uniform"`` (momentum theory) or ``"drees"`` (Drees' linear inflow).
+
+    Returns
+    -------
+    InflowModel
+        A new instance of the model.
+
+    Examples
+    --------
+    >>> import periodic_ocp as po
+    >>> type(po.inflow_model("drees")).__name__
+    'DreesInflow'
+    """
     try:
         return _MODELS[name]()
     except KeyError:

@@ -114,7 +114,19 @@ class Modes:
 def rotating_modes(M: np.ndarray, K: np.ndarray, dofmap: DofMap, n_modes: int | None = None) -> Modes:
     """Undamped rotating modes of (M, K) (Eq. 2.7), mass-normalised and classified.
 
-    ``n_modes`` limits the result to the lowest modes (default: all).
+    Parameters
+    ----------
+    M, K : ndarray, shape (n_dof, n_dof)
+        Mass and stiffness matrices (centrifugal terms included), nondimensional.
+    dofmap : DofMap
+        The blade's degrees of freedom (to classify each mode as flap, lag or torsion).
+    n_modes : int, optional
+        Only the lowest ``n_modes`` (default: all).
+
+    Returns
+    -------
+    Modes
+        Frequencies ω [per rev], mass-normalised shapes ΦᵀMΦ = I, families; ``select("2F/2L/2T")``.
     """
     sel = None if n_modes is None else (0, min(int(n_modes), M.shape[0]) - 1)
     lam, vec = scipy.linalg.eigh(K, M, subset_by_index=sel)

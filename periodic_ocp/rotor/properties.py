@@ -172,7 +172,40 @@ class BladeProperties:
 def uniform_blade(EIy: float, EIz: float, GJ: float, *, km1: float, km2: float, mass: float = 1.0,
                   hub_offset: float = 0.0, n_elements: int = 5, nodes=None, pitch: float = 0.0,
                   twist: float = 0.0, structural_damping: float = 0.0) -> BladeProperties:
-    """A uniform blade on ``nodes`` (or ``n_elements`` equal elements from ``hub_offset`` to 1)."""
+    """A uniform blade on ``nodes`` (or ``n_elements`` equal elements from ``hub_offset`` to 1).
+
+    Parameters
+    ----------
+    EIy, EIz, GJ : float
+        Flap and lag bending and torsional stiffness EI/(m0Ω²R⁴), GJ/(m0Ω²R⁴).
+    km1, km2 : float
+        Mass radii of gyration about the chordwise and flapwise principal axes (per R).
+    mass : float
+        Mass per unit length m/m0.
+    hub_offset : float
+        Root clamp station (hub offset) r/R.
+    n_elements : int
+        Equal elements, if ``nodes`` is not given.
+    nodes : array_like, optional
+        Element end stations r/R.
+    pitch : float
+        Rigid pitch θ0 at the root station [rad].
+    twist : float
+        Linear pretwist dθ/dx [rad per R].
+    structural_damping : float
+        As :class:`BladeProperties` ``structural_damping``.
+
+    Returns
+    -------
+    BladeProperties
+        The blade's spanwise properties, validated.
+
+    Examples
+    --------
+    >>> import periodic_ocp as po
+    >>> po.uniform_blade(0.01, 0.02, 0.005, km1=0.01, km2=0.02, n_elements=4).nodes.tolist()
+    [0.0, 0.25, 0.5, 0.75, 1.0]
+    """
     if nodes is None:
         if int(n_elements) < 1:
             raise PropertyError("n_elements", f"must be >= 1, got {n_elements}")
