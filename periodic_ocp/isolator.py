@@ -114,7 +114,7 @@ TABLE_9_1 = IsolatorParams()
 
 
 def passive_transmissibility(p: IsolatorParams) -> float:
-    """|Ko + iΩCo| / |Ko − mΩ² + iΩCo| — the closed-form passive force transmissibility (u ≡ 0 in
+    """``|Ko + iΩCo| / |Ko − mΩ² + iΩCo|`` — the closed-form passive force transmissibility (u ≡ 0 in
     Eq. 9.1–9.4).
 
     Parameters
@@ -125,7 +125,7 @@ def passive_transmissibility(p: IsolatorParams) -> float:
     Returns
     -------
     float
-        |Fs(Ω)| / F0 of the passive isolator.
+        ``|Fs(Ω)| / F0`` of the passive isolator.
 
     Examples
     --------
@@ -233,7 +233,7 @@ def periodic_steady_state(p: IsolatorParams, u_of_t: Callable = lambda t: 0.0, *
     p : IsolatorParams
         The system; ``p.device`` says which of K or C ``u`` modulates.
     u_of_t : callable
-        The T-periodic control u(t) [-], |u| ≤ 1 for the semi-active device (Eq. 9.8–9.9).
+        The T-periodic control u(t) [-], ``|u| ≤ 1`` for the semi-active device (Eq. 9.8–9.9).
     phase : float
         Disturbance phase φ [rad] of F0 sin(Ωt + φ).
     breakpoints : sequence of float
@@ -247,7 +247,7 @@ def periodic_steady_state(p: IsolatorParams, u_of_t: Callable = lambda t: 0.0, *
     -------
     SteadyState
         ``t``, ``x``, ``v``, ``u``, ``Fs`` sampled over one period, the Floquet multipliers,
-        ``support_amplitudes()`` (|Fs(nΩ)| / F0).
+        ``support_amplitudes()`` (``|Fs(nΩ)| / F0``).
 
     Examples
     --------
@@ -318,7 +318,7 @@ def build_isolator_ocp(p: IsolatorParams, grid, control, objective: str = "first
 
     Objectives (both normalised by F0²):
 
-    * ``"first_harmonic"`` — |Fs(Ω)|² = a1² + b1², the seed's z of Eq. 9.11b with W1 = I, W2 = 0;
+    * ``"first_harmonic"`` — ``|Fs(Ω)|² = a1² + b1²``, the seed's z of Eq. 9.11b with W1 = I, W2 = 0;
     * ``"total_force"`` — the mean square of the oscillating support force over one period,
       (1/T)∫(Fs − F̄s)² dt = ½ Σ_n≥1 (a_n² + b_n²), all harmonics at once.
 

@@ -22,7 +22,7 @@ __all__ = ["nongradient_search"]
 def nongradient_search(J: Callable, n: int, bound: float, *, population: int = 20, generations: int = 50,
                        seed: int = 0, transform: Callable | None = None, failures: tuple = (),
                        penalty: float = 1e6, progress: Callable | None = None) -> OptimizeResult:
-    """Minimise ``J(transform(u))`` over the box |u_i| ≤ ``bound`` by differential evolution with
+    """Minimise ``J(transform(u))`` over the box ``|u_i| ≤ bound`` by differential evolution with
     about ``population`` members (``popsize`` = ⌈population / n⌉ per dimension) for ``generations``
     (the seed's non-gradient search, §3.1.2).
 

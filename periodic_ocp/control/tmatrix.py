@@ -382,7 +382,7 @@ def tmatrix_control(z_of_u: Callable, u0, delta, W1=1.0, W2=0.0, *, peak: Callab
 
     ``iterations`` > 1: apply ``u``, then solve Eq. 9.7 again about it (``u = T̄ (z(u) − T u) ``,
     identifying T again about ``u`` when ``relinearise``).  Limits: ``peak`` with ``limit`` scales by
-    ``limit / peak(u)`` (one-sided, |u(t)| ≤ limit, :func:`scale_to_limit`); ``scale(u) -> (u_scaled,
+    ``limit / peak(u)`` (one-sided, ``|u(t)| ≤ limit``, :func:`scale_to_limit`); ``scale(u) -> (u_scaled,
     factor)`` any other rule, e.g. :func:`scale_to_bounds` for two-sided bounds on several signals.
     ``verify``: evaluate the plant once more at the applied input (``z_achieved``).
 

@@ -95,7 +95,19 @@ class RotorProblem:
     # -- construction -------------------------------------------------------------------------
     @classmethod
     def load(cls, path: str | Path, overrides: Mapping[str, Any] | None = None) -> "RotorProblem":
-        """The problem file ``path`` (its includes merged), validated; optional ``overrides``."""
+        """The problem file ``path`` (its includes merged), validated; optional ``overrides``.
+
+        Parameters
+        ----------
+        path : str or Path
+            A TOML problem file.
+        overrides : mapping, optional
+            Dotted keys applied to the data before validation (as :meth:`with_overrides`).
+
+        Returns
+        -------
+        RotorProblem
+        """
         data = load_problem(path).to_dict()
         return cls(_apply(data, overrides, str(path)) if overrides else data,
                    f"{path} (modified)" if overrides else str(path))
@@ -106,7 +118,30 @@ class RotorProblem:
 
     def with_overrides(self, changes: Mapping[str, Any] | None = None, **tables) -> "RotorProblem":
         """A new problem with dotted-key ``changes`` (and whole ``tables``, e.g. ``cases={...}``)
-        applied to the data, validated again."""
+        applied to the data, validated again.
+
+        Parameters
+        ----------
+        changes : mapping, optional
+            ``{"flight.mu": 0.3, "grid.n_elements": 24}``; a callable value is applied to the old
+            value, ``None`` deletes the key, a dict replaces the whole table.
+        **tables
+            Whole top-level tables, e.g. ``cases={...}``.
+
+        Returns
+        -------
+        RotorProblem
+            The variant (``self`` when nothing changes); a bad value raises the same one-line
+            :class:`~periodic_ocp.config.ConfigError` as the problem file would.
+
+        Examples
+        --------
+        >>> import periodic_ocp as po
+        >>> p = po.load("problems/ch8_dampers.toml")
+        >>> q = p.with_overrides({"flight.mu": 0.3, "grid.n_elements": lambda n: n // 2})
+        >>> q.config["mu"], q.config["grid"].n_elements, p.config["grid"].n_elements
+        (0.3, 24, 48)
+        """
         changes = dict(changes or {})
         changes.update(tables)
         if not changes:
