@@ -70,8 +70,16 @@ def test_a_key_added_to_a_reader_appears_in_the_reference(monkeypatch):
 
     monkeypatch.setattr(isolator, "read_grid", read_grid)
     text = reference_rst(problem_keys([problem_files()[0].parent / "ch9_isolator.toml"]))
-    row = text.split("``grid.brand_new_key``", 1)[1].splitlines()[:4]
-    assert row[1:] == ["     - float", "     - ``2.5``", "     - > 1"]
+    row = text.split("``grid.brand_new_key``", 1)[1].splitlines()[:5]
+    assert row[1:4] == ["     - float", "     - ``2.5``", "     - > 1"]
+
+
+def test_notes_come_from_the_shipped_files_comments():
+    text = reference_rst()
+    # problems/data/rotor_table_h1.toml: "n_blades = 4   # Table H.1: number of blades"
+    sa = text.split('``kind = "semi_active"``', 1)[1].split("``kind = ", 1)[0]
+    row = sa.split("``rotor.n_blades``", 1)[1].splitlines()[:5]
+    assert row[4] == "     - Table H.1: number of blades (``rotor_table_h1.toml``)"
 
 
 def test_recording_keeps_validation_and_stops_at_the_top_level_done():
