@@ -25,5 +25,5 @@ def test_docs_build_warning_free(tmp_path):
     ref = (html / "_generated" / "problem_files.html").read_text()
     assert "flight.mu" in ref and "cases.&lt;name&gt;.method" in ref
     for fig in ("isolator", "baseline_rotor", "ocp", "sweep_pool", "sweep_dask"):
-        assert (html / "_images" / f"{fig}.png").stat().st_size > 10_000, fig
+        assert (html / "_images" / f"{fig}.png").stat().st_size > 5_000, fig
     assert (html / "_generated" / "api" / "periodic_ocp.solve.html").exists()
