@@ -24,6 +24,7 @@ STUDIES = {
     "semi_active": "periodic_ocp.studies.semi_active:run",
     "flap_control": "periodic_ocp.studies.flap:run",
 }
+STUDIES["flap_placement"] = "periodic_ocp.studies.flap_placement:run"
 
 
 def default_problem() -> Table:
@@ -53,9 +54,10 @@ def _log(msg: str) -> None:
     print(msg, flush=True)
 
 
-def _run(problem: Table, out: Path, kind: str) -> int:
+def _run(problem: Table, out: Path, kind: str, workers: int | None = None) -> int:
     t0 = time.perf_counter()
-    summary = _runner(kind)(problem, out, _log)
+    kw = {} if workers is None else {"workers": workers}   # studies with a process pool take --workers
+    summary = _runner(kind)(problem, out, _log, **kw)
     summary.setdefault("kind", kind)
     summary.setdefault("problem", problem.source)
     summary["wall_time_total_s"] = time.perf_counter() - t0
@@ -71,6 +73,8 @@ def main(argv: list[str] | None = None) -> int:
     p_run = sub.add_parser("run", help="solve a problem file (default: the built-in Ch. 9 isolator study)")
     p_run.add_argument("problem", nargs="?", help="TOML problem file")
     p_run.add_argument("--out", default="results/run", help="output directory (default: results/run)")
+    p_run.add_argument("--workers", type=int, default=None,
+                       help="process-pool size of studies that sweep points (flap_placement)")
     p_modes = sub.add_parser("modes", help="rotating natural frequencies and mode shapes of a blade")
     p_modes.add_argument("problem", help="TOML problem file with a [blade] description")
     p_modes.add_argument("--out", default="results/modes", help="output directory (default: results/modes)")
@@ -85,7 +89,9 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "run":
             problem = load_problem(args.problem) if args.problem else default_problem()
             kind = _kind(problem, [k for k in STUDIES])
-            return _run(problem, Path(args.out), kind)
+            if args.workers is not None and args.workers < 1:
+                parser.error(f"--workers must be >= 1, got {args.workers}")
+            return _run(problem, Path(args.out), kind, args.workers)
         if args.command == "actuator":
             from .actuators.report import run as run_actuator
 

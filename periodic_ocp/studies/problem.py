@@ -33,6 +33,7 @@ READERS = {
     "rotor": "periodic_ocp.studies.rotor:read_problem",
     "isolator": "periodic_ocp.studies.isolator:read_problem",
 }
+READERS["flap_placement"] = "periodic_ocp.studies.flap_placement:read_problem"
 
 
 def _reader(kind: str):

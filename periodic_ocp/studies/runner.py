@@ -54,6 +54,7 @@ __all__ = ["run_cases", "ADAPTERS", "adapter", "case_fingerprint"]
 
 #: problem kind -> "module:attribute" of its model adapter
 ADAPTERS = {"semi_active": "periodic_ocp.studies.semi_active:ADAPTER"}
+ADAPTERS["flap_placement"] = "periodic_ocp.studies.flap_placement:ADAPTER"
 
 
 def adapter(kind: str):

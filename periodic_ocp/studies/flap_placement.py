@@ -1,0 +1,218 @@
+"""``kind = "flap_placement"``: the flap paper's placement study on the true flap rotor (seed 001, Sec. V–VI).
+
+Every placement point is one pair of cases of the one study pipeline (:func:`~.runner.run_cases`
+with this module's :data:`ADAPTER`): the paper's T-matrix controller (Eq. 9–13) and the joint OCP
+seeded by it, on one :class:`~periodic_ocp.rotor.flap_rotor.FlapRotor` with the flaps at the point's
+stations — so the sweep is resumable (``out/cases/*.json``, fingerprinted) and runs its points on a
+process pool (``workers``).  The response-surface study itself is
+:func:`~.placement_rsm.run_placement_rsm`, fed with the OCP's (J_v, P_t) — the RSM of the summary —
+and once more with the T-matrix's (the paper-like table, ``paper_controller``).
+
+Problem file: the flap_control tables (rotor model, ``[flaps]`` with the two flaps at the initial
+configuration = the centre of the move limits, ``[control]``, ``[flight]``), ``[placement]``
+(:mod:`.placement_config`) and ``[study]``:
+
+``actuator``        "linear" (the deflection is the input).  The switch for the dynamic hysteresis
+                    actuator of the actuator issue: "hysteresis" is refused until FlapRotor takes it.
+``hessian_check``   the true model's finite-difference Hessian at the surfaces' stationary points (true)
+``speeds``          forward-speed sweep μ for the initial configuration and A, B, C (Fig. 14; [] = off)
+``workers``         process-pool size (2; the CLI's ``--workers`` overrides it)
+
+Summary (the placement issue's CLI contract): ``ccd``, ``rsm``, ``configurations``, ``front``,
+``hessian_check``, ``paper_controller`` (the same study with the T-matrix), ``speed_sweep``,
+``direct``, ``pareto``, ``wall_time_s``.  F_v = J_v/J_v(initial), F_p = P_t/P_t(initial), each
+normalised with its own controller's values at the initial configuration (Sec. V).
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Table
+from ..rotor.flap_cases import build_flap_rotor
+from ..rotor.flap_config import read_control, read_flaps
+from .case import Case
+from .placement_config import read_placement
+from .placement_rsm import run_placement_rsm
+from .record import CaseRecord
+from .rotor import read_rotor_model
+
+__all__ = ["read_problem", "ADAPTER", "PlacementPoints", "placement_cases", "run", "ACTUATORS"]
+
+KIND = "flap_placement"
+#: actuator switch of ``[study] actuator``; "hysteresis" waits for the dynamic actuator in FlapRotor
+ACTUATORS = ("linear", "hysteresis")
+CONTROLLERS = ("ocp", "tmatrix")
+
+
+def read_problem(problem: Table) -> dict:
+    problem.str("kind", choices=(KIND,))
+    title = problem.str("title", "flap placement")
+    model = read_rotor_model(problem)
+    flaps = read_flaps(problem.table("flaps"))
+    control = read_control(problem.table("control", {}), len(flaps))
+    fl = problem.table("flight", {})
+    mu = fl.float("mu", 0.30, ge=0.0, lt=0.5)
+    fl.done()
+    pl = read_placement(problem.table("placement"))
+    if len(flaps) != pl.limits.k:
+        raise problem.error("flaps", f"{pl.limits.k} flaps needed (one per move limit), got {len(flaps)}")
+    centre = pl.limits.to_physical(np.zeros(pl.limits.k))
+    for f, c in zip(sorted(flaps, key=lambda f: f.station), centre):
+        if abs(f.station - c) > 1e-9:
+            raise problem.error(f"flaps.{f.name}.station",
+                                f"must be the centre of its move limits (the initial configuration) {c:.4f}")
+    st = problem.table("study", {})
+    actuator = st.str("actuator", "linear", choices=ACTUATORS)
+    if actuator == "hysteresis":
+        raise st.error("actuator", "the dynamic hysteresis actuator is not wired into FlapRotor yet; use 'linear'")
+    study = dict(actuator=actuator, hessian_check=st.bool("hessian_check", True),
+                 speeds=st.floats("speeds", [], ge=0.0, lt=0.5), workers=st.int("workers", 2, ge=1, le=64))
+    st.done()
+    problem.done()
+    return dict(title=title, model=model, flaps=sorted(flaps, key=lambda f: f.station), control=control, mu=mu,
+                placement=pl, study=study, cases=[])
+
+
+# -- the model adapter (studies.runner) -----------------------------------------------------------
+def placement_cases(stations, mu: float) -> list[Case]:
+    """The two cases of one placement point: the paper's T-matrix controller, then the OCP (seeded by it)."""
+    s = tuple(round(float(v), 10) for v in stations)
+    tag = "_".join(f"{v:.6f}" for v in s) + f"_mu{mu:.4f}"
+    extra = (("stations", s), ("mu", float(mu)))
+    return [Case(name=f"{m}_{tag}", method=m, inputs=(), limit=None, verify=False, extra=extra) for m in CONTROLLERS[::-1]]
+
+
+class FlapPlacementAdapter:
+    """One FlapRotor per (stations, μ); the T-matrix answer of a rotor is kept to seed its OCP."""
+
+    kind = KIND
+
+    @staticmethod
+    def group_key(problem, case: Case) -> tuple:
+        return tuple(case.option("stations")), case.option("mu")
+
+    @staticmethod
+    def build(problem, case: Case):
+        cfg = problem.config
+        placed = [dataclasses.replace(f, station=float(s)) for f, s in zip(cfg["flaps"], case.option("stations"))]
+        fr = build_flap_rotor(cfg["model"], placed, cfg["control"], case.option("mu"))
+        fr.baseline()
+        return fr
+
+    def run(self, fr, problem, case: Case, log) -> CaseRecord:
+        t0 = time.perf_counter()
+        c = problem.config["control"]
+        tm = getattr(fr, "_placement_tmatrix", None)   # one T-matrix answer per rotor, seeding its OCP
+        if tm is None:
+            tm = fr._placement_tmatrix = fr.tmatrix(delta=c["perturbation"], iterations=c["iterations"])
+        r = tm if case.method == "tmatrix" else fr.solve_ocp(seed=tm.inputs)
+        b = fr.baseline()
+        return CaseRecord(
+            name=case.name, kind=KIND, method=case.method, Jv=r.Jv, Jv_baseline=b.Jv,
+            flap_power=r.flap_power["P_t"],
+            flaps=[dict(name=f.name, station=f.station, delta_peak_deg=pk, delta_harmonics=h)
+                   for f, pk, h in zip(fr.flap_list, r.delta_peak_deg, fr.delta_harmonics(r.inputs))],
+            inputs=[float(v) for v in r.inputs], n_blades=fr.N, harmonic=fr.N,
+            solver=dict(status=r.info.get("status"), iterations=r.info.get("iterations"),
+                        P_t_W=r.flap_power["P_t_W"], power_unit_W=fr.power_unit_W),
+            wall_time_s=r.wall_time_s, case_wall_time_s=time.perf_counter() - t0,
+            response_solves=r.response_solves,
+            trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
+
+    @staticmethod
+    def progress(rec: CaseRecord) -> str:
+        st = [f["station"] for f in rec.flaps]
+        return (f"{rec.method} at x = ({st[0]:.4f}, {st[1]:.4f}): Jv/Jv0 = {rec.Jv / rec.Jv_baseline:.4f}, "
+                f"P_t = {rec.solver['P_t_W']:.3f} W ({rec.case_wall_time_s:.1f} s)")
+
+
+ADAPTER = FlapPlacementAdapter()
+
+
+# -- the placement points through the runner ---------------------------------------------------
+class PlacementPoints:
+    """``evaluate``/``map`` pair for :func:`run_placement_rsm`: each batch of stations is one
+    :func:`run_cases` call (both controllers per point, resumable in ``out``, on ``executor``)."""
+
+    def __init__(self, problem, out: Path | None, executor=None, log=print, mu: float | None = None):
+        self.problem, self.out, self.executor, self.log = problem, out, executor, log
+        self.mu = problem.config["mu"] if mu is None else mu
+        self.records: dict = {}   # (stations, mu) -> {method: CaseRecord}
+
+    def batch(self, stations_list, mu: float | None = None) -> list[dict]:
+        from .runner import run_cases
+
+        mu = self.mu if mu is None else mu
+        cases = [c for s in stations_list for c in placement_cases(s, mu)]
+        uniq = list({c.name: c for c in cases}.values())
+        recs = run_cases(self.problem, uniq, out=self.out, executor=self.executor, log=self.log, errors="raise")
+        out = []
+        for s in stations_list:
+            got = {c.method: recs[c.name] for c in placement_cases(s, mu)}
+            self.records[(tuple(round(float(v), 10) for v in s), mu)] = got
+            out.append(got)
+        return out
+
+    def map_for(self, method: str):
+        """A ``map(fn, stations_list)`` giving (J_v, P_t) of ``method`` (``fn`` is not called)."""
+        def _map(_fn, stations_list):
+            return [(g[method].Jv, g[method].flap_power) for g in self.batch(list(stations_list))]
+        return _map
+
+
+def _never(_stations):  # the evaluate of run_placement_rsm; every batch goes through map_for
+    raise AssertionError("placement points are evaluated through PlacementPoints.map_for")
+
+
+def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
+    """``periodic-ocp run`` of a flap_placement problem (records in ``out/cases``)."""
+    from .problem import RotorProblem
+
+    t0 = time.perf_counter()
+    rp = problem if isinstance(problem, RotorProblem) else RotorProblem.from_dict(problem.to_dict(), problem.source)
+    cfg = rp.config
+    st, pl = cfg["study"], cfg["placement"]
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    n = workers or st["workers"]
+    pool = ProcessPoolExecutor(n) if n > 1 else None
+    try:
+        pts = PlacementPoints(rp, out, pool, log)
+        kw = dict(n_centre=pl.centre_points, n_grid=pl.grid, region=pl.region, log=log)
+        summary = run_placement_rsm(_never, pl.limits, map=pts.map_for("ocp"),
+                                    fd_step=pl.fd_step if st["hessian_check"] else None, **kw)
+        paper = run_placement_rsm(_never, pl.limits, map=pts.map_for("tmatrix"), fd_step=None, **kw)
+        summary["paper_controller"] = {k: paper[k] for k in ("ccd", "rsm", "configurations", "front_gap")}
+        summary["speed_sweep"] = speed_sweep(pts, summary, st["speeds"], pl.limits) if st["speeds"] else None
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    summary.setdefault("direct", None)
+    summary.setdefault("pareto", None)
+    summary.update(title=cfg["title"], mu=cfg["mu"], actuator=st["actuator"], workers=n,
+                   model=dict(mode_set=cfg["model"]["model"]["mode_set"], n_elements=cfg["model"]["grid"].n_elements,
+                              degree=cfg["model"]["grid"].degree),
+                   study_wall_time_s=time.perf_counter() - t0)
+    from .flap_placement_report import write_report
+
+    write_report(summary, out)
+    return summary
+
+
+def speed_sweep(pts: PlacementPoints, summary: dict, speeds, limits) -> dict:
+    """Jv/Jv0 and P_t of the OCP for the initial configuration and A, B, C at each μ (Fig. 14)."""
+    layouts = {"initial": [float(v) for v in limits.to_physical(np.zeros(limits.k))]}
+    layouts.update({k: c["stations"] for k, c in summary["configurations"].items()})
+    rows = {k: [] for k in layouts}
+    for mu in speeds:
+        got = pts.batch(list(layouts.values()), mu=float(mu))
+        for k, g in zip(layouts, got):
+            rows[k].append({"mu": float(mu), **{m: dict(Jv=g[m].Jv, Jv_ratio=g[m].Jv / g[m].Jv_baseline,
+                                                        P_t=g[m].flap_power, P_t_W=g[m].solver["P_t_W"])
+                                                 for m in CONTROLLERS}})
+    return dict(layouts=layouts, rows=rows)

@@ -1,0 +1,204 @@
+"""Markdown report and figures of the flap-placement study (seed 001, Tables 3–4, Eq. 17, Figs. 6–9, 14).
+
+``write_report(summary, out)`` writes ``out/report.md`` and ``out/fig*.png`` from the summary of
+:func:`periodic_ocp.studies.flap_placement.run`, the paper's numbers (``problems/data/
+flap_placement_paper.toml``, every value cited there) beside ours.
+"""
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from ..core.response_surface import QuadraticSurface, coefficient_names
+
+__all__ = ["write_report", "PAPER_FILE"]
+
+PAPER_FILE = Path(__file__).resolve().parents[2] / "problems" / "data" / "flap_placement_paper.toml"
+NAMES = ("F_v", "F_p")
+
+
+def _paper() -> dict:
+    return tomllib.loads(PAPER_FILE.read_text())
+
+
+def _t(header, rows) -> str:
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    return "\n".join(out + ["| " + " | ".join(str(c) for c in r) + " |" for r in rows])
+
+
+def _f(v, nd=4) -> str:
+    return "—" if v is None else f"{v:.{nd}f}"
+
+
+def _ccd_table(s: dict, paper: dict, nm: str, tab: str) -> str:
+    p = paper[tab]
+    key_rsm, key_an = f"{nm}_rsm", f"{nm}_analysis"
+    rows = []
+    for i, c in enumerate(s["ccd"]):
+        q = QuadraticSurface.from_dict({k: s["rsm"][nm][k] for k in coefficient_names(2)})
+        r = float(q(np.array([c["x1"], c["x2"]])))
+        rows.append([i + 1, f"{c['x1']:.3f}", f"{c['x2']:.3f}", f"{c['stations'][0]:.3f}", f"{c['stations'][1]:.3f}",
+                     _f(r), _f(c[nm]), f"{c['error_percent'][nm]:.2f}",
+                     _f(p[key_rsm][i]), _f(p[key_an][i]), f"{p['error_percent'][i]:.2f}"])
+    return _t(["#", "x1", "x2", "inboard", "outboard", "RSM", "analysis", "error %", "paper RSM", "paper analysis",
+               "paper error %"], rows)
+
+
+def _coef_table(s: dict, paper: dict) -> str:
+    rows = []
+    for nm in NAMES:
+        for k in coefficient_names(2):
+            rows.append([nm, k, _f(s["rsm"][nm][k]), _f(s["paper_controller"]["rsm"][nm][k]),
+                         _f(paper["eq17"][nm][k])])
+    return _t(["surface", "coefficient", "ours (OCP)", "ours (T-matrix, the paper's controller)", "Eq. 17"], rows)
+
+
+def _config_table(s: dict, paper: dict, key: str = "configurations") -> str:
+    rows = []
+    for lab, c in s[key].items():
+        pc = paper["configurations"].get(lab, {})
+        rows.append([lab, f"({c['stations'][0]:.4f}, {c['stations'][1]:.4f})", _f(c["F_v_rsm"]), _f(c.get("F_v")),
+                     f"{c.get('F_v_error_percent', float('nan')):.2f}", _f(c["F_p_rsm"]), _f(c.get("F_p")),
+                     f"{c.get('F_p_error_percent', float('nan')):.2f}",
+                     f"({pc['stations'][0]:.3f}, {pc['stations'][1]:.3f})" if pc else "—",
+                     _f(pc.get("F_v"), 3), _f(pc.get("F_p"), 3)])
+    return _t(["config", "stations /R", "F_v RSM", "F_v analysis", "err %", "F_p RSM", "F_p analysis", "err %",
+               "paper stations", "paper F_v", "paper F_p"], rows)
+
+
+def _stationary_table(s: dict, paper: dict) -> str:
+    rows = []
+    for nm in NAMES:
+        sp, pp = s["rsm"][nm]["stationary"], paper["stationary"][nm]
+        hc = (s.get("hessian_check") or {}).get(nm)
+        rows.append([nm, f"({sp['x'][0]:.3f}, {sp['x'][1]:.3f})", ", ".join(f"{v:.4f}" for v in sp["eigenvalues"]),
+                     sp["kind"] + ("" if sp["inside"] else " (outside)"),
+                     "—" if hc is None else ", ".join(f"{v:.4f}" for v in hc["eigenvalues_model"]),
+                     "—" if hc is None else hc["kind_model"],
+                     f"({pp['x'][0]:.3f}, {pp['x'][1]:.3f})", ", ".join(f"{v:.3f}" for v in pp["eigenvalues"]),
+                     pp["kind"]])
+    return _t(["surface", "x*", "RSM eigenvalues", "RSM verdict", "true-model FD eigenvalues", "true-model verdict",
+               "paper x*", "paper eigenvalues", "paper verdict"], rows)
+
+
+def write_report(s: dict, out: Path) -> Path:
+    out = Path(out)
+    paper = _paper()
+    figures(s, out)
+    n_ccd = len(s["ccd"])
+    lines = [f"# {s.get('title', 'Flap placement')}", "",
+             f"True model: {s['model']['mode_set']}, {s['model']['n_elements']}×{s['model']['degree']} Legendre "
+             f"collocation, μ = {s['mu']}, actuator = {s['actuator']} (deflection = input; the dynamic hysteresis "
+             "actuator is the `[study] actuator` switch).  At every point: the paper's T-matrix controller "
+             "(Eq. 9–13) and the joint OCP seeded by it.  F_v = Jv/Jv(initial), F_p = P_t/P_t(initial) "
+             "(Eq. 7), each with its own controller's initial-configuration values.", "",
+             f"**Timing**: the {n_ccd}-point CCD took {s['ccd_wall_time_s']:.0f} s wall on {s['workers']} worker(s) "
+             f"(both controllers per point; the paper: 9 × 48 min); the whole study {s['wall_time_s']:.0f} s with "
+             f"{s['evaluations']} placement evaluations.", "",
+             "## Table 3 layout: F_v (OCP) — ours beside the paper's", "", _ccd_table(s, paper, "F_v", "table3"), "",
+             "## Table 4 layout: F_p (OCP)", "", _ccd_table(s, paper, "F_p", "table4"), "",
+             "## The paper's controller (T-matrix): Table 3–4 layout", "",
+             _ccd_table(s["paper_controller"], paper, "F_v", "table3"), "",
+             _ccd_table(s["paper_controller"], paper, "F_p", "table4"), "",
+             "## Surface coefficients beside Eq. 17", "", _coef_table(s, paper), "",
+             "Fit errors over the nine points (mean / std, %): " + "; ".join(
+                 f"{nm} OCP {s['rsm'][nm]['error_mean_percent']:.2f} / {s['rsm'][nm]['error_std_percent']:.2f}, "
+                 f"T-matrix {s['paper_controller']['rsm'][nm]['error_mean_percent']:.2f} / "
+                 f"{s['paper_controller']['rsm'][nm]['error_std_percent']:.2f}" for nm in NAMES)
+             + f" (paper Sec. VI.A: F_v 0.01 / 2.44, F_p 0.03 / 2.18).", "",
+             "## Stationary points and the true model's Hessian (central differences)", "",
+             _stationary_table(s, paper), "",
+             "## Configurations A, B, C re-evaluated with the true model (OCP)", "", _config_table(s, paper), "",
+             "T-matrix controller's surfaces:", "", _config_table(s["paper_controller"], paper), "",
+             f"Front gap of the OCP surfaces: {s['front_gap']}; of the T-matrix surfaces: "
+             f"{s['paper_controller']['front_gap']}.", ""]
+    if s.get("direct"):
+        d = s["direct"]
+        lines += ["## Direct NLP: stations free", "", f"{d}", ""]
+    if s.get("pareto"):
+        lines += ["## ε-constraint front on the true model", "",
+                  _t(["ε", "F_v", "F_p", "stations", "status", "dominated by a CCD point"],
+                     [[_f(p["epsilon"]), _f(p.get("F_v")), _f(p.get("F_p")), p.get("stations"), p.get("status"),
+                       p.get("dominated_by_ccd")] for p in s["pareto"]]), ""]
+    if s.get("speed_sweep"):
+        sw = s["speed_sweep"]
+        mus = [r["mu"] for r in next(iter(sw["rows"].values()))]
+        lines += ["## Forward-speed sweep (Fig. 14): Jv/Jv0 of the OCP (T-matrix)", "",
+                  _t(["layout", "stations"] + [f"μ = {m:.2f}" for m in mus],
+                     [[k, sw["layouts"][k]] + [f"{r['ocp']['Jv_ratio']:.4f} ({r['tmatrix']['Jv_ratio']:.4f})"
+                                              for r in rows] for k, rows in sw["rows"].items()]), ""]
+    lines += ["Figures: fig6_Fv.png, fig7_Fp.png (surfaces, cf. paper Figs. 6–7), fig9_pareto.png (fronts, "
+              "cf. Figs. 8–9)" + (", fig14_speed.png" if s.get("speed_sweep") else "") + "."]
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def figures(s: dict, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..core.response_surface import MoveLimits
+
+    paper = _paper()
+    m = paper["move_limits"]
+    lim = MoveLimits(tuple(m["lower"]), tuple(m["upper"]), float(np.sqrt(2.0)))
+    g = np.linspace(-lim.alpha, lim.alpha, 121)
+    P = np.stack(np.meshgrid(g, g), axis=-1)
+    R = lim.to_physical(P)
+    X = np.array([[c["x1"], c["x2"]] for c in s["ccd"]])
+    St = lim.to_physical(X)
+    for nm, fname in (("F_v", "fig6_Fv.png"), ("F_p", "fig7_Fp.png")):
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+        for ax, (lab, coefs) in zip(axes, (("ours (OCP)", s["rsm"][nm]), ("paper Eq. 17", paper["eq17"][nm]))):
+            q = QuadraticSurface.from_dict({k: coefs[k] for k in coefficient_names(2)})
+            cs = ax.contourf(R[..., 0], R[..., 1], q(P), levels=20, cmap="viridis")
+            fig.colorbar(cs, ax=ax)
+            ax.plot(St[:, 0], St[:, 1], "ks", ms=4)
+            if lab.startswith("ours"):
+                for k, c in s["configurations"].items():
+                    ax.plot(*c["stations"], "wo", mfc="none", mew=2)
+                    ax.annotate(k, c["stations"], color="w", xytext=(5, 5), textcoords="offset points")
+            ax.set_title(f"{nm}: {lab}")
+            ax.set_xlabel("inboard r/R")
+            ax.set_ylabel("outboard r/R")
+        fig.tight_layout()
+        fig.savefig(out / fname, dpi=110)
+        plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 5))
+    fr = s["front"]
+    ax.plot([p["F_v"] for p in fr], [p["F_p"] for p in fr], "r.", ms=2, label="RSM Pareto front (OCP surfaces)")
+    ax.plot([c["F_v"] for c in s["ccd"]], [c["F_p"] for c in s["ccd"]], "ks", ms=5, label="CCD points (true model)")
+    for k, c in s["configurations"].items():
+        if "F_v" in c:
+            ax.plot(c["F_v"], c["F_p"], "bo", mfc="none", ms=8)
+            ax.annotate(k, (c["F_v"], c["F_p"]), xytext=(5, 4), textcoords="offset points")
+    if s.get("pareto"):
+        ok = [p for p in s["pareto"] if "F_v" in p]
+        ax.plot([p["F_v"] for p in ok], [p["F_p"] for p in ok], "g^-", ms=6, label="ε-constraint (true model)")
+    if s.get("direct") and s["direct"].get("F_v") is not None:
+        ax.plot(s["direct"]["F_v"], s["direct"]["F_p"], "m*", ms=12, label="direct NLP (stations free)")
+    ax.set_xlabel("F_v")
+    ax.set_ylabel("F_p")
+    ax.set_title("Criterion space and fronts, cf. paper Figs. 8–9")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "fig9_pareto.png", dpi=110)
+    plt.close(fig)
+    if s.get("speed_sweep"):
+        sw = s["speed_sweep"]
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        for k, rows in sw["rows"].items():
+            ax.plot([r["mu"] for r in rows], [r["ocp"]["Jv"] for r in rows], "o-", label=f"{k} (OCP)")
+        ax.set_xlabel("μ")
+        ax.set_ylabel("Jv (m0Ω²R² / m0Ω²R³ units)")
+        ax.set_yscale("log")
+        ax.set_title("Forward-speed sweep, cf. paper Fig. 14")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out / "fig14_speed.png", dpi=110)
+        plt.close(fig)
