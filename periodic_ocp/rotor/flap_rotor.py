@@ -41,6 +41,19 @@ from .flaps import FlapSet, exact_power, smooth_positive
 
 __all__ = ["FlapRotor", "FlapResult", "FLAP_OUTPUTS"]
 
+
+def _station_bounds(bounds, flaps):
+    """``station_bounds``: None, or one (lower, upper) per flap containing its station -> (n, 2) array."""
+    if bounds is None:
+        return None
+    b = np.asarray(bounds, float)
+    if b.shape != (len(flaps), 2) or np.any(b[:, 0] > b[:, 1]):
+        raise ValueError(f"station_bounds: one (lower, upper) per flap ({len(flaps)}) needed, got {bounds}")
+    for f, (lo, hi) in zip(flaps, b):
+        if not lo - 1e-12 <= f.station <= hi + 1e-12:
+            raise ValueError(f"station_bounds: flap {f.name} at {f.station} outside [{lo}, {hi}]")
+    return b
+
 #: per-flap outputs appended to the rotor outputs: δ [rad], δ' [rad per ψ], hinge moment M_h
 #: (m0Ω²R³), actuator power −M_h δ' and its smoothed positive part (m0Ω³R³)
 FLAP_OUTPUTS = ("delta", "delta_rate", "Mh", "power", "power_pos")
@@ -80,7 +93,7 @@ class FlapRotor(CoupledRotor):
     """
 
     def __init__(self, fem, devices, rotor, aero, inflow, mu, *, flaps, actuator=None, delta_limit_deg: float = 4.0,
-                 beta=1e-6, power_smoothing: float = 1e-9, **kw):
+                 beta=1e-6, power_smoothing: float = 1e-9, station_bounds=None, **kw):
         if kw.get("controls"):
             raise ValueError("FlapRotor: the flap inputs are its controls; no other controls")
         self.flap_list = list(flaps)
@@ -95,6 +108,7 @@ class FlapRotor(CoupledRotor):
         if self.beta.size != len(self.flap_list) or np.any(self.beta < 0) or self.beta.sum() >= 1.0:
             raise ValueError(f"beta: one value >= 0 per flap with sum < 1, got {list(b)}")
         self.power_smoothing = float(power_smoothing)
+        self.station_bounds = _station_bounds(station_bounds, self.flap_list)
         self._flapset = None
         self._baseline = None
         super().__init__(fem, devices, rotor, aero, inflow, mu, **kw)
@@ -118,7 +132,21 @@ class FlapRotor(CoupledRotor):
 
     def _extra_params(self) -> list:
         lb, ub = self.actuator.input_bounds()
-        return [Parameter("flap", self.n_inputs, np.tile(lb, self.n_flaps), np.tile(ub, self.n_flaps), 0.0)]
+        out = [Parameter("flap", self.n_inputs, np.tile(lb, self.n_flaps), np.tile(ub, self.n_flaps), 0.0)]
+        if self.station_bounds is not None:   # the flap centres as NLP variables inside their move limits
+            sb = self.station_bounds
+            out.append(Parameter("flap_station", self.n_flaps, sb[:, 0], sb[:, 1], self.stations))
+        return out
+
+    @property
+    def stations(self) -> np.ndarray:
+        return np.array([f.station for f in self.flap_list])
+
+    def _station_range(self):
+        if self.station_bounds is None:
+            return None
+        h = 0.5 * max(f.section.span for f in self.flap_list)
+        return float(self.station_bounds[:, 0].min() - h), float(self.station_bounds[:, 1].max() + h)
 
     def _extra_output_names(self) -> list:
         return [f"flap_{f.name}_{o}" for f in self.flap_list for o in FLAP_OUTPUTS]
@@ -129,7 +157,7 @@ class FlapRotor(CoupledRotor):
             a = self.aero
             self._flapset = FlapSet(self.flap_list, self.fem.props, self.basis.modes.shapes, chord=a.chord, k=a.k,
                                     tip_mach=a.tip_mach, mach_cap=a.mach_cap, compressibility=a.compressibility,
-                                    root_cutout=a.root_cutout)
+                                    root_cutout=a.root_cutout, station_range=self._station_range())
         return self._flapset
 
     def _extra_loads(self, t, xe, xde, pe):
@@ -145,9 +173,10 @@ class FlapRotor(CoupledRotor):
             deltas.append((d, dd, ddd))
             act_res.append(r)
         fs = self.flapset
+        xs = None if self.station_bounds is None else pe[self.n_inputs:self.n_inputs + self.n_flaps]
 
         def loads(kin):
-            return fs.loads(kin, deltas, xe[:nl], xde[:nl])
+            return fs.loads(kin, deltas, xe[:nl], xde[:nl], stations=xs)
 
         eps = self.power_smoothing
 
@@ -212,7 +241,7 @@ class FlapRotor(CoupledRotor):
         u = np.asarray(u, float).ravel()
         if u.size != self.n_inputs:
             raise ValueError(f"flap inputs: expected {self.n_inputs} values, got {u.size}")
-        return {"flap": u}
+        return {"flap": u} if self.station_bounds is None else {"flap": u, "flap_station": self.stations}
 
     def baseline(self) -> FlapResult:
         """The trimmed rotor with the flaps at δ = 0 (their mass still on the blade)."""
@@ -375,17 +404,27 @@ class FlapRotor(CoupledRotor):
         return out
 
     # -- the joint OCP ------------------------------------------------------------------------
-    def solve_ocp(self, seed=None, *, power_budget: float | None = None, options=None) -> FlapResult:
+    def solve_ocp(self, seed=None, *, power_budget: float | None = None, options=None, stations=None,
+                  initial=None) -> FlapResult:
         """Trim, response and flap inputs in one IPOPT problem (objective J of Eq. 9, |δ| ≤ δ_max,
         optionally P_t (smoothed Eq. 7, m0Ω³R³) ≤ ``power_budget``), warm-started from the response
-        to ``seed`` (e.g. the T-matrix answer, scaled into the limits) or the baseline."""
+        to ``seed`` (e.g. the T-matrix answer, scaled into the limits) or the baseline.  With
+        ``station_bounds``: the flap centres are free inside them unless ``stations`` fixes them;
+        ``initial`` (a previous solution, e.g. an ε-neighbour's) overrides the warm start."""
         t0 = time.perf_counter()
         b = self.baseline()
         init = b.rotor.solution
         solves = 0
-        if seed is not None:
+        if seed is not None and initial is None:
             init = self.evaluate(np.asarray(seed, float) * 0.999).rotor.solution
             solves = 1
+        if initial is not None:
+            init = initial
+        fix = None
+        if stations is not None:
+            if self.station_bounds is None:
+                raise ValueError("solve_ocp: stations need station_bounds")
+            fix = {"flap_station": np.asarray(stations, float).ravel()}
         opts = options or self.options
         if "mu_strategy" not in opts.extra:
             from dataclasses import replace
@@ -397,11 +436,13 @@ class FlapRotor(CoupledRotor):
         iters, corrections = 0, 0
         while True:
             data = dict(jv_scale=1.0 / b.Jv, inv_power_budget=0.0 if cap is None else 1.0 / cap)
-            sol = self.ocp.solve(initial=init, options=opts, objective_weight=1.0, data=data)
+            sol = self.ocp.solve(initial=init, options=opts, objective_weight=1.0, data=data, fix_params=fix)
             iters += sol.stats.iterations
             res = self.result(sol, time.perf_counter() - t0, {})
             out = self.flap_result(res, sol.params["flap"].copy(), time.perf_counter() - t0, solves=solves,
                                    method="ocp", objective=sol.objective, Jv_baseline=b.Jv)
+            if self.station_bounds is not None:
+                out.info["stations"] = [float(v) for v in sol.params["flap_station"]]
             if cap is None:
                 break
             # the NLP integrates the smoothed Eq. 7 by collocation quadrature; the exact Eq. 7 on a

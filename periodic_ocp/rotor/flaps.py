@@ -45,7 +45,7 @@ import numpy as np
 from .fem import shape_matrices
 from .flap_aero import IndicialLag, quasi_steady
 
-__all__ = ["FlapSection", "Flap", "FlapSet", "FlapError", "smooth_positive", "exact_power"]
+__all__ = ["FlapSection", "Flap", "FlapSet", "FlapError", "SpanwiseShapes", "smooth_positive", "exact_power"]
 
 
 class FlapError(ValueError):
@@ -121,6 +121,55 @@ def exact_power(Mh: np.ndarray, ddelta: np.ndarray) -> tuple[float, float]:
     return float(np.mean(s)), float(np.mean(np.maximum(s, 0.0)))
 
 
+class SpanwiseShapes:
+    """The modal shapes along the span as one smooth function of x: a Chebyshev least-squares fit of
+    every row of ``shape_matrices(props, x) @ Phi`` over [a, b] (beyond the paper: flap stations as NLP
+    variables).  The FE shapes are piecewise Hermite/quadratic, so a station switch between elements is
+    only C¹/C⁰; the fit is C^∞, so a flap load integrated on Gauss points that move with x enters the
+    blade equations with true first and second derivatives.  ``fit_error``: the largest |fit − FE|
+    per row over a dense check grid, relative to the row's largest |value| (rows w, w′, v, v′, φ are
+    the ones the flap loads use).  Numpy (``numeric``) and CasADi (``__call__``) evaluation."""
+
+    ROWS_USED = (0, 1, 3, 4, 6)
+
+    def __init__(self, props, Phi, a: float, b: float, degree: int = 14, n_fit: int = 601):
+        if not props.nodes[0] <= a < b <= props.nodes[-1]:
+            raise FlapError("station_bounds", f"span range [{a:.3f}, {b:.3f}] outside the blade "
+                                              f"[{props.nodes[0]:.3f}, {props.nodes[-1]:.3f}]")
+        self.a, self.b, self.degree = float(a), float(b), int(degree)
+        self.nm = Phi.shape[1]
+        x = 0.5 * (a + b) + 0.5 * (b - a) * np.cos(np.pi * (np.arange(n_fit) + 0.5) / n_fit)  # Chebyshev nodes
+        S = (shape_matrices(props, x) @ Phi).reshape(n_fit, -1)
+        self.coef = np.polynomial.chebyshev.chebfit(self._t(x), S, self.degree)   # (degree+1, 8·nm)
+        xc = np.linspace(a, b, 997)
+        Sc = shape_matrices(props, xc) @ Phi
+        err = np.abs(self.numeric(xc) - Sc).max(axis=(0, 2)) / np.maximum(np.abs(Sc).max(axis=(0, 2)), 1e-300)
+        self.fit_error = {i: float(err[i]) for i in self.ROWS_USED}
+        self.twist_rate = float(props.twist)
+        self.x_root = float(props.nodes[0])
+
+    def _t(self, x):
+        return (2.0 * x - (self.a + self.b)) / (self.b - self.a)
+
+    def numeric(self, x) -> np.ndarray:
+        """(n, 8, nm) shapes at stations x (numpy)."""
+        x = np.atleast_1d(np.asarray(x, float))
+        return np.polynomial.chebyshev.chebval(self._t(x), self.coef).T.reshape(x.size, 8, self.nm)
+
+    def __call__(self, x):
+        """Rows of the shapes at the SX column ``x`` (n): a list of 8 SX matrices (n × nm)."""
+        t = self._t(x)
+        T = [ca.SX.ones(x.size1()), t]
+        for _ in range(2, self.degree + 1):
+            T.append(2 * t * T[-1] - T[-2])
+        M = ca.mtimes(ca.horzcat(*T[: self.degree + 1]), ca.DM(self.coef))   # (n, 8·nm)
+        return [M[:, i * self.nm:(i + 1) * self.nm] for i in range(8)]
+
+    def twist(self, x):
+        """θ(x) − θ(root) of the linear twist (:meth:`BladeProperties.theta`)."""
+        return self.twist_rate * (x - self.x_root)
+
+
 class FlapSet:
     """The flaps of one blade on a blade model: their quadrature, shapes and CasADi loads.
 
@@ -130,12 +179,15 @@ class FlapSet:
     props : BladeProperties (station range and pitch of the blade)
     Phi : (ndof, nm) modal shapes of the reduced basis
     chord, k, tip_mach, mach_cap, root_cutout : blade section data (:class:`~.airloads.SectionAero`)
+    station_range : (a, b) the flaps' Gauss points may reach when the stations are NLP variables:
+        the shapes are then :class:`SpanwiseShapes` over [a, b] and :meth:`loads` takes ``stations``
     """
 
     def __init__(self, flaps, props, Phi, *, chord: float, k: float, tip_mach: float, mach_cap: float = 0.9,
-                 compressibility: bool = True, root_cutout: float = 0.0):
+                 compressibility: bool = True, root_cutout: float = 0.0, station_range=None):
         self.flaps = list(flaps)
         self._validate(root_cutout)
+        self.shapes = None if station_range is None else SpanwiseShapes(props, Phi, *station_range)
         self.chord, self.k, self.tip_mach, self.mach_cap = chord, k, tip_mach, mach_cap
         self.compressibility = compressibility
         self.lag = IndicialLag()
@@ -179,8 +231,18 @@ class FlapSet:
         M2 = 0.5 * (M2 + cap2 - ca.sqrt((M2 - cap2) ** 2 + 1e-4))
         return 1.0 / ca.sqrt(1.0 - M2)
 
-    def loads(self, kin: dict, deltas, lag_x, lag_xd):
+    def _symbolic_quad(self, f, q, x):
+        """The quadrature of flap ``f`` centred at the SX station ``x`` (smooth in x)."""
+        g, w = np.polynomial.legendre.leggauss(f.section.n_gauss)
+        xg = x + 0.5 * f.section.span * ca.DM(g)
+        sh = self.shapes
+        return dict(q, x=xg, S=sh(xg), S_mid=sh(ca.vertcat(x)), twist=sh.twist(xg), twist_mid=sh.twist(x))
+
+    def loads(self, kin: dict, deltas, lag_x, lag_xd, stations=None):
         """Generalized forces, root loads, lag residuals and per-flap hinge moments.
+
+        ``stations``: the flap centres as an SX vector (needs ``station_range``); default the flaps'
+        fixed stations with the FE shapes.
 
         ``kin``: psi, p, pd, pdd (modal), th_c, th_c_d, th_c_dd (control pitch), mu_x, mu_y, inflow
         (callable (x column, ψ) → λ), nonlinear.  ``deltas``: per flap (δ, δ', δ'') [rad, per ψ].
@@ -198,7 +260,11 @@ class FlapSet:
         M = ca.SX.zeros(3)
         lag_res, Mh = [], []
         il = 0
-        for f, q, (d, dd, ddd) in zip(self.flaps, self.quad, deltas):
+        for jf, (f, q, (d, dd, ddd)) in enumerate(zip(self.flaps, self.quad, deltas)):
+            if stations is not None:
+                if self.shapes is None:
+                    raise ValueError("FlapSet.loads: symbolic stations need station_range")
+                q = self._symbolic_quad(f, q, stations[jf])
             sec, co = f.section, q["coef"]
             E = sec.chord_ratio
             d_h = (0.75 - E) * c
@@ -208,17 +274,18 @@ class FlapSet:
             I_h = mf * (r * r + (E * c) ** 2 / 12.0)
 
             def kinematics(S, x, twist):
-                rows = lambda i: ca.mtimes(ca.DM(S[:, i, :]) if S.ndim == 3 else ca.DM(S[i, :]).T, p)  # noqa: E731
-                Sd = lambda i, v: ca.mtimes(ca.DM(S[:, i, :]) if S.ndim == 3 else ca.DM(S[i, :]).T, v)  # noqa: E731
+                Srow = _rows(S)
+                rows = lambda i: ca.mtimes(Srow(i), p)  # noqa: E731
+                Sd = lambda i, v: ca.mtimes(Srow(i), v)  # noqa: E731
                 v_, wp, vp, phi = rows(3), rows(1), rows(4), rows(6)
                 wd, vd, phid = Sd(0, pd), Sd(3, pd), Sd(6, pd)
                 wdd, vdd, phidd = Sd(0, pdd), Sd(3, pdd), Sd(6, pdd)
-                xs = ca.DM(x)
+                xs = _col(x)
                 UR = mu_x * cpsi + mu_y * spsi + v_
                 lam = kin["inflow"](xs, psi)
                 UT = xs + mu_x * spsi - mu_y * cpsi + vd + vp * UR
                 UP = lam + wd + wp * UR
-                theta = kin["th_c"] + ca.DM(twist) + (phi if kin["nonlinear"] else 0)
+                theta = kin["th_c"] + _col(twist) + (phi if kin["nonlinear"] else 0)
                 return dict(UT=UT, UP=UP, U2=UT**2 + UP**2, theta=theta, v=v_, vdd=vdd, wdd=wdd,
                             thdd=kin["th_c_dd"] + phidd, w=rows(0))
 
@@ -229,7 +296,8 @@ class FlapSet:
             # circulatory input × U² (quasi-steady form, no 1/U)
             wqsU2 = co.w[0] * U2 * d + co.w[1] * b * U * dd
             if sec.unsteady:
-                km = kinematics(q["S_mid"], [f.station], [q["twist_mid"]])
+                km = kinematics(q["S_mid"], [f.station] if stations is None else stations[jf],
+                                [q["twist_mid"]] if stations is None else q["twist_mid"])
                 Um = ca.sqrt(km["U2"] + 1e-12)
                 wqs_m = co.w[0] * d + co.w[1] * b * dd / Um
                 x1, x2 = lag_x[il], lag_x[il + 1]
@@ -250,16 +318,28 @@ class FlapSet:
             fz = L * ca.cos(th) - mf * zdd_cg
             fy = -L * ca.sin(th) - mf * (kq["vdd"] - kq["v"])
             mx = m_a + mf * d_cg * zdd_cg
-            fx = mf * ca.DM(q["x"]) * ca.DM.ones(len(q["x"]))
+            fx = mf * _col(q["x"])
             h_i = mf * r * zdd_h - I_h * ddd - I_h * (th + d)
             wq = ca.DM(q["w"])
-            S = q["S"]
-            Q += (ca.mtimes(ca.DM(S[:, 0, :]).T, wq * fz) + ca.mtimes(ca.DM(S[:, 3, :]).T, wq * fy)
-                  + ca.mtimes(ca.DM(S[:, 6, :]).T, wq * mx))
-            xs = ca.DM(q["x"])
+            Srow = _rows(q["S"])
+            Q += (ca.mtimes(Srow(0).T, wq * fz) + ca.mtimes(Srow(3).T, wq * fy)
+                  + ca.mtimes(Srow(6).T, wq * mx))
+            xs = _col(q["x"])
             F += ca.vertcat(ca.dot(wq, fx), ca.dot(wq, fy), ca.dot(wq, fz))
             M += ca.vertcat(ca.dot(wq, kq["v"] * fz - kq["w"] * fy + mx), ca.dot(wq, kq["w"] * fx - xs * fz),
                             ca.dot(wq, xs * fy - kq["v"] * fx))
             Mh.append(ca.dot(wq, h_a + h_i))
         return dict(Q=Q, F=F, M=M, lag_res=ca.vertcat(*lag_res) if lag_res else ca.SX(0, 1),
                     Mh=ca.vertcat(*Mh))
+
+
+def _rows(S):
+    """Row i of the shapes as a CasADi matrix (points × modes): numpy (n, 8, nm), (8, nm) or a list of SX."""
+    if isinstance(S, list):
+        return lambda i: S[i]
+    return lambda i: ca.DM(S[:, i, :]) if S.ndim == 3 else ca.DM(S[i, :]).T
+
+
+def _col(v):
+    """A column of stations/values: SX as is, numbers as DM."""
+    return v if isinstance(v, (ca.SX, ca.MX)) else ca.DM(v)

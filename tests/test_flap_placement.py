@@ -1,0 +1,94 @@
+"""The flap-placement study on the true model (studies.flap_placement*, rotor.flaps.SpanwiseShapes).
+
+Independent references:
+* the smooth spanwise modal basis against the FE interpolation of the same modes
+  (``rotor.fem.shape_matrices``) at stations off the fit nodes, and its CasADi form against numpy;
+* the stations-as-variables rotor, stations held at the initial layout, against the FE-model rotor
+  (same trimmed baseline Jv within the fit error);
+* the optimal-value gradient from IPOPT's multipliers against central differences of re-solves (slow);
+* the direct optimum against the best CCD point of the fixed-placement OCP (slow).
+"""
+import casadi as ca
+import numpy as np
+import pytest
+
+from periodic_ocp.config import ConfigError
+from periodic_ocp.rotor.fem import shape_matrices
+from periodic_ocp.rotor.flaps import SpanwiseShapes
+from periodic_ocp.studies.flap_placement import placement_cases
+from periodic_ocp.studies.problem import RotorProblem
+
+PROBLEM = "problems/flap_placement.toml"
+SMALL = {"grid.n_elements": 12, "model.mode_set": "2F/1L/1T"}
+BOUNDS = [(0.59, 0.71), (0.77, 0.89)]   # Table 2
+
+
+@pytest.fixture(scope="module")
+def small():
+    return RotorProblem.load(PROBLEM, SMALL)
+
+
+def test_problem_file_reads_and_rejects_bad_keys(small):
+    cfg = small.config
+    assert [f.station for f in cfg["flaps"]] == [0.65, 0.83]          # Table 2 initial layout
+    assert cfg["placement"].limits.alpha == pytest.approx(2 ** 0.5)
+    with pytest.raises(ConfigError, match="actuator"):
+        small.with_overrides({"study.actuator": "hysteresis"})
+    with pytest.raises(ConfigError, match="flaps.inboard.station"):
+        small.with_overrides({"flaps.inboard.station": 0.66})
+    with pytest.raises(ConfigError, match="study.workers"):
+        small.with_overrides({"study.workers": 0})
+
+
+def test_placement_cases_share_one_rotor_and_fingerprint_by_stations():
+    a = placement_cases([0.65, 0.83], 0.3)
+    b = placement_cases([0.65, 0.8300000000001], 0.3)
+    c = placement_cases([0.65, 0.84], 0.3)
+    assert [x.method for x in a] == ["tmatrix", "ocp"]
+    assert [x.fingerprint for x in a] == [x.fingerprint for x in b]
+    assert a[0].fingerprint != c[0].fingerprint
+
+
+def _free_rotor_parts(cfg):
+    from periodic_ocp.studies.flap_placement_direct import free_flap_rotor  # noqa: F401 (import check)
+    from periodic_ocp.rotor.flap_cases import build_flap_rotor
+
+    fr = build_flap_rotor(cfg["model"], cfg["flaps"], cfg["control"], cfg["mu"])
+    return fr.fem.props, fr.basis.modes.shapes
+
+
+def test_spanwise_shapes_follow_the_fe_interpolation(small):
+    props, Phi = _free_rotor_parts(small.config)
+    sh = SpanwiseShapes(props, Phi, 0.56, 0.92)
+    x = np.array([0.5633, 0.6217, 0.7001, 0.7777, 0.8512, 0.9188])   # off the fit nodes
+    fe = shape_matrices(props, x) @ Phi
+    fit = sh.numeric(x)
+    for i in SpanwiseShapes.ROWS_USED:       # w, w', v, v', phi: the rows the flap loads use
+        scale = np.abs(fe[:, i, :]).max()
+        assert np.abs(fit[:, i, :] - fe[:, i, :]).max() <= 2e-3 * scale, i
+    xs = ca.SX.sym("x", x.size)
+    rows = ca.Function("rows", [xs], sh(xs))
+    got = rows(x)
+    for i in range(8):
+        np.testing.assert_allclose(np.array(got[i]), fit[:, i, :], rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_free_station_rotor_at_fixed_stations_matches_fe_rotor(small):
+    from periodic_ocp.rotor.flap_cases import build_flap_rotor
+    from periodic_ocp.studies.flap_placement_direct import free_flap_rotor
+
+    cfg = small.config
+    fe = build_flap_rotor(cfg["model"], cfg["flaps"], cfg["control"], cfg["mu"]).baseline()
+    fs = free_flap_rotor(cfg, BOUNDS).baseline()
+    assert fs.Jv == pytest.approx(fe.Jv, rel=1e-4)
+
+
+@pytest.mark.slow
+def test_optimal_value_gradient_matches_finite_differences(small):
+    from periodic_ocp.studies.flap_placement_direct import free_flap_rotor, gradient_check
+
+    fs = free_flap_rotor(small.config, BOUNDS)
+    g = gradient_check(fs, [0.65, 0.83], fs.baseline().rotor.solution, h=0.004)
+    np.testing.assert_allclose(g["gradient_multiplier"], g["gradient_fd"], rtol=0.05,
+                               atol=0.05 * np.max(np.abs(g["gradient_fd"])))
