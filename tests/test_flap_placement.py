@@ -92,3 +92,25 @@ def test_optimal_value_gradient_matches_finite_differences(small):
     g = gradient_check(fs, [0.65, 0.83], fs.baseline().rotor.solution, h=0.004)
     np.testing.assert_allclose(g["gradient_multiplier"], g["gradient_fd"], rtol=0.05,
                                atol=0.05 * np.max(np.abs(g["gradient_fd"])))
+
+
+@pytest.mark.slow
+def test_direct_optimum_not_above_the_ccd_points(small):
+    """min J over the stations <= the fixed-placement OCP at every CCD point (same smooth model)."""
+    from periodic_ocp.core.response_surface import central_composite
+    from periodic_ocp.studies.flap_placement_direct import free_flap_rotor
+
+    fs = free_flap_rotor(small.config, BOUNDS)
+    lim = small.config["placement"].limits
+    start = fs.baseline().rotor.solution
+    ccd = [fs.solve_ocp(stations=s, initial=start).info["objective"]
+           for s in lim.to_physical(central_composite(2, lim.alpha, 1))]
+    best = int(np.argmin(ccd))
+    st = lim.to_physical(central_composite(2, lim.alpha, 1))[best]
+    warm = fs.solve_ocp(stations=st, initial=start).rotor.solution
+    direct = fs.solve_ocp(initial=warm)
+    assert direct.info["status"] == "Solve_Succeeded"
+    assert direct.info["objective"] <= min(ccd) * (1 + 1e-6)
+    lo, hi = np.array(BOUNDS).T
+    assert np.all(np.array(direct.info["stations"]) >= lo - 1e-9)
+    assert np.all(np.array(direct.info["stations"]) <= hi + 1e-9)

@@ -17,6 +17,10 @@ configuration = the centre of the move limits, ``[control]``, ``[flight]``), ``[
 ``hessian_check``   the true model's finite-difference Hessian at the surfaces' stationary points (true)
 ``speeds``          forward-speed sweep μ for the initial configuration and A, B, C (Fig. 14; [] = off)
 ``workers``         process-pool size (2; the CLI's ``--workers`` overrides it)
+``direct``          the stations as NLP variables: min J over (x1, x2, flap input) (true)
+``epsilon_front``   the true model's ε-constraint front, min J s.t. P_t ≤ ε·P_t(initial) (true)
+``epsilon_points``  its budgets, between F_p(B) and F_p(A) (3: each a free-station OCP; the
+                    ``[placement] epsilon_points`` is the surfaces' front of scripts/flap_placement_rsm.py)
 
 Summary (the placement issue's CLI contract): ``ccd``, ``rsm``, ``configurations``, ``front``,
 ``hessian_check``, ``paper_controller`` (the same study with the T-matrix), ``speed_sweep``,
@@ -71,6 +75,8 @@ def read_problem(problem: Table) -> dict:
     if actuator == "hysteresis":
         raise st.error("actuator", "the dynamic hysteresis actuator is not wired into FlapRotor yet; use 'linear'")
     study = dict(actuator=actuator, hessian_check=st.bool("hessian_check", True),
+                 direct=st.bool("direct", True), epsilon_front=st.bool("epsilon_front", True),
+                 epsilon_points=st.int("epsilon_points", 3, ge=2, le=50),
                  speeds=st.floats("speeds", [], ge=0.0, lt=0.5), workers=st.int("workers", 2, ge=1, le=64))
     st.done()
     problem.done()
@@ -184,8 +190,15 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
     try:
         pts = PlacementPoints(rp, out, pool, log)
         kw = dict(n_centre=pl.centre_points, n_grid=pl.grid, region=pl.region, log=log)
+        free = FreePlacement(cfg, pts, pl.limits, log, out)
+        eps = dict(epsilon_solve=free.epsilon_solve, epsilon_summary=free.epsilon_summary,
+                   epsilon_verify=free.epsilon_verify, epsilon_points=st["epsilon_points"]) if st["epsilon_front"] else {}
         summary = run_placement_rsm(_never, pl.limits, map=pts.map_for("ocp"),
-                                    fd_step=pl.fd_step if st["hessian_check"] else None, **kw)
+                                    fd_step=pl.fd_step if st["hessian_check"] else None, **eps, **kw)
+        if st["direct"]:
+            summary["direct"] = free.direct()
+        summary["ccd_objective"] = [_objective(cfg, g["ocp"]) / free.ref["J"] for g in
+                                    pts.batch([c["stations"] for c in summary["ccd"]])]
         paper = run_placement_rsm(_never, pl.limits, map=pts.map_for("tmatrix"), fd_step=None, **kw)
         summary["paper_controller"] = {k: paper[k] for k in ("ccd", "rsm", "configurations", "front_gap")}
         summary["speed_sweep"] = speed_sweep(pts, summary, st["speeds"], pl.limits) if st["speeds"] else None
@@ -216,3 +229,88 @@ def speed_sweep(pts: PlacementPoints, summary: dict, speeds, limits) -> dict:
                                                         P_t=g[m].flap_power, P_t_W=g[m].solver["P_t_W"])
                                                  for m in CONTROLLERS}})
     return dict(layouts=layouts, rows=rows)
+
+
+def _objective(cfg: dict, rec: CaseRecord) -> float:
+    """J of Eq. 9 (W_Z of Eq. 11) from a record: (1 − Σβ) Jv + Σ β_j |u_j|²."""
+    beta = np.asarray(cfg["control"]["beta"], float)
+    nf = len(cfg["flaps"])
+    u = np.asarray(rec.inputs, float).reshape(nf, -1)
+    b = np.broadcast_to(beta, (nf,))
+    return float((1.0 - b.sum()) * rec.Jv + np.sum(b[:, None] * u * u))
+
+
+class FreePlacement:
+    """The stations as NLP variables (:mod:`.flap_placement_direct`): the direct optimum and the
+    ε-constraint front (min J s.t. P_t ≤ ε·P_t(initial)) for :func:`run_placement_rsm`, on one
+    free-station rotor built on first use; normalised by the initial configuration's OCP record."""
+
+    def __init__(self, cfg: dict, pts: PlacementPoints, limits, log, out: Path | None = None):
+        self.cfg, self.pts, self.limits, self.log, self.out = cfg, pts, limits, log, out
+        self._fr = None
+        centre = [float(v) for v in limits.to_physical(np.zeros(limits.k))]
+        g = pts.batch([centre])[0]["ocp"]
+        self.ref = dict(Jv=g.Jv, P_t=g.flap_power, J=_objective(cfg, g), inputs=np.asarray(g.inputs))
+
+    @property
+    def rotor(self):
+        if self._fr is None:
+            from .flap_placement_direct import free_flap_rotor
+
+            lim = self.limits
+            self._fr = free_flap_rotor(self.cfg, list(zip(lim.lower, lim.upper)))
+        return self._fr
+
+    def direct(self) -> dict:
+        """The direct optimum with its checks; kept in ``out/direct.json`` (by problem fingerprint)."""
+        import json
+
+        from .flap_placement_direct import direct_placement, gradient_check
+
+        fp = self.pts.problem.physics_fingerprint()
+        f = None if self.out is None else Path(self.out) / "direct.json"
+        if f is not None and f.exists():
+            d = json.loads(f.read_text())
+            if d.get("fingerprint") == fp:
+                self.log("direct placement: resumed from " + str(f))
+                return d["direct"]
+        out = self._direct(direct_placement, gradient_check)
+        if f is not None:
+            from .output import json_default
+
+            f.write_text(json.dumps(dict(fingerprint=fp, direct=out), indent=1, default=json_default))
+        return out
+
+    def _direct(self, direct_placement, gradient_check) -> dict:
+        out, r = direct_placement(self.rotor, self.cfg, self.ref, seed=self.ref["inputs"], log=self.log)
+        try:
+            out["gradient_check"] = gradient_check(self.rotor, out["stations"], r.rotor.solution)
+        except Exception as exc:   # a failed re-solve of the check is reported, never a number
+            out["gradient_check"] = dict(error=f"{type(exc).__name__}: {exc}"[:300])
+        return out
+
+    def epsilon_solve(self, eps: float, warm):
+        fr = self.rotor
+        if isinstance(warm, np.ndarray):   # an RSM configuration's scaled x: start at its stations
+            st = np.clip(self.limits.to_physical(warm), fr.station_bounds[:, 0], fr.station_bounds[:, 1])
+            init = fr.solve_ocp(seed=self.ref["inputs"], stations=st).rotor.solution
+        else:
+            init = warm.rotor.solution
+        r = fr.solve_ocp(power_budget=eps * self.ref["P_t"], initial=init)
+        if not r.info.get("power_budget_satisfied"):
+            raise RuntimeError(f"flap power budget {eps:.4g} x P_t(initial) not met: status {r.info.get('status')}")
+        return r
+
+    def epsilon_summary(self, r) -> dict:
+        return dict(F_v=r.Jv / self.ref["Jv"], F_p=r.flap_power["P_t"] / self.ref["P_t"],
+                    F_J=self.rotor.J(r.Z, r.inputs) / self.ref["J"], stations=r.info["stations"],
+                    status=r.info.get("status"))
+
+    def epsilon_verify(self, eps: float, r) -> dict:
+        """The FE model's fixed-placement OCP at the point's stations under the same budget."""
+        placed = [dataclasses.replace(f, station=float(s)) for f, s in zip(self.cfg["flaps"], r.info["stations"])]
+        fe = build_flap_rotor(self.cfg["model"], placed, self.cfg["control"], self.cfg["mu"])
+        rv = fe.solve_ocp(seed=r.inputs, power_budget=eps * self.ref["P_t"])
+        return dict(F_v=rv.Jv / self.ref["Jv"], F_p=rv.flap_power["P_t"] / self.ref["P_t"],
+                    F_J=fe.J(rv.Z, rv.inputs) / self.ref["J"], status=rv.info.get("status"),
+                    budget_satisfied=rv.info.get("power_budget_satisfied"))

@@ -115,13 +115,21 @@ def write_report(s: dict, out: Path) -> Path:
              f"Front gap of the OCP surfaces: {s['front_gap']}; of the T-matrix surfaces: "
              f"{s['paper_controller']['front_gap']}.", ""]
     if s.get("direct"):
-        d = s["direct"]
-        lines += ["## Direct NLP: stations free", "", f"{d}", ""]
+        lines += _direct_lines(s)
     if s.get("pareto"):
-        lines += ["## ε-constraint front on the true model", "",
-                  _t(["ε", "F_v", "F_p", "stations", "status", "dominated by a CCD point"],
-                     [[_f(p["epsilon"]), _f(p.get("F_v")), _f(p.get("F_p")), p.get("stations"), p.get("status"),
-                       p.get("dominated_by_ccd")] for p in s["pareto"]]), ""]
+        def _st(p):
+            return "—" if not p.get("stations") else f"({p['stations'][0]:.4f}, {p['stations'][1]:.4f})"
+
+        def _ver(p):
+            v = p.get("verification") or {}
+            return "—" if "F_v" not in v else f"F_v {v['F_v']:.4f}, F_p {v['F_p']:.4f} ({v['status']})"
+
+        lines += ["## ε-constraint front on the true model (min J s.t. P_t ≤ ε·P_t(initial), stations free)", "",
+                  _t(["ε", "sweep", "F_v", "F_p", "F_J", "stations", "status", "FE fixed-placement re-solve",
+                      "dominated by a CCD point"],
+                     [[_f(p["epsilon"]), p.get("sweep"), _f(p.get("F_v")), _f(p.get("F_p")), _f(p.get("F_J")), _st(p),
+                       p.get("status") if "error" not in p else p["error"][:80], _ver(p), p.get("dominated_by_ccd")]
+                      for p in s["pareto"]]), ""]
     if s.get("speed_sweep"):
         sw = s["speed_sweep"]
         mus = [r["mu"] for r in next(iter(sw["rows"].values()))]
@@ -134,6 +142,32 @@ def write_report(s: dict, out: Path) -> Path:
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def _direct_lines(s: dict) -> list:
+    d = s["direct"]
+    v = d.get("verification") or {}
+    g = d.get("gradient_check") or {}
+    best = int(np.argmin(s["ccd_objective"])) if s.get("ccd_objective") else None
+    rows = [["direct NLP (smooth spanwise basis)", f"({d['stations'][0]:.4f}, {d['stations'][1]:.4f})",
+             _f(d["F_J"]), _f(d["F_v"]), _f(d["F_p"]), d["status"]]]
+    if v:
+        rows.append(["  re-solved: FE fixed-placement OCP", "same", _f(v["F_J"]), _f(v["F_v"]), _f(v["F_p"]), v["status"]])
+    if best is not None:
+        c = s["ccd"][best]
+        rows.append([f"best CCD point (#{best + 1}) by J", f"({c['stations'][0]:.4f}, {c['stations'][1]:.4f})",
+                     _f(s["ccd_objective"][best]), _f(c["F_v"]), _f(c["F_p"]), "—"])
+    out = ["## Direct NLP: the stations as variables (min J = Jv + β|u|², Eq. 9)", "",
+           "F_J = J/J(initial), the OCP's own objective (the OCP minimises J, not Jv alone: at the initial "
+           "layout β|u|² is a third of J, so F_v of the OCP is not a pure vibration measure).", "",
+           _t(["design", "stations /R", "F_J", "F_v", "F_p", "status"], rows), ""]
+    if "gradient_multiplier" in g:
+        out += [f"Gradient check of d(J*/Jv0)/dx at the optimum: IPOPT multipliers of the fixed stations "
+                f"{['%.5g' % x for x in g['gradient_multiplier']]} vs central differences (h = {g['step']} R) "
+                f"{['%.5g' % x for x in g['gradient_fd']]} (relative difference {g['rel_diff']:.2e}).", ""]
+    elif g:
+        out += [f"Gradient check failed: {g.get('error')}", ""]
+    return out
 
 
 def figures(s: dict, out: Path) -> None:
