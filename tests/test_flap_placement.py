@@ -112,5 +112,5 @@ def test_direct_optimum_not_above_the_ccd_points(small):
     assert direct.info["status"] == "Solve_Succeeded"
     assert direct.info["objective"] <= min(ccd) * (1 + 1e-6)
     lo, hi = np.array(BOUNDS).T
-    assert np.all(np.array(direct.info["stations"]) >= lo - 1e-9)
-    assert np.all(np.array(direct.info["stations"]) <= hi + 1e-9)
+    assert np.all(np.array(direct.info["stations"]) >= lo - 1e-6)   # IPOPT relaxes bounds by ~1e-8
+    assert np.all(np.array(direct.info["stations"]) <= hi + 1e-6)

@@ -197,8 +197,15 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
                                     fd_step=pl.fd_step if st["hessian_check"] else None, **eps, **kw)
         if st["direct"]:
             summary["direct"] = free.direct()
-        summary["ccd_objective"] = [_objective(cfg, g["ocp"]) / free.ref["J"] for g in
-                                    pts.batch([c["stations"] for c in summary["ccd"]])]
+            if st["epsilon_front"]:
+                F = np.array([[c["F_v"], c["F_p"]] for c in summary["ccd"]])
+                summary["pareto_below_direct"] = free.front_below(summary["direct"], st["epsilon_points"], F)
+        ccd = pts.batch([c["stations"] for c in summary["ccd"]])
+        summary["ccd_objective"] = [_objective(cfg, g["ocp"]) / free.ref["J"] for g in ccd]
+        # per point: model setup + T-matrix + OCP, as recorded when it was computed (a resumed run's
+        # ccd_wall_time_s only counts what it computed itself)
+        summary["ccd_point_time_s"] = [sum((r.setup_s or 0.0) + (r.case_wall_time_s or 0.0) for r in g.values())
+                                       for g in ccd]
         paper = run_placement_rsm(_never, pl.limits, map=pts.map_for("tmatrix"), fd_step=None, **kw)
         summary["paper_controller"] = {k: paper[k] for k in ("ccd", "rsm", "configurations", "front_gap")}
         summary["speed_sweep"] = speed_sweep(pts, summary, st["speeds"], pl.limits) if st["speeds"] else None
@@ -288,6 +295,34 @@ class FreePlacement:
         except Exception as exc:   # a failed re-solve of the check is reported, never a number
             out["gradient_check"] = dict(error=f"{type(exc).__name__}: {exc}"[:300])
         return out
+
+    def front_below(self, direct: dict, n: int, ccd_F) -> list[dict]:
+        """ε-constraint points with budgets below the direct optimum's F_p (where P_t ≤ ε is active):
+        ε = F_p(direct)·(1 − 0.4 i/n), i = 1…n, swept down warm-started from the direct optimum, each
+        verified by the FE model's fixed-placement OCP under the same budget."""
+        from ..core.epsilon_front import epsilon_constraint_front
+        from ..core.response_surface import dominated_by
+
+        fr = self.rotor
+        start = fr.solve_ocp(seed=self.ref["inputs"], stations=direct["stations"])
+        eps = [direct["F_p"] * (1.0 - 0.4 * i / n) for i in range(1, n + 1)]
+        self.log(f"epsilon-constraint front below the direct optimum (F_p = {direct['F_p']:.4f}): {len(eps)} budgets")
+        pts = epsilon_constraint_front(self.epsilon_solve, eps, warm_start=start, verify=self.epsilon_verify,
+                                       describe=lambda r: ", ".join(f"{k}={v:.4g}" for k, v in
+                                                                    self.epsilon_summary(r).items()
+                                                                    if isinstance(v, float)),
+                                       on_failure="record", log=self.log)
+        rows = []
+        for p in pts:
+            row = dict(epsilon=p.epsilon, sweep="direct-down")
+            if p.error is not None:
+                row.update(status="failed", error=p.error)
+            else:
+                s = self.epsilon_summary(p.result)
+                row.update(s, verification=p.verification,
+                           dominated_by_ccd=bool(dominated_by([[s["F_v"], s["F_p"]]], np.asarray(ccd_F))[0]))
+            rows.append(row)
+        return rows
 
     def epsilon_solve(self, eps: float, warm):
         fr = self.rotor

@@ -96,7 +96,10 @@ def write_report(s: dict, out: Path) -> Path:
              "(Eq. 7), each with its own controller's initial-configuration values.", "",
              f"**Timing**: the {n_ccd}-point CCD took {s['ccd_wall_time_s']:.0f} s wall on {s['workers']} worker(s) "
              f"(both controllers per point; the paper: 9 × 48 min); the whole study {s['wall_time_s']:.0f} s with "
-             f"{s['evaluations']} placement evaluations.", "",
+             f"{s['evaluations']} placement evaluations"
+             + (f"; per CCD point (setup + T-matrix + OCP, as recorded): {sum(s['ccd_point_time_s']):.0f} s "
+                f"summed, {max(s['ccd_point_time_s']):.0f} s at most" if s.get("ccd_point_time_s") else "")
+             + " (a resumed run counts only what it computed).", "",
              "## Table 3 layout: F_v (OCP) — ours beside the paper's", "", _ccd_table(s, paper, "F_v", "table3"), "",
              "## Table 4 layout: F_p (OCP)", "", _ccd_table(s, paper, "F_p", "table4"), "",
              "## The paper's controller (T-matrix): Table 3–4 layout", "",
@@ -116,7 +119,13 @@ def write_report(s: dict, out: Path) -> Path:
              f"{s['paper_controller']['front_gap']}.", ""]
     if s.get("direct"):
         lines += _direct_lines(s)
-    if s.get("pareto"):
+    for key, head in (("pareto", "## ε-constraint front on the true model, budgets between the RSM's F_p(B) and "
+                                 "F_p(A) (min J s.t. P_t ≤ ε·P_t(initial), stations free; swept from A, B, C)"),
+                      ("pareto_below_direct", "## ε-constraint front below the direct optimum's F_p (the active "
+                                              "part of the true front; swept down from the direct optimum)")):
+        if not s.get(key):
+            continue
+
         def _st(p):
             return "—" if not p.get("stations") else f"({p['stations'][0]:.4f}, {p['stations'][1]:.4f})"
 
@@ -124,12 +133,12 @@ def write_report(s: dict, out: Path) -> Path:
             v = p.get("verification") or {}
             return "—" if "F_v" not in v else f"F_v {v['F_v']:.4f}, F_p {v['F_p']:.4f} ({v['status']})"
 
-        lines += ["## ε-constraint front on the true model (min J s.t. P_t ≤ ε·P_t(initial), stations free)", "",
+        lines += [head, "",
                   _t(["ε", "sweep", "F_v", "F_p", "F_J", "stations", "status", "FE fixed-placement re-solve",
                       "dominated by a CCD point"],
                      [[_f(p["epsilon"]), p.get("sweep"), _f(p.get("F_v")), _f(p.get("F_p")), _f(p.get("F_J")), _st(p),
                        p.get("status") if "error" not in p else p["error"][:80], _ver(p), p.get("dominated_by_ccd")]
-                      for p in s["pareto"]]), ""]
+                      for p in s[key]]), ""]
     if s.get("speed_sweep"):
         sw = s["speed_sweep"]
         mus = [r["mu"] for r in next(iter(sw["rows"].values()))]
@@ -211,8 +220,9 @@ def figures(s: dict, out: Path) -> None:
         if "F_v" in c:
             ax.plot(c["F_v"], c["F_p"], "bo", mfc="none", ms=8)
             ax.annotate(k, (c["F_v"], c["F_p"]), xytext=(5, 4), textcoords="offset points")
-    if s.get("pareto"):
-        ok = [p for p in s["pareto"] if "F_v" in p]
+    ok = [p for p in (s.get("pareto") or []) + (s.get("pareto_below_direct") or []) if "F_v" in p]
+    if ok:
+        ok = sorted(ok, key=lambda p: p["F_p"])
         ax.plot([p["F_v"] for p in ok], [p["F_p"] for p in ok], "g^-", ms=6, label="ε-constraint (true model)")
     if s.get("direct") and s["direct"].get("F_v") is not None:
         ax.plot(s["direct"]["F_v"], s["direct"]["F_p"], "m*", ms=12, label="direct NLP (stations free)")
