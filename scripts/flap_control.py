@@ -76,7 +76,7 @@ def figures(summary: dict, out: Path) -> list[str]:
     files.append(p.name)
     # Fig. 13: 4/rev hub loads per component vs baseline
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    base = cases[names[0]]["hub_4p_baseline"]
+    base = dict(zip(cases[names[0]]["hub_4p"], cases[names[0]]["baseline_hub_Np_amp"]))
     series = [("baseline", base)] + [(n, cases[n]["hub_4p"]) for n in names]
     for k, (lab, h) in enumerate(series):
         ax.bar(np.arange(6) + 0.8 * k / len(series), [h[c] for c in HUB_COMPONENTS], width=0.8 / len(series), label=lab)

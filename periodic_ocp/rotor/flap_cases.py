@@ -1,9 +1,9 @@
-"""The flap_control cases on one model: T-matrix, joint OCP (2–5/rev) and band-limited free OCP.
+"""Flap rotors from the shared rotor-model tables, and helpers of the flap_control cases.
 
-``build_flap_rotor`` makes a :class:`~.flap_rotor.FlapRotor` from the shared rotor-model tables;
-``run_flap_cases`` solves the cases (the OCPs seeded by the T-matrix answer when one is run first),
-verifies every OCP optimum (:meth:`FlapRotor.verify`) and returns one record per case
-(:meth:`FlapRotor.record`).
+``build_flap_rotor`` makes a :class:`~.flap_rotor.FlapRotor`; ``expand_inputs`` carries 2–5/rev
+inputs into a larger harmonic set (the ``ocp_free`` seed); ``compare_aero_models`` is the
+quasi-steady/unsteady check.  The cases themselves run on the study pipeline
+(:mod:`periodic_ocp.studies.flap`'s adapter through :func:`~periodic_ocp.studies.runner.run_cases`).
 """
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import numpy as np
 from .flap_actuation import LinearFlapActuator
 from .flap_rotor import FlapRotor
 
-__all__ = ["build_flap_rotor", "run_flap_cases", "expand_inputs"]
+__all__ = ["build_flap_rotor", "expand_inputs", "compare_aero_models"]
 
 
 def build_flap_rotor(model: dict, flaps, control: dict, mu: float, harmonics=None) -> FlapRotor:
@@ -37,46 +37,6 @@ def expand_inputs(u, src: FlapRotor, dst: FlapRotor) -> np.ndarray:
                 k = hd.index(n)
                 out[j * 2 * len(hd) + 2 * k: j * 2 * len(hd) + 2 * k + 2] = u[j * 2 * len(hs) + 2 * i: j * 2 * len(hs) + 2 * i + 2]
     return out
-
-
-def run_flap_cases(model: dict, flaps, control: dict, mu: float, cases: dict, log=print) -> dict:
-    fr = build_flap_rotor(model, flaps, control, mu)
-    free = None
-    b = fr.baseline()
-    log(f"baseline: Jv0 = {b.Jv:.4e} (m0Ω²R² / m0Ω²R³ units), {b.wall_time_s:.1f} s")
-    tm = None
-    records = {}
-    order = sorted(cases.items(), key=lambda kv: kv[1]["method"] != "tmatrix")  # T-matrix first: it seeds the OCPs
-    for name, c in order:
-        m = c["method"]
-        budget_W = c.get("power_budget_W") or control.get("power_budget_W")
-        if m == "tmatrix":
-            r = fr.tmatrix(delta=control["perturbation"], iterations=control["iterations"])
-            tm = r
-            rec = fr.record(r, m)
-            rec["tmatrix"] = dict(scale=r.info["scale"], history=r.info["history"],
-                                  beta_sensitivity=fr.beta_sensitivity(r.info["T"], r.info["z0"],
-                                                                       [1e-8, 1e-7, 1e-6, 1e-5, 1e-4]))
-        else:
-            rot = fr
-            seed = None if tm is None else tm.inputs
-            if m == "ocp_free":
-                if free is None:
-                    free = build_flap_rotor(model, flaps, control, mu,
-                                            harmonics=range(1, control["free_harmonics"] + 1))
-                rot = free
-                seed = None if tm is None else expand_inputs(tm.inputs, fr, free)
-            budget = None if budget_W is None else budget_W / rot.power_unit_W
-            r = rot.solve_ocp(seed=seed, power_budget=budget)
-            if tm is not None:
-                r.response_solves += tm.response_solves
-            rec = rot.record(r, m, rot.verify(r))
-            rec["power_budget_W"] = budget_W
-        records[name] = rec
-        log(f"{name} ({m}): Jv/Jv0 = {rec['Jv_ratio']:.4f}, P_t = {rec['flap_power']['P_t_W']:.3f} W, "
-            f"peak δ = {max(f['delta_peak_deg'] for f in rec['flaps']):.2f}°, {rec['wall_time_s']:.1f} s, "
-            f"{rec['response_solves']} response solves")
-    return records
 
 
 def compare_aero_models(model: dict, flaps, control: dict, mu: float, u) -> dict:

@@ -8,16 +8,12 @@ bias gives, Eq. 8).  The actuator inputs of all flaps are ONE global NLP paramet
 are solved together (the paper: "the vehicle trim is solved while including the flap inputs").
 
 Vibration measure (Eq. 9–11): Z = the 12 N/rev cos/sin hub loads Fx, Fy, Fz (m0Ω²R²), Mx, My, Mz
-(m0Ω²R³) of the trimmed rotor; Jv = ZᵀZ; the controller's objective
+(m0Ω²R³) of the trimmed rotor; Jv = ZᵀZ; the objective J = (1 − Σβ_j) ZᵀZ + Σ_j β_j u_jᵀu_j is
+declared with the problem (:class:`~.objective.FlapVibrationObjective`, ``CoupledRotor(objective=...)``).
 
-    J = (1 − Σβ_j) ZᵀZ + Σ_j β_j u_jᵀu_j                            (Eq. 9, W_Z of Eq. 11)
-
-with u_j the 8 harmonics of flap j (rad until the actuator issue replaces them by volts).
-
-* :meth:`FlapRotor.tmatrix` — the paper's controller: T₀ by 16 one-at-a-time perturbations about
-  zero input (``control.tmatrix.identify_by_perturbation``: 17 response solves), the Eq. 13
-  optimum (``optimal_input``), Eq. 12 iterated with the same T₀ ("feedback form of the global
-  controller"), scaled down to the deflection limit when it exceeds it.
+* :meth:`FlapRotor.tmatrix` — the paper's controller: ``control.tmatrix.tmatrix_control`` on the
+  plant :meth:`FlapRotor.z` (T₀ by 16 perturbations about zero input: 17 response solves; the Eq. 13
+  optimum; Eq. 12 iterated with the same T₀; scaled down to the deflection limit when exceeded).
 * :meth:`FlapRotor.solve_ocp` — trim + response + flap inputs in one IPOPT problem minimising the
   same J with |δ_j(ψ)| ≤ δ_max everywhere (Bernstein-tightened samples) and optionally the flap
   power (Eq. 7, smoothed) ≤ a budget.
@@ -38,6 +34,7 @@ from ..core.fourier import harmonics_from_samples
 from .coupled import CoupledRotor, RotorResult
 from .flap_actuation import LinearFlapActuator
 from .flaps import FlapSet, exact_power, smooth_positive
+from .objective import FlapVibrationObjective
 
 __all__ = ["FlapRotor", "FlapResult", "FLAP_OUTPUTS"]
 
@@ -97,6 +94,8 @@ class FlapRotor(CoupledRotor):
         self.power_smoothing = float(power_smoothing)
         self._flapset = None
         self._baseline = None
+        # the objective is declared with the problem (Eq. 9–11), not added to the NLP afterwards
+        kw.setdefault("objective", FlapVibrationObjective(tuple(self.beta), self.actuator.n_params, rotor.n_blades))
         super().__init__(fem, devices, rotor, aero, inflow, mu, **kw)
         self._declare_flap_problem()
 
@@ -167,6 +166,7 @@ class FlapRotor(CoupledRotor):
         return [f"flap_{f.name}_{what}" for f in self.flap_list]
 
     def _declare_flap_problem(self):
+        """The flap limits and the flap-power budget (the objective is :attr:`objective`)."""
         ocp = self.ocp
         nf, npar = self.n_flaps, self.actuator.n_params
         ocp.add_harmonics("flap_power", [0], outputs=self._output_rows("power") + self._output_rows("power_pos"))
@@ -194,18 +194,6 @@ class FlapRotor(CoupledRotor):
         ocp.add_constraint("flap_power_budget",
                            lambda s: N * ca.sum1(s.coef["flap_power"][nf:, 0]) * s.q["inv_power_budget"][0] - 1.0,
                            -np.inf, 0.0)
-        ocp.add_data("jv_scale", 1, 1.0)
-        wz = 1.0 - float(self.beta.sum())
-        beta = np.repeat(self.beta, npar)
-
-        def J(s):
-            c = s.coef["hub"]
-            jv = N * N * ca.sumsqr(c[:, 1:3])
-            u = s.p["flap"]
-            return s.q["jv_scale"][0] * (wz * jv + ca.dot(ca.DM(beta), u * u))
-
-        ocp.set_objective(J)
-        self._beta_vec = beta
 
     # -- solves ----------------------------------------------------------------------------------
     def _fixed(self, u) -> dict:
@@ -241,8 +229,7 @@ class FlapRotor(CoupledRotor):
 
     def J(self, Z, u) -> float:
         """Eq. 9 with W_Z of Eq. 11."""
-        u = np.asarray(u, float).ravel()
-        return float((1.0 - self.beta.sum()) * Z @ Z + np.sum(self._beta_vec * u * u))
+        return self.objective.value(Z, u)
 
     # -- post-processing -------------------------------------------------------------------------
     def flap_result(self, res: RotorResult, u, wall: float, solves: int = 1, **info) -> FlapResult:
@@ -318,44 +305,42 @@ class FlapRotor(CoupledRotor):
 
     # -- the paper's controller (Eq. 9–13) ---------------------------------------------------
     def tmatrix(self, *, delta: float = math.radians(0.5), iterations: int = 3, scale: bool = True) -> FlapResult:
-        """T₀ about zero input by perturbation, Eq. 13 optimum, Eq. 12 iterated ``iterations`` times
-        with the same T₀ (each step one response solve), scaled down to δ_max if exceeded."""
-        from ..control.tmatrix import grid_peak, identify_by_perturbation, optimal_input, scale_to_limit
+        """The paper's controller through :func:`~periodic_ocp.control.tmatrix.tmatrix_control` on the
+        plant :meth:`z`: T₀ about zero input by 16 perturbations (17 response solves), the Eq. 13
+        optimum, Eq. 12 iterated ``iterations`` times with the same T₀ (``relinearise=False``; each
+        step one response solve), scaled down to the limit when the peak exceeds it."""
+        from ..control.tmatrix import tmatrix_control
 
         t0 = time.perf_counter()
         b = self.baseline()
-        count = [0]
         cache = {}
 
-        def z_of(u):
-            key = tuple(np.round(u, 15))
-            if key not in cache:
-                count[0] += 1
-                cache[key] = self.evaluate(u)
-            return cache[key].Z
+        def z_of(u):   # one response solve per distinct input
+            return self._cached(cache, u).Z
 
-        ident = identify_by_perturbation(z_of, np.zeros(self.n_inputs), delta)
-        W1 = (1.0 - self.beta.sum()) * np.eye(12)
-        W2 = np.diag(self._beta_vec)
-        u = np.zeros(self.n_inputs)
-        z = ident.z0
-        history = []
-        for _ in range(max(1, iterations)):
-            u = optimal_input(ident.T, z, W1, W2, u0=u)  # Eq. 12 + 13: z_i = z_{i-1} + T₀(u_i − u_{i-1})
-            z = z_of(u)
-            history.append(dict(Jv=float(z @ z), J=self.J(z, u)))
-        s = 1.0
-        if scale:
-            peak = grid_peak(list(self.actuator.harmonics), n_inputs=self.n_flaps)
-            us = scale_to_limit(u, peak, self.delta_limit * (1 - 1e-6))
-            s = float(np.linalg.norm(us) / np.linalg.norm(u)) if np.linalg.norm(u) > 0 else 1.0
-            u = us
-        res = cache.get(tuple(np.round(u, 15))) or self.evaluate(u)
-        if tuple(np.round(u, 15)) not in cache:
-            count[0] += 1
-        out = self.flap_result(res.rotor, u, time.perf_counter() - t0, solves=count[0], method="tmatrix",
-                               T=ident.T, z0=ident.z0, scale=s, history=history, Jv_baseline=b.Jv)
-        return out
+        W = self.objective
+        peak, limit = self._tmatrix_peak() if scale else (None, None)
+        tm = tmatrix_control(z_of, np.zeros(self.n_inputs), delta, W.w_z * np.eye(12), np.diag(W.input_weights),
+                             peak=peak, limit=limit, iterations=max(1, iterations), relinearise=False)
+        # Eq. 12's iterates and their responses (the last one solved here if the scaling changed it)
+        history = [dict(Jv=float(r.Z @ r.Z), J=self.J(r.Z, u)) for u in tm.history for r in [self._cached(cache, u)]]
+        u = tm.u
+        res = self._cached(cache, u)
+        return self.flap_result(res.rotor, u, time.perf_counter() - t0, solves=len(cache), method="tmatrix",
+                                T=tm.T, z0=tm.z0, scale=tm.scale, history=history, Jv_baseline=b.Jv,
+                                message=tm.message)
+
+    def _cached(self, cache: dict, u) -> FlapResult:
+        key = tuple(np.round(u, 15))
+        if key not in cache:
+            cache[key] = self.evaluate(u)
+        return cache[key]
+
+    def _tmatrix_peak(self):
+        """(peak(u), limit) of the T-matrix scaling: max_ψ |δ_j(ψ)| over the flaps and δ_max."""
+        from ..control.tmatrix import grid_peak
+
+        return grid_peak(list(self.actuator.harmonics), n_inputs=self.n_flaps), self.delta_limit * (1 - 1e-6)
 
     def beta_sensitivity(self, T, z0, betas) -> list[dict]:
         """Linear-model (Eq. 12) Jv and input norm of the Eq. 13 optimum for equal β_j = β."""
@@ -396,7 +381,7 @@ class FlapRotor(CoupledRotor):
             raise ValueError(f"power_budget must be > 0, got {power_budget}")
         iters, corrections = 0, 0
         while True:
-            data = dict(jv_scale=1.0 / b.Jv, inv_power_budget=0.0 if cap is None else 1.0 / cap)
+            data = dict(self.objective.data(b.Jv), inv_power_budget=0.0 if cap is None else 1.0 / cap)
             sol = self.ocp.solve(initial=init, options=opts, objective_weight=1.0, data=data)
             iters += sol.stats.iterations
             res = self.result(sol, time.perf_counter() - t0, {})

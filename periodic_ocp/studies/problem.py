@@ -1,7 +1,7 @@
 """The one way to load and vary a study problem: a frozen, validated :class:`RotorProblem`.
 
 A problem is its merged TOML data (``include`` files resolved) and a source name.  It is validated
-when it is made, by the reader of its ``kind`` (``semi_active``, ``rotor``, ``isolator``), and every
+when it is made, by the reader of its ``kind`` (``semi_active``, ``rotor``, ``isolator``, ``flap_control``), and every
 variant is made by :meth:`RotorProblem.with_overrides`, which edits the *data* and validates again —
 so a variant is exactly what the same problem file with those values would give (bad values give the
 same one-line :class:`~periodic_ocp.config.ConfigError` naming the key).  There is no way to change a
@@ -32,6 +32,7 @@ READERS = {
     "semi_active": "periodic_ocp.studies.semi_active:read_problem",
     "rotor": "periodic_ocp.studies.rotor:read_problem",
     "isolator": "periodic_ocp.studies.isolator:read_problem",
+    "flap_control": "periodic_ocp.studies.flap:read_problem",
 }
 
 

@@ -9,8 +9,11 @@ Units: hub loads in % of the steady thrust Fz0 and torque Mz0 (``*_percent``) an
 (``*_amp``: forces m0Ω²R², moments m0Ω²R³), at the N_b/rev harmonic (``harmonic`` = ``n_blades``);
 root-load amplitudes per 1…5/rev of [Sr, Sx, Sz, Mφ, Mβ, Mζ]; ``Jz``, ``Ju``, ``J`` as DESIGN.md
 (uncontrolled Jz = 100).  The flap rotor's fields (``Jv`` = ZᵀZ of the 12 N/rev cos/sin hub loads,
-second seed Eq. 9–11, ``Jv_baseline``, ``flap_power`` in m0Ω³R⁴, ``flaps``, ``actuator``,
-``voltage`` in V) are ``None`` for the semi-active devices.
+second seed Eq. 9–11, ``Jv_baseline``, ``Jv_surrogate`` (the smooth actuator model's claim beside
+the exact model's ``Jv``), ``hub_4p`` {Fx..Mz: N/rev amplitude, nondimensional} (issue 8's name),
+``flap_power`` {P_t: Eq. 7 in m0Ω³R³, P_t_W: in W, per flap …}, ``flaps``, ``actuator``, ``voltage``
+in V, ``status`` the solver's) are ``None`` for the semi-active devices.  ``info``: method-specific
+detail (T-matrix history, β sensitivity, power budget).
 """
 from __future__ import annotations
 
@@ -42,10 +45,12 @@ class CaseRecord:
     J: float | None = None
     Jv: float | None = None
     Jv_baseline: float | None = None
-    flap_power: float | None = None
+    Jv_surrogate: float | None = None
+    flap_power: dict | None = None
     # hub loads at the N_b/rev harmonic
     n_blades: int | None = None
     harmonic: int | None = None
+    hub_4p: dict | None = None
     hub_Np_percent: dict | None = None
     baseline_hub_Np_percent: dict | None = None
     hub_Np_amp: list | None = None
@@ -74,6 +79,7 @@ class CaseRecord:
     actuator: str | None = None
     voltage: list | None = None
     # cost and checks
+    status: str | None = None
     solver: dict | None = None
     response_solves: int | None = None
     wall_time_s: float | None = None
@@ -81,6 +87,7 @@ class CaseRecord:
     setup_s: float | None = None
     trim: dict | None = None
     verification: dict | None = None
+    info: dict | None = None
 
     def to_dict(self) -> dict:
         """The JSON form (numpy values converted)."""
