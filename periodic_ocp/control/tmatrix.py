@@ -375,7 +375,8 @@ class TMatrixResult:
 
 def tmatrix_control(z_of_u: Callable, u0, delta, W1=1.0, W2=0.0, *, peak: Callable | None = None,
                     limit: float | None = None, scale: Callable | None = None, iterations: int = 1,
-                    relinearise: bool = True, central: bool = False, verify: bool = True) -> TMatrixResult:
+                    relinearise: bool = True, central: bool = False, verify: bool = True,
+                    scale_iterates: bool = False) -> TMatrixResult:
     """The T-matrix controller on a plant ``z_of_u(u) -> z``: identify (Eq. 9.12 / 3.3), solve Eq. 9.7
     (3.5), optionally iterate, scale to the limits (Eq. 9.10).  The one implementation used by the
     isolator, the semi-active rotor and the flap rotor.
@@ -385,6 +386,9 @@ def tmatrix_control(z_of_u: Callable, u0, delta, W1=1.0, W2=0.0, *, peak: Callab
     ``limit / peak(u)`` (one-sided, |u(t)| ≤ limit, :func:`scale_to_limit`); ``scale(u) -> (u_scaled,
     factor)`` any other rule, e.g. :func:`scale_to_bounds` for two-sided bounds on several signals.
     ``verify``: evaluate the plant once more at the applied input (``z_achieved``).
+    ``scale_iterates``: apply the limit rule to every iterate before the plant sees it (a plant that
+    cannot take an input beyond its limits, e.g. a voltage-driven actuator; the feedback form then
+    acts on the input actually applied).
     """
     t0 = time.perf_counter()
     if (peak is None) != (limit is None):
@@ -406,6 +410,8 @@ def tmatrix_control(z_of_u: Callable, u0, delta, W1=1.0, W2=0.0, *, peak: Callab
             ident = identify_by_perturbation(plant, u, delta, central=central)
         z_now = np.asarray(plant(u), float) if k else ident.z0
         u = optimal_input(ident.T, z_now, W1, W2, u0=u)
+        if scale_iterates and k < int(iterations) - 1:
+            u = _apply_limits(u, peak, limit, scale)
         history.append(u.copy())
     gain = optimal_gain(ident.T, W1, W2)
     u_raw = u
@@ -423,6 +429,12 @@ def tmatrix_control(z_of_u: Callable, u0, delta, W1=1.0, W2=0.0, *, peak: Callab
     return TMatrixResult(u=u, u_unscaled=u_raw, scale=factor, gain=gain, identification=ident,
                          z_predicted=z_pred, z_achieved=z_ach, n_evaluations=calls[0],
                          wall_time=time.perf_counter() - t0, history=history)
+
+
+def _apply_limits(u, peak, limit, scale) -> np.ndarray:
+    if scale is not None:
+        return np.asarray(scale(u)[0], float)
+    return u.copy() if limit is None else scale_to_limit(u, peak, limit)
 
 
 def scale_to_bounds(u, signals, n_grid: int = 4096, period: float = 2 * np.pi) -> tuple[np.ndarray, float]:

@@ -15,12 +15,16 @@ from .flap_rotor import FlapRotor
 __all__ = ["build_flap_rotor", "expand_inputs", "compare_aero_models"]
 
 
-def build_flap_rotor(model: dict, flaps, control: dict, mu: float, harmonics=None) -> FlapRotor:
-    """``model``: blade, devices, rotor, aero, model, grid, solver (studies.rotor.read_rotor_model)."""
+def build_flap_rotor(model: dict, flaps, control: dict, mu: float, harmonics=None, *, actuator=None,
+                     beta=None) -> FlapRotor:
+    """``model``: blade, devices, rotor, aero, model, grid, solver (studies.rotor.read_rotor_model);
+    ``actuator``: the flap-input model (default the deflection's own ``harmonics``); ``beta``: β of
+    Eq. 9 in the actuator's input units (default ``control["beta"]``)."""
     m = model["model"]
-    beta = control["beta"]
+    beta = control["beta"] if beta is None else list(np.ravel(beta))
+    act = actuator or LinearFlapActuator(tuple(harmonics or control["harmonics"]))
     return FlapRotor(model["blade"].fem, model["devices"], model["rotor"], model["aero"], m["inflow"], mu,
-                     flaps=flaps, actuator=LinearFlapActuator(tuple(harmonics or control["harmonics"])),
+                     flaps=flaps, actuator=act,
                      delta_limit_deg=control["delta_limit_deg"], beta=beta[0] if len(beta) == 1 else beta,
                      mode_set=m["mode_set"], grid=model["grid"], nonlinear=m["nonlinear"], n_gauss=m["n_gauss"],
                      options=model["solver"])

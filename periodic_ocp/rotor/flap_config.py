@@ -11,6 +11,10 @@
                        (0.5: T₀ step), ``iterations`` (3: Eq. 12 steps), ``power_budget_W`` (optional
                        OCP constraint on P_t), ``free_harmonics`` (8: ocp_free uses 1…8/rev)
 ``[flight]``           ``mu`` (0.30)
+``[actuator]``         optional (issue 9): ``data`` (actuator data file, relative to the problem file or
+                       ``problems/``), ``perturbation_V`` (10: T₀ step), ``harmonics`` of the voltage
+                       (default [control] harmonics).  With it the inputs are voltages and each case
+                       names its ``actuator`` ("linear" | "preisach" | "preisach_dynamic")
 ``[cases.NAME]``       ``method`` = "tmatrix" | "ocp" | "ocp_free"; optional ``power_budget_W``
 Bad values raise a one-line :class:`~periodic_ocp.config.ConfigError` naming the key.
 """
@@ -24,6 +28,9 @@ from .flaps import Flap, FlapError, FlapSection
 __all__ = ["read_flaps", "read_control", "read_flap_cases", "METHODS"]
 
 METHODS = ("tmatrix", "ocp", "ocp_free")
+#: the voltage actuators of a problem with an ``[actuator]`` table (issue 9); without it the flap
+#: deflection itself is the input ("deflection")
+ACTUATORS = ("linear", "preisach", "preisach_dynamic")
 
 
 def read_flaps(t: Table) -> list[Flap]:
@@ -72,6 +79,8 @@ def read_flap_cases(problem: Table) -> dict:
     cases = {}
     for name, t in problem.named_tables("cases").items():
         cases[name] = dict(method=t.str("method", choices=METHODS), power_budget_W=t.float("power_budget_W", None, gt=0.0))
+        if "actuator" in problem.keys():
+            cases[name]["actuator"] = t.str("actuator", choices=ACTUATORS)
         t.done()
     if not cases:
         raise problem.error("cases", "at least one case [cases.NAME] with a method is needed")

@@ -95,7 +95,8 @@ class FlapRotor(CoupledRotor):
         self._flapset = None
         self._baseline = None
         # the objective is declared with the problem (Eq. 9–11), not added to the NLP afterwards
-        kw.setdefault("objective", FlapVibrationObjective(tuple(self.beta), self.actuator.n_params, rotor.n_blades))
+        kw.setdefault("objective", FlapVibrationObjective(tuple(self.beta), self.actuator.n_params, rotor.n_blades,
+                                                          input_mask=getattr(self.actuator, "penalty_mask", None)))
         super().__init__(fem, devices, rotor, aero, inflow, mu, **kw)
         self._declare_flap_problem()
 
@@ -187,6 +188,9 @@ class FlapRotor(CoupledRotor):
             y = Y(t, x, xd, u, p)
             fn = ca.Function("flap_delta", [t, x, xd, u, p], [ca.vertcat(*[y[i] for i in idx])])
             ocp.add_path_constraint("flap_limits", fn, -self.delta_limit, self.delta_limit)
+        if getattr(self.actuator, "zero_mean_delta", False):   # Eq. 8: the DC bias makes the mean δ zero
+            ocp.add_harmonics("flap_delta_mean", [0], outputs=self._output_rows("delta"))
+            ocp.add_constraint("flap_delta_mean", lambda s: s.coef["flap_delta_mean"][:, 0], 0.0, 0.0)
         N = self.N
         # P_t / budget − 1 ≤ 0 (relative, so IPOPT's absolute tolerances act on a number of order 1);
         # 1/budget = 0 switches it off
@@ -212,7 +216,8 @@ class FlapRotor(CoupledRotor):
         return self._baseline
 
     def _limit_groups(self) -> tuple:
-        return ("flap_power_budget",) + (("flap_limits",) if self.actuator.limit_constraint(
+        return ("flap_power_budget",) + (("flap_delta_mean",) if getattr(self.actuator, "zero_mean_delta", False)
+                                         else ()) + (("flap_limits",) if self.actuator.limit_constraint(
             self.grid, -self.delta_limit, self.delta_limit) is not None else ())
 
     def evaluate(self, u, initial=None) -> FlapResult:

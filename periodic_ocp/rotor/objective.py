@@ -65,6 +65,9 @@ class FlapVibrationObjective:
     n_params: int      # inputs per flap
     n_blades: int      # N: Z = N·(cos, sin) coefficients of the blade-summed hub loads
     param: str = "flap"
+    #: per-flap multiplier of β on each input (default all 1; 0 leaves an input unpenalised, e.g. the
+    #: DC bias of a voltage actuator, which Eq. 8 fixes)
+    input_mask: tuple | None = None
 
     def __post_init__(self):
         b = np.asarray(self.beta, float)
@@ -79,7 +82,8 @@ class FlapVibrationObjective:
     @property
     def input_weights(self) -> np.ndarray:
         """β_j repeated over the ``n_params`` inputs of flap j (the diagonal of W_u)."""
-        return np.repeat(np.asarray(self.beta, float), self.n_params)
+        m = np.ones(self.n_params) if self.input_mask is None else np.asarray(self.input_mask, float)
+        return np.concatenate([b * m for b in self.beta])
 
     def declare(self, ocp, control_names=()) -> None:
         ocp.add_data("jv_scale", 1, 1.0)

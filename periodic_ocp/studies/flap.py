@@ -19,14 +19,19 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+
+import numpy as np
 from types import SimpleNamespace
 
 from ..config import Table
+from ..rotor.flap_voltage import VoltageStudy
 from ..rotor.flap_config import read_control, read_flap_cases, read_flaps
 from ..rotor.flaps import FlapError, FlapSet
 from .case import Case
 from .record import CaseRecord
 from .rotor import read_rotor_model
+
+ROOT = Path(__file__).resolve().parents[2]
 
 __all__ = ["read_problem", "FlapStudy", "FlapAdapter", "ADAPTER", "flap_case_record", "run"]
 
@@ -42,12 +47,31 @@ def read_problem(problem: Table) -> dict:
     except FlapError as err:
         raise problem.error(err.field, err.message) from None
     control = read_control(problem.table("control", {}), len(flaps))
+    actuator = _read_actuator(problem, control) if "actuator" in problem.keys() else None
     flight = problem.table("flight", {})
     mu = flight.float("mu", 0.30, ge=0.0, lt=0.5)
     flight.done()
     cases = [_case(name, c, flaps, control) for name, c in read_flap_cases(problem).items()]
     problem.done()
-    return dict(title=title, mu=mu, flaps=flaps, control=control, cases=cases, **model)
+    return dict(title=title, mu=mu, flaps=flaps, control=control, actuator=actuator, cases=cases, **model)
+
+
+def _read_actuator(problem: Table, control: dict) -> dict:
+    """``[actuator]``: the voltage actuator's data file and its T-matrix step (issue 9)."""
+    t = problem.table("actuator")
+    name = t.str("data")
+    src = Path(problem.source.replace(" (modified)", ""))
+    here = [src.parent / name] if src.parent.exists() else []
+    found = [p for p in [Path(name), *here, ROOT / "problems" / name] if p.is_file()]
+    if not found:
+        raise t.error("data", f"actuator data file {name!r} not found")
+    hs = t.ints("harmonics", list(control["harmonics"]), min_length=1)
+    if any(n <= 0 for n in hs) or len(set(hs)) != len(hs):
+        raise t.error("harmonics", f"distinct harmonics >= 1 needed (the DC bias is separate), got {hs}")
+    out = dict(data=str(found[0].resolve()), harmonics=tuple(hs),
+               perturbation_V=t.float("perturbation_V", 10.0, gt=0.0, le=50.0))
+    t.done()
+    return out
 
 
 def _case(name: str, c: dict, flaps, control: dict) -> Case:
@@ -55,7 +79,7 @@ def _case(name: str, c: dict, flaps, control: dict) -> Case:
     return Case(name=name, method=c["method"], inputs=tuple((f.name, control["harmonics"]) for f in flaps),
                 delta=control["perturbation"], iterations=control["iterations"],
                 free_harmonics=control["free_harmonics"], verify=c["method"] != "tmatrix",
-                extra=(("power_budget_W", budget), ("actuator", c.get("actuator", "linear"))))
+                extra=(("power_budget_W", budget), ("actuator", c.get("actuator", "deflection"))))
 
 
 class FlapStudy:
@@ -94,12 +118,59 @@ def flap_case_record(fr, case: Case, r, verification: dict | None = None) -> Cas
         flap_power=d["flap_power"], n_blades=fr.N, harmonic=fr.N, hub_4p=d["hub_4p"],
         hub_Np_percent=d["hub_4p_percent"], baseline_hub_Np_percent=fr.baseline().rotor.hub_np_percent(),
         hub_Np_amp=list(d["hub_4p"].values()), baseline_hub_Np_amp=list(d["hub_4p_baseline"].values()),
-        flaps=d["flaps"], actuator=case.option("actuator", "linear"), status=d["status"],
+        flaps=d["flaps"], actuator=case.option("actuator", "deflection"), status=d["status"],
         solver=dict(status=d["status"], iterations=d["iterations"]), wall_time_s=d["wall_time_s"],
         response_solves=d["response_solves"], trim=d["trim"], verification=verification,
         info=dict(Jv_ratio=d["Jv_ratio"], Z=d["Z"], units=d["units"]))
     if "scale" in r.info:
         rec.scale = r.info["scale"]
+    return rec
+
+
+def voltage_case_record(vs: VoltageStudy, case: Case, log) -> CaseRecord:
+    """A voltage-actuator case: the T-matrix through the exact actuator, or the OCP through the
+    surrogate (seeded by it); both re-evaluated with the exact actuator in the loop (reported ``Jv``
+    and ``flap_power``), the surrogate's claim in ``Jv_surrogate``."""
+    t0 = time.perf_counter()
+    tm = vs.tmatrix()
+    if case.method == "tmatrix":
+        ans = tm
+    elif case.method == "ocp":
+        ans = vs.ocp()
+    else:
+        raise ValueError(f"case {case.name!r}: method {case.method!r} is not available with a voltage actuator")
+    plant, fr = vs.plant, vs.plant.rotor
+    r, acts = ans["exact"], ans["actuation"]
+    b = fr.baseline()
+    from ..rotor.hub_loads import HUB_COMPONENTS
+
+    amp = r.rotor.hub_np_amplitude()
+    volts = plant.voltage_report(acts, ans["harmonics_V"], [f.name for f in fr.flap_list])
+    flaps = [dict(name=f.name, station=f.station, delta_peak_deg=float(np.max(np.abs(a["delta_deg"]))),
+                  delta_harmonics={str(n): [float(a["delta_coef_deg"][2 * i]), float(a["delta_coef_deg"][2 * i + 1])]
+                                   for i, n in enumerate(fr.actuator.harmonics)}, delta_truncation=a["truncation"])
+             for f, a in zip(fr.flap_list, acts)]
+    u_lo, u_hi = vs.act.u_min, vs.act.u_max
+    excess = max(max(u_lo - v["min_V"], v["max_V"] - u_hi, 0.0) for v in volts)
+    rec = CaseRecord(
+        name=case.name, kind="flap_control", method=case.method, J=vs.J(ans), Jv=r.Jv, Jv_baseline=b.Jv,
+        Jv_surrogate=ans.get("Jv_surrogate"), flap_power=r.flap_power, n_blades=fr.N, harmonic=fr.N,
+        hub_4p={k: float(amp[i]) for i, k in enumerate(HUB_COMPONENTS)},
+        hub_Np_percent=r.rotor.hub_np_percent(), baseline_hub_Np_percent=b.rotor.hub_np_percent(),
+        hub_Np_amp=amp.tolist(), baseline_hub_Np_amp=b.rotor.hub_np_amplitude().tolist(),
+        flaps=flaps, actuator=vs.kind, voltage=volts, status=ans["status"],
+        solver=dict(status=ans["status"], iterations=ans.get("iterations")), wall_time_s=ans["wall_time_s"],
+        response_solves=ans["response_solves"], peak_violation=excess, scale=ans.get("scale"),
+        trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")},
+        verification=dict(voltage_excess_V=excess, voltage_limits_V=[u_lo, u_hi], exact_resolve=True,
+                          verified=bool(excess <= 1e-9)),
+        info=dict(Jv_ratio=r.Jv / b.Jv, Jv_surrogate_ratio=None if ans.get("Jv_surrogate") is None
+                  else ans["Jv_surrogate"] / b.Jv, flap_power_surrogate=ans.get("flap_power_surrogate"),
+                  surrogate_steady_V=ans.get("surrogate_steady_V"), beta_per_V2=vs.beta_V,
+                  units=dict(Z="m0 Omega^2 R^2 (forces), m0 Omega^2 R^3 (moments)", voltage="V", delta="deg")))
+    rec.case_wall_time_s = time.perf_counter() - t0
+    if excess > 1e-9:
+        log(f"    WARNING: {case.name}: voltage exceeds its limits by {excess:.3g} V on the dense grid")
     return rec
 
 
@@ -110,14 +181,19 @@ class FlapAdapter:
 
     @staticmethod
     def group_key(problem, case: Case) -> tuple:
-        return (case.option("actuator", "linear"), case.delta, case.iterations)
+        return (case.option("actuator", "deflection"), case.delta, case.iterations)
 
     @staticmethod
-    def build(problem, case: Case) -> FlapStudy:
-        return FlapStudy(problem.config)
+    def build(problem, case: Case):
+        kind = case.option("actuator", "deflection")
+        if kind == "deflection":
+            return FlapStudy(problem.config)
+        return VoltageStudy(problem.config, kind)
 
     @staticmethod
-    def run(model: FlapStudy, problem, case: Case, log) -> CaseRecord:
+    def run(model, problem, case: Case, log) -> CaseRecord:
+        if isinstance(model, VoltageStudy):
+            return voltage_case_record(model, case, log)
         t0 = time.perf_counter()
         m = case.method
         tm = model.tmatrix(case)
@@ -146,8 +222,12 @@ class FlapAdapter:
     @staticmethod
     def progress(rec: CaseRecord) -> str:
         peak = max(f["delta_peak_deg"] for f in rec.flaps)
+        extra = ""
+        if rec.voltage:
+            sur = "" if rec.Jv_surrogate is None else f" (surrogate {rec.Jv_surrogate / rec.Jv_baseline:.4f})"
+            extra = f"{sur}, u ∈ [{min(v['min_V'] for v in rec.voltage):.1f}, {max(v['max_V'] for v in rec.voltage):.1f}] V"
         return (f"{rec.method} ({rec.actuator}): Jv/Jv0 = {rec.Jv / rec.Jv_baseline:.4f}, "
-                f"P_t = {rec.flap_power['P_t_W']:.3f} W, peak δ = {peak:.2f}°, {rec.wall_time_s:.1f} s, "
+                f"P_t = {rec.flap_power['P_t_W']:.3f} W, peak δ = {peak:.2f}°{extra}, {rec.wall_time_s:.1f} s, "
                 f"{rec.response_solves} response solves")
 
 
