@@ -99,3 +99,16 @@ def test_tmatrix_control_scales_every_iterate_the_plant_sees():
     big = tmatrix_control(lambda u: z0 + T @ u, np.zeros(4), 1e-3, iterations=2, relinearise=False,
                           scale=lambda u: (u, 1.0), scale_iterates=True)
     assert np.allclose(big.u, u_star, rtol=1e-8, atol=1e-10)
+
+
+@pytest.mark.parametrize("changes, key", [
+    ({"cases": {"a": {"method": "ocp", "actuator": "piezo"}}}, "cases.a.actuator"),
+    ({"cases": {"a": {"method": "ocp_free", "actuator": "linear"}}}, "cases.a.method"),
+    ({"actuator.data": "no_such_actuator.toml"}, "actuator.data"),
+    ({"actuator.perturbation_V": -1.0}, "actuator.perturbation_V"),
+])
+def test_bad_actuator_input_names_the_key(changes, key):
+    from periodic_ocp.config import ConfigError
+
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        RotorProblem.load(ROOT / "problems" / "flap_hysteresis.toml", changes)

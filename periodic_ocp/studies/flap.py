@@ -52,6 +52,9 @@ def read_problem(problem: Table) -> dict:
     mu = flight.float("mu", 0.30, ge=0.0, lt=0.5)
     flight.done()
     cases = [_case(name, c, flaps, control) for name, c in read_flap_cases(problem).items()]
+    for c in cases:
+        if c.option("actuator") != "deflection" and c.method == "ocp_free":
+            raise problem.error(f"cases.{c.name}.method", "ocp_free needs the deflection input (no [actuator] table)")
     problem.done()
     return dict(title=title, mu=mu, flaps=flaps, control=control, actuator=actuator, cases=cases, **model)
 
