@@ -22,6 +22,14 @@ An actuator object offers::
         that keep δ within [lower, upper] everywhere (None: the rotor imposes δ at the nodes)
     input_bounds() -> (lb, ub) per coefficient
 
+optional (honoured by the rotor when present):
+
+    zero_mean_delta: bool           add mean δ_j = 0 as an NLP constraint (Eq. 8: a DC bias among
+                                    the inputs is fixed by it); dropped when the inputs are fixed
+    penalty_mask: tuple             per-input multiplier of β in Eq. 9 (0: not a control effort)
+
+:class:`~.flap_voltage.VoltageFlapActuator` is the voltage actuator (issue 9) with both.
+
 :class:`LinearFlapActuator` is the identity "linear" actuator: the decision variables are δ's own
 cos/sin harmonics (zero mean — the paper's DC bias, Eq. 8), so δ(ψ) is linear in them and the
 ±δ_max limit is the Bernstein-tightened sample constraint of
