@@ -60,7 +60,8 @@ __all__ = ["run_cases", "ADAPTERS", "adapter", "case_fingerprint"]
 ADAPTERS = {"semi_active": "periodic_ocp.studies.semi_active:ADAPTER",
             "isolator": "periodic_ocp.studies.isolator:ADAPTER",
             "rotor": "periodic_ocp.studies.rotor:ADAPTER",
-            "flap_placement": "periodic_ocp.studies.flap_placement:ADAPTER"}
+            "flap_placement": "periodic_ocp.studies.flap_placement:ADAPTER",
+            "flap_control": "periodic_ocp.studies.flap:ADAPTER"}
 
 
 def adapter(kind: str):
