@@ -240,15 +240,9 @@ ADAPTER = FlapAdapter()
 def run(problem: Table, out: Path, log) -> dict:
     """``periodic-ocp run`` of a flap problem: every case through :func:`~.runner.run_cases`
     (records in ``out/cases/*.json`` and ``out/records.csv``)."""
-    from .problem import RotorProblem
-    from .record import write_csv
-    from .runner import run_cases
+    from .runner import model_summary, run_problem
 
-    rp = problem if isinstance(problem, RotorProblem) else RotorProblem.from_dict(problem.to_dict(), problem.source)
+    rp, records = run_problem(problem, out, log)
     cfg = rp.config
-    out.mkdir(parents=True, exist_ok=True)
-    records = run_cases(rp, out=out, log=log, errors="raise")
-    write_csv(records, out / "records.csv")
     return dict(title=cfg["title"], mu=cfg["mu"], cases={k: r.to_dict() for k, r in records.items()},
-                model=dict(mode_set=cfg["model"]["mode_set"], inflow=cfg["model"]["inflow"].name,
-                           grid=dict(n_elements=cfg["grid"].n_elements, degree=cfg["grid"].degree)))
+                model=model_summary(cfg))

@@ -180,7 +180,7 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
     from .problem import RotorProblem
 
     t0 = time.perf_counter()
-    rp = problem if isinstance(problem, RotorProblem) else RotorProblem.from_dict(problem.to_dict(), problem.source)
+    rp = RotorProblem.of(problem)
     cfg = rp.config
     st, pl = cfg["study"], cfg["placement"]
     out = Path(out)

@@ -345,7 +345,7 @@ def run(problem: Table, out: Path, log) -> dict:
     from .problem import RotorProblem
     from .runner import run_cases
 
-    rp = problem if isinstance(problem, RotorProblem) else RotorProblem.from_dict(problem.to_dict(), problem.source)
+    rp = RotorProblem.of(problem)
     cfg = rp.config
     out.mkdir(parents=True, exist_ok=True)
     records = run_cases(rp, [as_case(c) for c in run_order(cfg["cases"])], out=out, log=log, errors="raise")

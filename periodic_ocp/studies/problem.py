@@ -118,6 +118,12 @@ class RotorProblem:
     def from_dict(cls, data: Mapping, source: str = "<built-in>") -> "RotorProblem":
         return cls(data, source)
 
+    @classmethod
+    def of(cls, problem) -> "RotorProblem":
+        """``problem`` itself if it is a RotorProblem, else the RotorProblem of a loaded
+        :class:`~periodic_ocp.config.Table` (what the CLI's study runners receive)."""
+        return problem if isinstance(problem, cls) else cls.from_dict(problem.to_dict(), problem.source)
+
     def with_overrides(self, changes: Mapping[str, Any] | None = None, **tables) -> "RotorProblem":
         """A new problem with dotted-key ``changes`` (and whole ``tables``, e.g. ``cases={...}``)
         applied to the data, validated again.

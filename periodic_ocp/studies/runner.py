@@ -185,3 +185,24 @@ def run_cases(problem: RotorProblem, cases: Iterable[Case] | None = None, *, out
         log(f"interrupted: {done[0]} of {n} cases finished{where}")
         raise
     return {name: records[name] for name in names}
+
+
+def run_problem(problem, out: Path, log: Callable[[str], None] = print) -> tuple:
+    """``periodic-ocp run`` of a kind whose every case goes through :func:`run_cases`: the
+    RotorProblem of ``problem``, its records (``out/cases/*.json``, resumable) and the flat
+    ``out/records.csv``.  A case that fails raises (the CLI's exit 2/3)."""
+    from .problem import RotorProblem
+    from .record import write_csv
+
+    rp = RotorProblem.of(problem)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    records = run_cases(rp, out=out, log=log, errors="raise")
+    write_csv(records, out / "records.csv")
+    return rp, records
+
+
+def model_summary(cfg: dict) -> dict:
+    """The model block of a rotor summary: mode set, inflow model, grid."""
+    return dict(mode_set=cfg["model"]["mode_set"], inflow=cfg["model"]["inflow"].name,
+                grid=dict(n_elements=cfg["grid"].n_elements, degree=cfg["grid"].degree))
