@@ -191,13 +191,15 @@ class SemiActiveRotor:
         for another damper limit L (C(ψ) ∈ [(1 − L) C̄, (1 + L) C̄], §2.3.1)."""
         return {i.device: (-float(limit), float(limit)) for i in self.inputs if i.kind == "damping"}
 
-    def scale_to_limits(self, u: np.ndarray) -> tuple[np.ndarray, float]:
+    def scale_to_limits(self, u: np.ndarray, bounds: dict | None = None) -> tuple[np.ndarray, float]:
         """The seed's "scaling down" (Eq. 9.10, §9.2.2) of all inputs by one factor to the device
-        limits (:func:`~periodic_ocp.control.tmatrix.scale_to_bounds` on every m_d(ψ))."""
+        limits, or to ``bounds`` ({device: (lower, upper)} as in :meth:`solve_ocp`)
+        (:func:`~periodic_ocp.control.tmatrix.scale_to_bounds` on every m_d(ψ))."""
         from ..control.tmatrix import scale_to_bounds
 
-        signals = [(c.n_params, (lambda coef, t, c=c: c.evaluate(coef, t, 2 * np.pi)), c.lower, c.upper)
-                   for c in self.cr.controls]
+        b = bounds or {}
+        signals = [(c.n_params, (lambda coef, t, c=c: c.evaluate(coef, t, 2 * np.pi)),
+                    *b.get(c.name, (c.lower, c.upper))) for c in self.cr.controls]
         return scale_to_bounds(np.asarray(u, float), signals)
 
     def inputs_report(self, inputs: dict) -> list[dict]:
@@ -307,15 +309,16 @@ class SemiActiveRotor:
                                iterations=iterations, relinearise=relinearise, verify=False)
 
     def tmatrix(self, *, delta: float = 0.05, iterations: int = 1, scaled: bool = True,
-                relinearise: bool = True, identified=None) -> ControlResult:
+                relinearise: bool = True, identified=None, bounds: dict | None = None) -> ControlResult:
         """The seed's T-matrix controller: :meth:`identify_tmatrix` (or the given ``identified`` answer
         of an equal rotor, e.g. the same inputs under another limit — then no identification solve is
-        counted) and, when ``scaled``, the scaling down to this rotor's device limits (§9.2.2)."""
+        counted) and, when ``scaled``, the scaling down to this rotor's device limits (§9.2.2) or to
+        ``bounds`` (e.g. :meth:`damping_bounds` of another limit, on the same rotor)."""
         t0 = time.perf_counter()
         fresh = identified is None
         r = self.identify_tmatrix(delta=delta, iterations=iterations, relinearise=relinearise) if fresh else identified
         u_raw = r.u_unscaled
-        u, scale = self.scale_to_limits(u_raw) if scaled else (u_raw.copy(), 1.0)
+        u, scale = self.scale_to_limits(u_raw, bounds) if scaled else (u_raw.copy(), 1.0)
         res = self.evaluate(self.split(u))
         method = "tmatrix_scaled" if scaled else "tmatrix"
         return self.control_result(method, self.split(u), res, (r.nfev if fresh else 0) + 1, time.perf_counter() - t0,

@@ -30,7 +30,9 @@ class Case:
     (fraction of nominal), ``None`` = unconstrained (every device limit dropped); ``Wu``: input weight
     (Ju = 100 Wu uᵀu, Eq. 3.4); ``delta``/``iterations``: T-matrix perturbation and iterations
     (Eq. 3.3–3.5); ``population``/``generations``/``seed``/``search_bound``: the non-gradient search
-    (§3.1.2); ``seed_with``: start of the OCP; ``free_harmonics``: harmonics 1…n of ``ocp_free``;
+    (§3.1.2); ``workers``: processes evaluating each generation of that search (1: one after the other,
+    scipy's "immediate" updating; > 1: "deferred" updating, a different equally seeded search — so it
+    is part of the fingerprint); ``seed_with``: start of the OCP; ``free_harmonics``: harmonics 1…n of ``ocp_free``;
     ``amplitudes``/``phases``: the seed-form ΔP_n sin(nψ + φ_n) inputs of ``fixed`` [%, deg];
     ``verify``: re-solve and shoot the answer (default: OCP methods).
     """
@@ -45,6 +47,7 @@ class Case:
     population: int = 20
     generations: int = 50
     seed: int = 0
+    workers: int = 1
     seed_with: str = "baseline"
     free_harmonics: int = 8
     search_bound: float | None = None
@@ -93,6 +96,7 @@ class Case:
         kw = dict(Wu=t.float("Wu", 0.0, ge=0.0), delta=t.float("delta", 0.05, gt=0.0, le=0.5),
                   iterations=t.int("iterations", 1, ge=1, le=20), population=t.int("population", 20, ge=4, le=200),
                   generations=t.int("generations", 50, ge=1, le=500), seed=t.int("seed", 0, ge=0),
+                  workers=t.int("workers", 1, ge=1, le=64),
                   seed_with=t.str("seed_with", "baseline", choices=("baseline", "tmatrix_scaled")),
                   free_harmonics=t.int("free_harmonics", 8, ge=1, le=16),
                   search_bound=t.float("search_bound", None, gt=0.0, le=5.0),

@@ -17,6 +17,9 @@ Problem file (with ``include`` of ``data/rotor_table_h1.toml`` and a blade data 
     ``delta``, ``iterations``   T-matrix perturbation (0.05) and iterations (1)
     ``population``, ``generations``, ``seed``   the non-gradient search (20, 50, 0); ``search_bound``
                       its box on each coefficient (default: the largest finite device limit)
+    ``workers``       processes evaluating each generation of the search (default 1, one after the
+                      other; > 1: forked copies of the rotor, the population updated once per
+                      generation — a different, equally seeded search)
     ``seed_with``     "tmatrix_scaled": start the OCP from the scaled T-matrix inputs (default: baseline)
     ``free_harmonics`` for ``ocp_free``: the modulation may use every harmonic 1…n (default 8)
     ``amplitudes_percent``, ``phases_deg``   for ``fixed``: ΔP_n sin(nψ + φ_n) per harmonic
@@ -24,8 +27,10 @@ Problem file (with ``include`` of ``data/rotor_table_h1.toml`` and a blade data 
     ``verify``        re-solve with the inputs fixed and shoot in time (default true for OCP cases)
 
 Every case runs through :func:`~.runner.run_cases` with this module's model adapter (:data:`ADAPTER`:
-one :class:`SemiActiveRotor` per :func:`rotor_key`, one T-matrix identification per inputs and weight
-shared by every limit).  Summary ``cases``: one :class:`~.record.CaseRecord` per case (``method``,
+one :class:`SemiActiveRotor` per :func:`rotor_key` — the OCP and T-matrix cases of one input set and
+weight share it across damping limits, each limit a per-solve ``bounds`` on the same NLP, each OCP
+warm-started (primal and multipliers) from the previous OCP case of its group in the problem's order —
+and one T-matrix identification per inputs and weight shared by every limit).  Summary ``cases``: one :class:`~.record.CaseRecord` per case (``method``,
 ``Jz``, ``Ju``, ``J``, ``n_blades``, ``harmonic``, ``hub_Np_percent``, ``inputs`` as {device, harmonic,
 amplitude_percent, phase_deg} in the seed's ΔX sin(nψ + φ) form, ``limit``, ``solver`` (status,
 iterations), ``wall_time_s``, ``response_solves``, ``verification`` …), also in ``cases/*.json`` and
@@ -34,6 +39,7 @@ iterations), ``wall_time_s``, ``response_solves``, ``verification`` …), also i
 from __future__ import annotations
 
 import time
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -93,12 +99,29 @@ def make_rotor(cfg: dict, case: Case) -> SemiActiveRotor:
                            free_harmonics=case.free_harmonics)
 
 
+def limit_by_bounds(case: Case) -> bool:
+    """Whether ``case`` runs on a shared rotor with its damping limit as per-solve ``bounds``: the OCP
+    (from the baseline or a neighbour) and the T-matrix cases; the non-gradient search, ``fixed``,
+    ``ocp_free`` and the T-matrix-seeded OCP use the rotor's declared limits."""
+    return case.method in ("ocp", "tmatrix", "tmatrix_scaled") and case.seed_with == "baseline"
+
+
 def rotor_key(case: Case) -> tuple:
-    """Cases with equal keys share one :class:`SemiActiveRotor` (same inputs, limits, weights)."""
-    return (case.inputs, case.limit, case.Wu, case.method == "ocp_free", case.free_harmonics)
+    """Cases with equal keys share one :class:`SemiActiveRotor` (same inputs, weights and — unless
+    :func:`limit_by_bounds` — limits; constrained and unconstrained never share)."""
+    limit = ("bounds", case.unconstrained) if limit_by_bounds(case) else case.limit
+    return (case.inputs, limit, case.Wu, case.method == "ocp_free", case.free_harmonics)
 
 
-def verify(sa: SemiActiveRotor, cr_res: ControlResult) -> dict:
+def case_bounds(sa: SemiActiveRotor, case: Case) -> dict | None:
+    """The per-solve device bounds of ``case`` on ``sa`` (its damping limit), ``None`` for the
+    rotor's declared ones."""
+    if not limit_by_bounds(case) or case.unconstrained:
+        return None
+    return sa.damping_bounds(case.limit) or None
+
+
+def verify(sa: SemiActiveRotor, cr_res: ControlResult, bounds: dict | None = None) -> dict:
     """Independent checks of an answer (:func:`~periodic_ocp.control.verify.verify`): re-solve with the
     inputs fixed from a cold start (rigid-blade trim, then response, then trim — not the path that
     produced it), Newton shooting by scipy time marching, and the device limits on a dense azimuth grid."""
@@ -127,19 +150,24 @@ def verify(sa: SemiActiveRotor, cr_res: ControlResult) -> dict:
                                                 shooting_newton_iterations=orb.newton_iterations)
 
     return check_answer(res.hub_np_amplitude(), {"resolve": resolve, "shooting": shooting},
-                        violation=sa.peak_violation(cr_res.inputs))
+                        violation=sa.peak_violation(cr_res.inputs, bounds=bounds))
 
 
-def run_case(sa: SemiActiveRotor, case: Case, log, identifications: dict | None = None) -> ControlResult:
+def run_case(sa: SemiActiveRotor, case: Case, log, identifications: dict | None = None,
+             warm=None) -> ControlResult:
     """Run ``case``'s method on ``sa``.  ``identifications``: T-matrix answers by
     (inputs, Wu, delta, iterations) shared by the cases of one problem — the identification does not
-    depend on the limits, so every limit and scaling reuses one (filled here)."""
+    depend on the limits, so every limit and scaling reuses one (filled here).  ``warm``: a solved
+    OCP's :class:`~periodic_ocp.core.ocp.Solution` on ``sa`` (a neighbouring limit) to start the OCP
+    from, multipliers included.  The case's limit is a per-solve bound (:func:`case_bounds`)."""
     m = case.method
     ids = {} if identifications is None else identifications
+    bounds = case_bounds(sa, case)
 
     def tmatrix(iterations: int, scaled: bool) -> ControlResult:
         key = (case.inputs, case.Wu, case.delta, iterations)
-        r = sa.tmatrix(delta=case.delta, iterations=iterations, scaled=scaled, identified=ids.get(key))
+        r = sa.tmatrix(delta=case.delta, iterations=iterations, scaled=scaled, identified=ids.get(key),
+                       bounds=bounds)
         ids.setdefault(key, r.info["identified"])
         return r
 
@@ -148,7 +176,10 @@ def run_case(sa: SemiActiveRotor, case: Case, log, identifications: dict | None 
         if case.seed_with == "tmatrix_scaled" and not sa.free_form:
             tm = tmatrix(1, True)
             seed, t_seed, solves = tm.inputs, tm.wall_time_s, tm.response_solves
-        r = sa.solve_ocp(seed=seed)
+        if seed is None and warm is not None:
+            r = sa.solve_ocp(initial=warm, warm_multipliers=True, bounds=bounds)
+        else:
+            r = sa.solve_ocp(seed=seed, bounds=bounds)
         # the case's cost includes the T-matrix start it used
         r.wall_time_s += t_seed
         r.response_solves += solves
@@ -158,7 +189,8 @@ def run_case(sa: SemiActiveRotor, case: Case, log, identifications: dict | None 
         return tmatrix(case.iterations, m == "tmatrix_scaled")
     if m == "ga":
         return sa.nongradient(population=case.population, generations=case.generations, seed=case.seed,
-                              bound=case.search_bound, progress=lambda msg: log("      " + msg))
+                              bound=case.search_bound, progress=lambda msg: log("      " + msg),
+                              workers=case.workers if case.workers > 1 else None)
     # fixed inputs (sensitivity)
     t0 = time.perf_counter()
     dev = next(iter(case.spec))
@@ -176,6 +208,7 @@ def _extreme(sa: SemiActiveRotor, inputs: dict, which) -> dict:
 def case_record(sa: SemiActiveRotor, case: Case, r: ControlResult, wall: float | None = None) -> CaseRecord:
     """The :class:`~.record.CaseRecord` of a finished case (``wall``: the whole case's time)."""
     res, base = r.result, sa.baseline()
+    bounds = case_bounds(sa, case) or {}
     kinds = {i.kind for i in sa.inputs}
     stiff = next((i for i in sa.inputs if i.kind != "damping"), None)
     floor = None if case.unconstrained or stiff is None else stiff.lower + 1.0
@@ -191,11 +224,12 @@ def case_record(sa: SemiActiveRotor, case: Case, r: ControlResult, wall: float |
         spec=case.spec, inputs=sa.inputs_report(r.inputs),
         coefficients={k: np.asarray(v).tolist() for k, v in r.inputs.items()},
         limit=case.limit if "damping" in kinds else None, Wu=case.Wu,
-        device_limits=[dict(device=i.device, kind=i.kind, m_min=i.lower, m_max=i.upper) for i in sa.inputs],
+        device_limits=[dict(device=i.device, kind=i.kind, m_min=bounds.get(i.device, (i.lower, i.upper))[0],
+                            m_max=bounds.get(i.device, (i.lower, i.upper))[1]) for i in sa.inputs],
         stiffness_floor=floor if floor is None or np.isfinite(floor) else None,
         stiffness_cap=cap if cap is None or np.isfinite(cap) else None,
         min_property_fraction=_extreme(sa, r.inputs, min), max_property_fraction=_extreme(sa, r.inputs, max),
-        peak_violation=sa.peak_violation(r.inputs),
+        peak_violation=sa.peak_violation(r.inputs, bounds=bounds),
         solver=dict(status=res.solution.stats.status, iterations=r.info.get("iterations", res.extra.get("iterations"))),
         wall_time_s=r.wall_time_s, case_wall_time_s=r.wall_time_s if wall is None else wall,
         response_solves=r.response_solves, trim={k: v for k, v in res.trim.items() if k.endswith("_deg")})
@@ -213,6 +247,8 @@ class SemiActiveAdapter:
     def __init__(self):
         #: T-matrix identifications of this process by problem physics (reused across limits)
         self.identifications: dict = {}
+        #: the last converged OCP solution per shared rotor (the next limit's warm start)
+        self.warm = weakref.WeakKeyDictionary()
 
     @staticmethod
     def group_key(problem, case: Case) -> tuple:
@@ -227,10 +263,15 @@ class SemiActiveAdapter:
     def run(self, sa: SemiActiveRotor, problem, case: Case, log) -> CaseRecord:
         t0 = time.perf_counter()
         ids = self.identifications.setdefault(problem.physics_fingerprint(), {})
-        r = run_case(sa, case, log, ids)
+        warm = self.warm.get(sa) if case.method == "ocp" and limit_by_bounds(case) else None
+        r = run_case(sa, case, log, ids, warm=warm[1] if warm else None)
+        if warm:
+            log(f"    {case.name}: warm-started from {warm[0]} ({r.info.get('iterations')} iterations)")
+        if case.method == "ocp" and limit_by_bounds(case):
+            self.warm[sa] = (case.name, r.result.solution)
         rec = case_record(sa, case, r, time.perf_counter() - t0)
         if case.verify:
-            rec.verification = verify(sa, r)
+            rec.verification = verify(sa, r, case_bounds(sa, case))
             if not rec.verification["verified"]:
                 log(f"    WARNING: {case.name} failed its independent verification: {rec.verification}")
         return rec
