@@ -142,13 +142,6 @@ def casadi_model(p: IsolatorParams, phase: float = 0.0) -> tuple[ca.Function, ca
     return res, out
 
 
-def _rhs(p: IsolatorParams, u_of_t: Callable, phase: float):
-    def f(t, y):
-        u = u_of_t(t)
-        return [y[1], (p.disturbance(t, phase) - p.damping(u) * y[1] - p.stiffness(u) * y[0]) / p.m]
-    return f
-
-
 def _flow(f, y0, t0, t1, breakpoints, rtol, atol, dense=False):
     """Integrate across the given breakpoints (control discontinuities) one segment at a time."""
     pts = [t0] + [b for b in np.sort(np.asarray(breakpoints, float)) if t0 < b < t1] + [t1]
@@ -202,28 +195,32 @@ class SteadyState:
 def periodic_steady_state(p: IsolatorParams, u_of_t: Callable = lambda t: 0.0, *, phase: float = 0.0,
                           breakpoints=(), n_samples: int = 2048, rtol: float = 1e-12,
                           atol: float = 1e-13) -> SteadyState:
-    """Exact periodic orbit for a T-periodic input u(t) by one monodromy shot.
+    """Exact periodic orbit for a T-periodic input u(t) by one monodromy shot (the response from rest
+    and both monodromy columns integrated together, the orbit then by linearity: one pass).
 
     With u fixed the equations are ``y' = A(t) y + b(t)``; ``x0 = (I − Φ)⁻¹ y_p(T)`` where Φ is the
     monodromy matrix and ``y_p`` the response from rest.  ``breakpoints`` are the times in [0, T]
     where u(t) is discontinuous (integration restarts there).
     """
     T = p.period
-    f = _rhs(p, u_of_t, phase)
-    yp, _ = _flow(f, [0.0, 0.0], 0.0, T, breakpoints, rtol, atol)
 
-    def f_hom(t, y):
+    def f(t, y):
+        # particular response from rest and both monodromy columns in one pass: u(t) evaluated once
         u = u_of_t(t)
-        return [y[1], (-p.damping(u) * y[1] - p.stiffness(u) * y[0]) / p.m]
+        k, c = p.stiffness(u) / p.m, p.damping(u) / p.m
+        return [y[1], p.disturbance(t, phase) / p.m - c * y[1] - k * y[0],
+                y[3], -c * y[3] - k * y[2], y[5], -c * y[5] - k * y[4]]
 
-    Phi = np.column_stack([_flow(f_hom, e, 0.0, T, breakpoints, rtol, atol)[0] for e in np.eye(2)])
-    y0 = np.linalg.solve(np.eye(2) - Phi, yp)
+    yT, sols = _flow(f, [0.0, 0.0, 1.0, 0.0, 0.0, 1.0], 0.0, T, breakpoints, rtol, atol, dense=True)
+    Phi = yT[2:].reshape(2, 2).T
+    y0 = np.linalg.solve(np.eye(2) - Phi, yT[:2])
     ts = T * np.arange(n_samples) / n_samples
-    _, sols = _flow(f, y0, 0.0, T, breakpoints, rtol, atol, dense=True)
+    # the orbit from y0 by linearity: y(t) = y_p(t) + Φ(t) y0
     Y = np.empty((2, n_samples))
     for s in sols:
         sel = (ts >= s.t[0]) & (ts <= s.t[-1])
-        Y[:, sel] = s.sol(ts[sel])
+        Z = s.sol(ts[sel])
+        Y[:, sel] = Z[:2] + Z[2:4] * y0[0] + Z[4:6] * y0[1]
     u = np.array([u_of_t(t) for t in ts], float)
     Fs = p.support_force(Y[0], Y[1], u)
     return SteadyState(t=ts, x=Y[0], v=Y[1], u=u, Fs=Fs, floquet_multipliers=np.linalg.eigvals(Phi),

@@ -197,6 +197,11 @@ def run_ocp(case: dict, p: IsolatorParams, grid: CollocationGrid, solver: IpoptO
     if case.get("zero_mean"):
         # same mean stiffness/damping as the passive device: only the modulation is free
         ocp.add_constraint("zero_mean", lambda s: ca.sum1(s.c["u"]) / grid.n_elements, 0.0, 0.0)
+    if case["method"] == "ocp_harmonic" and solver.expand:
+        # a few coefficients against ~1400 path rows: CasADi's AD of the unexpanded graph builds the
+        # solver in 0.04 s instead of 0.28 s (expanded) at the same IPOPT time and optimum (measured,
+        # Table 9.1, 60 elements); the free-form OCP stays expanded (its IPOPT time halves)
+        solver = replace(solver, expand=False, derivatives="graph")
     t0 = time.perf_counter()
     sol = ocp.solve(options=solver)
     wall = time.perf_counter() - t0
