@@ -18,6 +18,7 @@ Phase convention (DESIGN.md, Eq. 2.12): a harmonic ΔP sin(nψ + φ) has cos/sin
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -163,11 +164,16 @@ def _nominal_reference(problem: str, n_elements: int | None) -> tuple:
 
 
 def optimal_control_rotor(problem: str, n_elements: int | None, spec: dict, Wu: float, family: str | None = None,
-                          factor: float = 1.0, mu: float | None = None) -> ReferencedRotor:
+                          factor: float = 1.0, mu: float | None = None, one_off: bool = False) -> ReferencedRotor:
     """The rotor of ``problem`` (limits of its ``[limits]``) with the blade's ``family`` stiffness ×
     ``factor`` at advance ratio ``mu``, inputs ``spec`` ({device: harmonics}) and weight Wu, Jz on the
-    nominal rotor's scale (:class:`ReferencedRotor`)."""
+    nominal rotor's scale (:class:`ReferencedRotor`).  ``one_off``: a model used for a few solves only
+    (a sweep point: its blade data, hence its node functions, are its own) — the per-node derivatives
+    run on CasADi's virtual machine instead of ``"auto"``'s C compilation, which would generate ~2 s
+    of C and start a background compiler (minutes of a shared core) for a library no other point loads."""
     cfg = load_config(problem, n_elements, mu, family, factor)
+    if one_off and cfg["solver"].derivatives == "auto":
+        cfg = dict(cfg, solver=replace(cfg["solver"], derivatives="nodes"))
     lim = cfg["limits"]
     ins = device_inputs(cfg["devices"], spec, damping_limit=lim["damping"], stiffness_floor=lim["stiffness_floor"],
                         stiffness_cap=lim["stiffness_cap"])
@@ -221,7 +227,7 @@ def control_sweep_point(point: dict) -> dict:
     spec = parse_spec(point["spec"])
     fam = point["family"] if point["family"] in FAMILY_DEVICE else None
     sa = optimal_control_rotor(str(point["problem"]), int(point["n_elements"]) or None, spec, float(point["Wu"]),
-                               fam, float(point["factor"]), float(point["mu"]))
+                               fam, float(point["factor"]), float(point["mu"]), one_off=True)
     t0 = time.perf_counter()
     base = sa.baseline()
     rec = dict(frequencies(sa), Jz_uncontrolled=sa.Jz(base))
