@@ -264,12 +264,14 @@ class SemiActiveAdapter:
         t0 = time.perf_counter()
         ids = self.identifications.setdefault(problem.physics_fingerprint(), {})
         warm = self.warm.get(sa) if case.method == "ocp" and limit_by_bounds(case) else None
-        r = run_case(sa, case, log, ids, warm=warm[1] if warm else None)
+        r = run_case(sa, case, log, ids, **({"warm": warm[1]} if warm else {}))
         if warm:
             log(f"    {case.name}: warm-started from {warm[0]} ({r.info.get('iterations')} iterations)")
         if case.method == "ocp" and limit_by_bounds(case):
             self.warm[sa] = (case.name, r.result.solution)
         rec = case_record(sa, case, r, time.perf_counter() - t0)
+        if case.method == "ocp":
+            rec.solver["warm_start"] = warm[0] if warm else "baseline"
         if case.verify:
             rec.verification = verify(sa, r, case_bounds(sa, case))
             if not rec.verification["verified"]:
