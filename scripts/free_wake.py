@@ -4,6 +4,12 @@ map λ_i(r, ψ) over the disk beside Drees's at the same thrust and shaft tilt.
 
 Reads results/wake/ch8_fw_wake.npz written by scripts/bench_wake.py (run that first).
 Usage: python scripts/free_wake.py [--results results]
+
+``--sweep``: the baseline 4/rev hub loads over μ = 0.10–0.35 with Drees and with free-wake inflow
+(the analogue of the seed's Figs. 7.10 / 8.16) on the Ch. 8 baseline rotor (problems/ch8_baseline.toml
+and ch8_baseline_fw.toml), one trimmed (Drees) or wake-coupled (free wake) solve per point, resumable:
+each point is one row of results/wake/mu_sweep.csv (:func:`periodic_ocp.studies.sweep.run_sweep`), a
+re-run computes only the missing ones; then results/wake/mu_sweep.png.
 """
 from __future__ import annotations
 
@@ -27,10 +33,66 @@ def blades(arr, N):
     return [arr[(m * n // N) % n] for m in range(N)]
 
 
+SWEEP_PROBLEMS = {"drees": "problems/ch8_baseline.toml", "free_wake": "problems/ch8_baseline_fw.toml"}
+
+
+def sweep_point(point: dict) -> dict:
+    """One μ point of the sweep: the baseline's 4/rev hub loads [% Fz0 / % Mz0] (and the coupling's
+    outer iterations with the free wake)."""
+    import time
+
+    from periodic_ocp.config import load_problem
+    from periodic_ocp.rotor.wake.coupling import couple_free_wake
+    from periodic_ocp.studies.rotor import build_rotor, read_problem
+
+    t0 = time.perf_counter()
+    cfg = read_problem(load_problem(ROOT / point["problem"]))
+    cr = build_rotor(cfg, float(point["mu"]))
+    out = {}
+    if cr.inflow.name == "free_wake":
+        c = couple_free_wake(cr, log=lambda m: print("   ", m.strip()), **cr.inflow.coupling)
+        res = c.result
+        out["outer_iterations"] = c.outer_iterations
+    else:
+        res = cr.solve_trim()
+    out.update({f"{k}_pct": v for k, v in res.hub_np_percent().items()})
+    out["wall_time_s"] = time.perf_counter() - t0
+    return out
+
+
+def sweep(results: Path, mus) -> None:
+    from periodic_ocp.studies.sweep import run_sweep
+
+    out = results / "wake"
+    points = [dict(inflow=k, problem=p, mu=float(m)) for k, p in SWEEP_PROBLEMS.items() for m in mus]
+    rows = run_sweep(points, sweep_point, out / "mu_sweep.csv")
+    ok = [r for r in rows if not r.get("error")]
+    comps = [k[:-4] for k in ok[0] if k.endswith("_pct")] if ok else []
+    if not comps:
+        print("no finished points to plot")
+        return
+    fig, ax = plt.subplots(2, 3, figsize=(12, 6.5), sharex=True)
+    for a_, c in zip(ax.ravel(), comps):
+        for inflow, style in (("drees", "s--"), ("free_wake", "o-")):
+            rr = sorted((r for r in ok if r["inflow"] == inflow), key=lambda r: float(r["mu"]))
+            a_.plot([float(r["mu"]) for r in rr], [float(r[f"{c}_pct"]) for r in rr], style, label=inflow)
+        a_.set(title=f"4/rev {c}", xlabel="μ", ylabel="% Fz0" if c.startswith("F") else "% Mz0")
+    ax[0, 0].legend()
+    fig.tight_layout()
+    fig.savefig(out / "mu_sweep.png", dpi=130)
+    plt.close(fig)
+    print(f"wrote {out / 'mu_sweep.csv'} and {out / 'mu_sweep.png'}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", type=Path, default=ROOT / "results")
+    ap.add_argument("--sweep", action="store_true", help="mu = 0.10-0.35 baseline 4/rev loads, Drees and free wake")
+    ap.add_argument("--mu", type=float, nargs="+", default=[0.10, 0.15, 0.20, 0.25, 0.30, 0.35],
+                    help="advance ratios of --sweep")
     a = ap.parse_args(argv)
+    if a.sweep:
+        return sweep(a.results, a.mu)
     d = np.load(a.results / "wake" / "ch8_fw_wake.npz")
     N, mu, alpha_s = int(d["n_blades"]), float(d["mu"]), float(d["alpha_s"])
     out = a.results / "wake"

@@ -21,6 +21,14 @@ The OCP solves trim, periodic response and modulation in one IPOPT problem
 (:meth:`SemiActiveRotor.solve_ocp`); the T-matrix controller (:meth:`SemiActiveRotor.tmatrix`) and a
 non-gradient search (:meth:`SemiActiveRotor.nongradient`) call the same model through trimmed
 periodic-response solves with the inputs fixed (:meth:`SemiActiveRotor.evaluate`).
+
+Free-wake inflow (``inflow`` an :class:`.inflow.InflowField` with wake settings, seed App. C.2): the
+baseline is the converged wake ↔ trim iteration (:func:`.wake.coupling.couple_free_wake`); the OCP
+is solved with the wake frozen inside IPOPT and the wake updated between OCP solves (the coupling's
+``solve`` hook) to the coupling tolerance.  The controllers' identification/search evaluations use
+the *baseline's wake frozen* (one trimmed solve each, as with Drees); their final answer is then
+re-evaluated with its own converged wake (:meth:`SemiActiveRotor.evaluate_converged`), which is the
+reported result (``info["free_wake"]`` keeps Jz on the frozen baseline wake for comparison).
 """
 from __future__ import annotations
 
@@ -160,6 +168,14 @@ class SemiActiveRotor:
         self.objective = VibrationObjective(tuple(self.Wu.tolist()))
         self.cr = CoupledRotor(controls=controls, objective=self.objective, **rotor_args)
         self._baseline: RotorResult | None = None
+        inflow = self.cr.inflow
+        #: free-wake inflow: the coupling options ({tol, max_outer}) — None for Drees/uniform
+        self.wake_coupling = (dict(getattr(inflow, "coupling", {}))
+                              if getattr(inflow, "settings", None) is not None else None)
+        self._baseline_field = None
+        #: free-wake summaries (baseline coupling), see :meth:`baseline`
+        self.wake_info: dict = {}
+        self.log = None   # optional callable(str) for the outer-iteration progress
 
     # -- inputs ---------------------------------------------------------------------------------
     def split(self, u: np.ndarray) -> dict:
@@ -208,11 +224,33 @@ class SemiActiveRotor:
         return out
 
     # -- objective --------------------------------------------------------------------------------
+    @property
+    def free_wake(self) -> bool:
+        return self.wake_coupling is not None
+
     def baseline(self) -> RotorResult:
-        """The trimmed uncontrolled rotor (Jz = 100 by definition)."""
+        """The trimmed uncontrolled rotor (Jz = 100 by definition); with the free wake the converged
+        wake ↔ trim iteration (its field is kept as the controllers' frozen wake)."""
         if self._baseline is None:
-            self._baseline = self.cr.solve_trim(fix_controls=self.zero())
+            if self.free_wake:
+                from .wake.coupling import couple_free_wake
+
+                zero, cr = self.zero(), self.cr
+                c = couple_free_wake(cr, lambda init: cr.solve_trim(initial=init, fix_controls=zero,
+                                                                    options=cr.response_options),
+                                     log=self.log, **self.wake_coupling)
+                self._baseline_field = cr.inflow.data.copy()
+                self.wake_info["baseline"] = c.summary()
+                self._baseline = c.result
+            else:
+                self._baseline = self.cr.solve_trim(fix_controls=self.zero())
         return self._baseline
+
+    def freeze_baseline_wake(self) -> None:
+        """Put the baseline's converged wake field back into the NLP (free wake only)."""
+        if self.free_wake:
+            self.baseline()
+            self.cr.set_inflow_field(self._baseline_field)
 
     @property
     def baseline_amp(self) -> np.ndarray:
@@ -235,14 +273,41 @@ class SemiActiveRotor:
     def evaluate(self, inputs: dict, initial: Solution | None = None, retrim: bool = True) -> RotorResult:
         """Trimmed periodic response with the inputs fixed (or the response at the baseline trim)."""
         b = self.baseline()
+        self.freeze_baseline_wake()
         if retrim:
             return self.cr.solve_trim(initial=initial or b.solution, fix_controls=inputs,
                                       options=self.cr.response_options)
         return self.cr.solve_response(b.solution.params["trim"], fix_controls=inputs,
                                       initial=initial or b.solution)
 
+    def evaluate_converged(self, inputs: dict, frozen: RotorResult | None = None) -> tuple[RotorResult, dict]:
+        """The trimmed response with the inputs fixed and *its own* converged free wake, started from
+        ``frozen`` (the answer on the baseline's wake, solved here if not given).  Returns the result
+        and a summary: outer iterations and Jz on the frozen baseline wake vs. the own wake.
+        Without the free wake: :meth:`evaluate` and an empty dict."""
+        frozen = frozen or self.evaluate(inputs)
+        if not self.free_wake:
+            return frozen, {}
+        from .wake.coupling import couple_free_wake
+
+        cr = self.cr
+        c = couple_free_wake(cr, lambda init: cr.solve_trim(initial=init, fix_controls=inputs,
+                                                            options=cr.response_options),
+                             initial=frozen, log=self.log, **self.wake_coupling)
+        info = dict(c.summary(), Jz_baseline_wake=self.Jz(frozen), Jz_own_wake=self.Jz(c.result))
+        return c.result, info
+
     def control_result(self, method: str, inputs: dict, res: RotorResult, solves: int, wall: float, **info):
         return ControlResult(method, inputs, res, self.Jz(res), self.Ju(inputs), solves, wall, info)
+
+    def _own_wake(self, method: str, inputs: dict, res: RotorResult, solves: int, t0: float, **info):
+        """The control result of a controller's answer: with the free wake re-evaluated on its own
+        converged wake (:meth:`evaluate_converged`), the frozen-wake Jz kept in ``info["free_wake"]``."""
+        if self.free_wake:
+            res, fw = self.evaluate_converged(inputs, res)
+            info["free_wake"] = fw
+            solves += fw["outer_iterations"]
+        return self.control_result(method, inputs, res, solves, time.perf_counter() - t0, **info)
 
     # -- the joint OCP --------------------------------------------------------------------------
     def solve_ocp(self, seed: dict | None = None, options: IpoptOptions | None = None,
@@ -268,14 +333,36 @@ class SemiActiveRotor:
 
             opts = replace(opts, extra={**opts.extra, "mu_strategy": "adaptive"})
         # J ≈ 100 at the baseline: scale it to O(1) for IPOPT's tolerances (DESIGN/ocp_anchors §4.2)
-        sol = self.cr.ocp.solve(initial=init, options=opts, objective_weight=0.01, data=self.objective_data,
-                                warm_multipliers=warm_multipliers, control_bounds=bounds)
-        res = self.cr.result(sol, time.perf_counter() - t0, {})
+        data = self.objective_data
+        n_ipopt = []
+
+        def ocp_solve(start, warm=warm_multipliers):
+            s1 = time.perf_counter()
+            sol = self.cr.ocp.solve(initial=start, options=opts, objective_weight=0.01, data=data,
+                                    warm_multipliers=warm, control_bounds=bounds)
+            n_ipopt.append(sol.stats.iterations)
+            return self.cr.result(sol, time.perf_counter() - s1, {})
+
+        self.freeze_baseline_wake()
+        res = ocp_solve(init)
+        fw = None
+        if self.free_wake:
+            # the wake frozen inside IPOPT, updated between OCP solves until inflow and 4/rev loads settle
+            from .wake.coupling import couple_free_wake
+
+            c = couple_free_wake(self.cr, lambda start: ocp_solve(start or res.solution, False), initial=res,
+                                 log=self.log, **self.wake_coupling)
+            res = c.result
+            fw = dict(c.summary(), ipopt_iterations=list(n_ipopt))
+        sol = res.solution
+        res.wall_time_s = time.perf_counter() - t0
         inputs = {c.name: sol.controls[c.name].copy() for c in self.cr.controls}
         out = self.control_result("ocp_free" if self.free_form else "ocp", inputs, res, 0,
-                                  time.perf_counter() - t0, iterations=sol.stats.iterations,
+                                  time.perf_counter() - t0, iterations=int(sum(n_ipopt)),
                                   status=sol.stats.status, bounds=dict(bounds or {}))
         out.info["objective"] = sol.objective
+        if fw is not None:
+            out.info["free_wake"] = fw
         return out
 
     # -- the T-matrix controller (Eq. 3.3–3.5) ------------------------------------------------
@@ -318,7 +405,7 @@ class SemiActiveRotor:
         u, scale = self.scale_to_limits(u_raw) if scaled else (u_raw.copy(), 1.0)
         res = self.evaluate(self.split(u))
         method = "tmatrix_scaled" if scaled else "tmatrix"
-        return self.control_result(method, self.split(u), res, (r.nfev if fresh else 0) + 1, time.perf_counter() - t0,
+        return self._own_wake(method, self.split(u), res, (r.nfev if fresh else 0) + 1, t0,
                                    T=r.T, scale=scale, unscaled=self.split(u_raw), identified=r,
                                    reused_identification=not fresh,
                                    history=[h.tolist() for h in r.history], status=r.status, message=r.message)
@@ -368,7 +455,7 @@ class SemiActiveRotor:
                 pool.shutdown()
             _ROTORS.pop(key, None)
         res = self.evaluate(self.split(r.x))
-        return self.control_result("ga", self.split(r.x), res, r.nfev + 1, time.perf_counter() - t0,
+        return self._own_wake("ga", self.split(r.x), res, r.nfev + 1, t0,
                                    generations=r.nit, population=r.population, status=r.status, message=r.message,
                                    workers=workers if isinstance(workers, int) else (None if workers is None else "map"))
 

@@ -164,7 +164,7 @@ def run_case(sa: SemiActiveRotor, case: Case, log, identifications: dict | None 
     dev = next(iter(case.spec))
     inputs = {dev: from_seed_form(case.amplitudes, case.phases)}
     res = sa.evaluate(inputs)
-    return sa.control_result("fixed", inputs, res, 1, time.perf_counter() - t0)
+    return sa._own_wake("fixed", inputs, res, 1, t0)
 
 
 def _extreme(sa: SemiActiveRotor, inputs: dict, which) -> dict:
@@ -199,6 +199,10 @@ def case_record(sa: SemiActiveRotor, case: Case, r: ControlResult, wall: float |
         solver=dict(status=res.solution.stats.status, iterations=r.info.get("iterations", res.extra.get("iterations"))),
         wall_time_s=r.wall_time_s, case_wall_time_s=r.wall_time_s if wall is None else wall,
         response_solves=r.response_solves, trim={k: v for k, v in res.trim.items() if k.endswith("_deg")})
+    if sa.free_wake:
+        # outer wake ↔ solve iterations of this method and of the baseline (Jz = 100 there)
+        rec.details = dict(free_wake=dict(method=r.info.get("free_wake"), baseline=sa.wake_info.get("baseline"),
+                                          outer_iterations=(r.info.get("free_wake") or {}).get("outer_iterations")))
     if "scale" in r.info:
         rec.scale = r.info["scale"]
         rec.unscaled_inputs = sa.inputs_report(r.info["unscaled"])
@@ -221,6 +225,8 @@ class SemiActiveAdapter:
     @staticmethod
     def build(problem, case: Case) -> SemiActiveRotor:
         sa = make_rotor(problem.config, case)
+        if sa.free_wake:
+            sa.log = print   # outer-iteration progress of the free-wake couplings
         sa.baseline()
         return sa
 
@@ -261,4 +267,7 @@ def run(problem: Table, out: Path, log) -> dict:
                 cases={k: r.to_dict() for k, r in records.items()},
                 model=dict(mode_set=cfg["model"]["mode_set"], inflow=cfg["model"]["inflow"].name,
                            grid=dict(n_elements=cfg["grid"].n_elements, degree=cfg["grid"].degree)),
-                inflow_note="Drees inflow (the seed's Ch. 7-8 results use free-wake inflow)")
+                inflow_note=("free-wake inflow (seed App. C.2): baseline and OCP with their converged wakes; "
+                             "controller identifications on the baseline's frozen wake, answers on their own"
+                             if cfg["model"]["inflow"].name == "free_wake"
+                             else "Drees inflow (the seed's Ch. 7-8 results use free-wake inflow)"))
