@@ -172,7 +172,7 @@ class SemiActiveRotor:
         #: free-wake inflow: the coupling options ({tol, max_outer}) — None for Drees/uniform
         self.wake_coupling = (dict(getattr(inflow, "coupling", {}))
                               if getattr(inflow, "settings", None) is not None else None)
-        self._baseline_field = None
+        self._baseline_field = self._baseline_wake = None
         #: free-wake summaries (baseline coupling), see :meth:`baseline`
         self.wake_info: dict = {}
         self.log = None   # optional callable(str) for the outer-iteration progress
@@ -240,6 +240,7 @@ class SemiActiveRotor:
                                                                     options=cr.response_options),
                                      log=self.log, **self.wake_coupling)
                 self._baseline_field = cr.inflow.data.copy()
+                self._baseline_wake = c.wake
                 self.wake_info["baseline"] = c.summary()
                 self._baseline = c.result
             else:
@@ -293,7 +294,7 @@ class SemiActiveRotor:
         cr = self.cr
         c = couple_free_wake(cr, lambda init: cr.solve_trim(initial=init, fix_controls=inputs,
                                                             options=cr.response_options),
-                             initial=frozen, log=self.log, **self.wake_coupling)
+                             initial=frozen, initial_wake=self._baseline_wake, log=self.log, **self.wake_coupling)
         info = dict(c.summary(), Jz_baseline_wake=self.Jz(frozen), Jz_own_wake=self.Jz(c.result))
         return c.result, info
 
@@ -351,7 +352,7 @@ class SemiActiveRotor:
             from .wake.coupling import couple_free_wake
 
             c = couple_free_wake(self.cr, lambda start: ocp_solve(start or res.solution, False), initial=res,
-                                 log=self.log, **self.wake_coupling)
+                                 initial_wake=self._baseline_wake, log=self.log, **self.wake_coupling)
             res = c.result
             fw = dict(c.summary(), ipopt_iterations=list(n_ipopt))
         sol = res.solution

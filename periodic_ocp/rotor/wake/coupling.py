@@ -87,7 +87,8 @@ def _panel_circulation(cr, sol, fw: FreeWake) -> np.ndarray:
     return np.stack([np.interp(fw.stations, xa, gam[on, i]) for i in range(fw.psi.size)], axis=1)
 
 
-def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, tol: float = 5e-3,
+def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial_wake: WakeSolution | None = None,
+                     tol: float = 5e-3,
                      max_outer: int = 15, relaxation: float = 1.0, wake_steps: int = 25,
                      log: Callable | None = None, raise_on_failure: bool = True) -> FreeWakeCoupling:
     """Iterate the free wake and the periodic solution of ``cr`` (a CoupledRotor whose inflow is a
@@ -99,6 +100,8 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, tol: fl
         trimmed uncontrolled rotor ``cr.solve_trim`` (limited-memory Hessian).  An OCP passes its optimisation here.
     initial : RotorResult to start from (its field must already be set); default a first solve
         with the Drees field.
+    initial_wake : wake geometry to start the relaxation from (e.g. the baseline's converged wake
+        when a controlled input is coupled); default the prescribed starting geometry.
     tol : relative change of the inflow field and of the 4/rev hub loads that ends the iteration.
     relaxation : first relaxation factor ω_0 of the field update (then Aitken's).
     wake_steps : wake relaxation iterations per outer iteration after the first (warm started; the
@@ -127,7 +130,7 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, tol: fl
         res = solve(None)
     else:
         res = initial
-    wake, hist = None, []
+    wake, hist = initial_wake, []
     converged = False
     omega, r_prev = relaxation, None
     for k in range(1, max_outer + 1):
