@@ -73,6 +73,12 @@ class WakeSettings:
     tol_geometry : RMS marker change /R over the first revolution of wake age that ends the relaxation
     tol_inflow : max inflow change / mean |λ_i| that ends it
     max_iter : relaxation iterations before failure
+    far_smoothing : number of passes of a 5-point moving average along each free tip vortex (in wake
+        age, at fixed time) applied to the relaxed geometry beyond ``smoothing_age_revs`` of age
+        (assumption: 0 = off; a filter against the raggedness of the far wake, which the disk
+        barely sees — the issue's step-halving check)
+    smoothing_age_revs : wake age (revolutions) from which ``far_smoothing`` acts, blended in
+        linearly over the following revolution
     root_vortex : roll the trailed vorticity inboard of the peak into a free root vortex of strength
         −Γ_v at its centroid (assumption beyond App. C.2, whose far wake is the tip vortex alone: without
         it the far wake does not conserve circulation, and the mean inflow of a blade with Γ ∝ x at
@@ -96,8 +102,14 @@ class WakeSettings:
     tol_inflow: float = 1e-3
     max_iter: int = 200
     root_vortex: bool = True
+    far_smoothing: int = 0
+    smoothing_age_revs: float = 1.0
 
     def __post_init__(self):
+        if not 0 <= self.far_smoothing <= 20:
+            raise WakeError("far_smoothing", f"must be in 0..20 passes, got {self.far_smoothing}")
+        if not self.smoothing_age_revs >= 0:
+            raise WakeError("smoothing_age_revs", f"must be >= 0, got {self.smoothing_age_revs}")
         if not self.core_radius > 0:
             raise WakeError("core_radius", f"must be > 0, got {self.core_radius}")
         if not self.near_wake_core > 0:
@@ -307,6 +319,23 @@ class FreeWake:
         i = np.arange(npsi)[:, None]
         return Rc[(i - j[None, :]) % npsi, j[None, :]]
 
+    def _smooth_far(self, chain: np.ndarray) -> np.ndarray:
+        """``far_smoothing`` passes of a 5-point moving average along the age axis of a chain
+        (n_psi, n_age + 1, 3), blended in from ``smoothing_age_revs`` over one revolution; the two
+        end markers of the window keep a shorter (3-point / none at the last) average."""
+        s = self.s
+        if not s.far_smoothing:
+            return chain
+        from scipy.ndimage import uniform_filter1d
+
+        sm = chain
+        for _ in range(s.far_smoothing):
+            sm = uniform_filter1d(sm, size=5, axis=1, mode="nearest")
+        sm[:, -1] = chain[:, -1] + (sm[:, -2] - chain[:, -2])     # the free end follows its neighbour
+        age_rev = self.age / (2 * np.pi)
+        w = np.clip(age_rev - s.smoothing_age_revs, 0.0, 1.0)[None, :, None]
+        return chain + w * (sm - chain)
+
     # -- the relaxation ----------------------------------------------------------------------
     def relax(self, gamma, mu: float, alpha_s: float = 0.0, *, initial: WakeSolution | None = None,
               raise_on_failure: bool = True, max_iter: int | None = None) -> WakeSolution:
@@ -345,7 +374,7 @@ class FreeWake:
             Vm, Vl = self._velocities(chains, strengths, nw)
             lam = -Vl[..., 2].T                                          # (n_panels, n_psi)
             new = chains.copy()
-            new[0] = self._transport(Vm[0] + Vinf, starts[0], V0)        # the root vortex stays rigid
+            new[0] = self._smooth_far(self._transport(Vm[0] + Vinf, starts[0], V0))  # the root vortex stays rigid
             # geometry change over the first revolution of wake age: the far end of a free wake keeps
             # creeping downstream (measured ~1e-2 R/it on the trimmed rotors) with no effect on the disk
             dgeo = float(np.sqrt(np.mean(np.sum((new - chains)[:, :, :s.n_psi + 1] ** 2, axis=-1))))
