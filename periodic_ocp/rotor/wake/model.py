@@ -321,17 +321,18 @@ class FreeWake:
 
     def _smooth_far(self, chain: np.ndarray) -> np.ndarray:
         """``far_smoothing`` passes of a 5-point moving average along the age axis of a chain
-        (n_psi, n_age + 1, 3), blended in from ``smoothing_age_revs`` over one revolution; the two
-        end markers of the window keep a shorter (3-point / none at the last) average."""
+        (n_psi, n_age + 1, 3), blended in from ``smoothing_age_revs`` over one revolution.  The ends
+        are padded by point reflection (2 r_end − r_end∓k), so a straight, uniformly spaced vortex is
+        left exactly as it is."""
         s = self.s
         if not s.far_smoothing:
             return chain
-        from scipy.ndimage import uniform_filter1d
-
         sm = chain
         for _ in range(s.far_smoothing):
-            sm = uniform_filter1d(sm, size=5, axis=1, mode="nearest")
-        sm[:, -1] = chain[:, -1] + (sm[:, -2] - chain[:, -2])     # the free end follows its neighbour
+            lo = 2 * sm[:, :1] - sm[:, 2:0:-1]
+            hi = 2 * sm[:, -1:] - sm[:, -2:-4:-1]
+            p = np.concatenate([lo, sm, hi], axis=1)
+            sm = sum(p[:, k:k + sm.shape[1]] for k in range(5)) / 5.0
         age_rev = self.age / (2 * np.pi)
         w = np.clip(age_rev - s.smoothing_age_revs, 0.0, 1.0)[None, :, None]
         return chain + w * (sm - chain)
