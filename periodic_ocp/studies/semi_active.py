@@ -23,6 +23,12 @@ Problem file (with ``include`` of ``data/rotor_table_h1.toml`` and a blade data 
                       (one device; the Ch. 4 sensitivity points)
     ``verify``        re-solve with the inputs fixed and shoot in time (default true for OCP cases)
 
+With ``[model] inflow = "free_wake"`` (seed App. C.2) the baseline is the converged wake ↔ trim
+iteration, the OCP is re-solved with wake updates between solves, and the controllers identify on the
+baseline's frozen wake and report their answer on its own converged wake (see
+:mod:`periodic_ocp.rotor.semi_active`); each record's ``details["free_wake"]`` gives the outer
+iterations of its method and of the baseline.
+
 Every case runs through :func:`~.runner.run_cases` with this module's model adapter (:data:`ADAPTER`:
 one :class:`SemiActiveRotor` per :func:`rotor_key`, one T-matrix identification per inputs and weight
 shared by every limit).  Summary ``cases``: one :class:`~.record.CaseRecord` per case (``method``,
