@@ -9,7 +9,11 @@ Usage: python scripts/free_wake.py [--results results]
 (the analogue of the seed's Figs. 7.10 / 8.16) on the Ch. 8 baseline rotor (problems/ch8_baseline.toml
 and ch8_baseline_fw.toml), one trimmed (Drees) or wake-coupled (free wake) solve per point, resumable:
 each point is one row of results/wake/mu_sweep.csv (:func:`periodic_ocp.studies.sweep.run_sweep`), a
-re-run computes only the missing ones; then results/wake/mu_sweep.png.
+re-run computes only the missing ones; then results/wake/mu_sweep.png.  Measured: Drees converges at
+every μ (≈ 7 s a point); the free wake of ch8_baseline_fw.toml converges at μ = 0.35 only (8 outer
+iterations, 94 s) — at μ = 0.10 the outer iteration stalls (15 iterations, inflow change 0.33), at
+0.15–0.30 the final wake relaxation misses tol_geometry in 300 iterations (7.9e-3 … 6.9e-4 R); these
+rows are errors, never numbers.  A point's error row is kept on resume: delete it to recompute.
 """
 from __future__ import annotations
 

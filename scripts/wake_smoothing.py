@@ -3,6 +3,12 @@
 step (warm started), and the relative change of the 4/rev hub loads (target < 5 %).
 
 Usage: python scripts/wake_smoothing.py far_smoothing=2 [delta=5000 ...] [--out results]
+
+Measured (10° → 5°, 2 rev; forces / moments change; round one without any: 11–12 %):
+far_smoothing=2 12.3 % / 12.7 %; delta=10000 15.3 % / 14.4 %; core_radius=0.1 28.5 % / 22.2 %.  None
+gets below 5 %: the step sensitivity is not the far wake's raggedness (smoothing it leaves the 10°
+loads unchanged to 0.1 %) — the next suspect is the lifting-line sampling of blade–vortex passages at
+the wake's azimuths (36 samples fitted by 6 harmonics at 10°).
 """
 from __future__ import annotations
 
