@@ -26,6 +26,12 @@ Problem file (with ``include`` of ``data/rotor_table_h1.toml`` and a blade data 
                       (one device; the Ch. 4 sensitivity points)
     ``verify``        re-solve with the inputs fixed and shoot in time (default true for OCP cases)
 
+With ``[model] inflow = "free_wake"`` (seed App. C.2) the baseline is the converged wake ↔ trim
+iteration, the OCP is re-solved with wake updates between solves, and the controllers identify on the
+baseline's frozen wake and report their answer on its own converged wake (see
+:mod:`periodic_ocp.rotor.semi_active`); each record's ``details["free_wake"]`` gives the outer
+iterations of its method and of the baseline.
+
 Every case runs through :func:`~.runner.run_cases` with this module's model adapter (:data:`ADAPTER`:
 one :class:`SemiActiveRotor` per :func:`rotor_key` — the OCP and T-matrix cases of one input set and
 weight share it across damping limits, each limit a per-solve ``bounds`` on the same NLP, each OCP
@@ -196,7 +202,7 @@ def run_case(sa: SemiActiveRotor, case: Case, log, identifications: dict | None 
     dev = next(iter(case.spec))
     inputs = {dev: from_seed_form(case.amplitudes, case.phases)}
     res = sa.evaluate(inputs)
-    return sa.control_result("fixed", inputs, res, 1, time.perf_counter() - t0)
+    return sa._own_wake("fixed", inputs, res, 1, t0)
 
 
 def _extreme(sa: SemiActiveRotor, inputs: dict, which) -> dict:
@@ -233,6 +239,10 @@ def case_record(sa: SemiActiveRotor, case: Case, r: ControlResult, wall: float |
         solver=dict(status=res.solution.stats.status, iterations=r.info.get("iterations", res.extra.get("iterations"))),
         wall_time_s=r.wall_time_s, case_wall_time_s=r.wall_time_s if wall is None else wall,
         response_solves=r.response_solves, trim={k: v for k, v in res.trim.items() if k.endswith("_deg")})
+    if sa.free_wake:
+        # outer wake ↔ solve iterations of this method and of the baseline (Jz = 100 there)
+        rec.details = dict(free_wake=dict(method=r.info.get("free_wake"), baseline=sa.wake_info.get("baseline"),
+                                          outer_iterations=(r.info.get("free_wake") or {}).get("outer_iterations")))
     if "scale" in r.info:
         rec.scale = r.info["scale"]
         rec.unscaled_inputs = sa.inputs_report(r.info["unscaled"])
@@ -257,6 +267,8 @@ class SemiActiveAdapter:
     @staticmethod
     def build(problem, case: Case) -> SemiActiveRotor:
         sa = make_rotor(problem.config, case)
+        if sa.free_wake:
+            sa.log = print   # outer-iteration progress of the free-wake couplings
         sa.baseline()
         return sa
 
@@ -297,4 +309,7 @@ def run(problem: Table, out: Path, log) -> dict:
     cfg = rp.config
     return dict(title=cfg["title"], mu=cfg["mu"], limits=cfg["limits"],
                 cases={k: r.to_dict() for k, r in records.items()}, model=model_summary(cfg),
-                inflow_note="Drees inflow (the seed's Ch. 7-8 results use free-wake inflow)")
+                inflow_note=("free-wake inflow (seed App. C.2): baseline and OCP with their converged wakes; "
+                             "controller identifications on the baseline's frozen wake, answers on their own"
+                             if cfg["model"]["inflow"].name == "free_wake"
+                             else "Drees inflow (the seed's Ch. 7-8 results use free-wake inflow)"))
