@@ -56,4 +56,8 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import sys as _sys
+
+    from periodic_ocp.core.interrupt import run_main
+
+    _sys.exit(run_main(main))  # Ctrl-C / SIGTERM: one line, exit 130 / 143
