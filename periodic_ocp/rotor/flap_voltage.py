@@ -31,6 +31,7 @@ import numpy as np
 
 from ..core.fourier import harmonic_basis, harmonics_from_samples
 from .flap_actuation import LinearFlapActuator
+from .objective import FlapVibrationObjective
 
 __all__ = ["VoltageFlapActuator", "ExactFlapPlant", "VoltageStudy", "N_SAMPLES", "DELTA_HARMONICS"]
 
@@ -253,16 +254,20 @@ class VoltageStudy:
     def n_flaps(self) -> int:
         return self.plant.n_flaps
 
+    @property
+    def objective(self) -> FlapVibrationObjective:
+        """Eq. 9 on the voltage harmonics (β in V⁻², the bias unpenalised: it is not an input here)."""
+        nf = self.n_flaps
+        beta = self.beta_V if len(self.beta_V) == nf else self.beta_V * nf
+        return FlapVibrationObjective(tuple(beta), 2 * len(self.harmonics), self.plant.rotor.N)
+
     def _weights(self):
-        nf, m = self.n_flaps, 2 * len(self.harmonics)
-        b = np.asarray(self.beta_V if len(self.beta_V) == nf else self.beta_V * nf, float)
-        return (1.0 - b.sum()) * np.eye(12), np.diag(np.repeat(b, m))
+        W = self.objective
+        return W.w_z * np.eye(12), np.diag(W.input_weights)
 
     def J(self, ans: dict) -> float:
         """Eq. 9 of an answer on its exact re-evaluation: (1 − Σβ) Jv + Σ_j β_j u_jᵀu_j (harmonics, V)."""
-        W1, W2 = self._weights()
-        u, Z = np.asarray(ans["harmonics_V"], float), ans["exact"].Z
-        return float(Z @ W1 @ Z + u @ W2 @ u)
+        return self.objective.value(ans["exact"].Z, ans["harmonics_V"])
 
     def tmatrix(self) -> dict:
         """T₀ by perturbations of ``perturbation_V`` about zero voltage harmonics (the Eq. 8 bias
