@@ -238,8 +238,10 @@ class CoupledRotor:
             self._circulation = ca.Function("circulation", [t, x, xd, u, p], [gam])
         psi = np.atleast_1d(np.asarray(psi, float))
         t = psi - self.psi_offset
-        X, XD, U = sol.x(t), sol.xdot(t), sol.u(t)
-        P = sol.p
+        nm, nz = self.basis.n_modes, self.inflow.n_states
+        # the blade's own states and parameters (a subclass may append its own, e.g. the flaps')
+        X, XD, U = sol.x(t)[:2 * nm], sol.xdot(t)[:2 * nm], sol.u(t)
+        P = sol.p[:6 + nz]
         out = np.empty((self.basis.x.size, psi.size))
         for i in range(psi.size):
             out[:, i] = np.asarray(self._circulation(t[i], X[:, i], XD[:, i], U[:, i] if U.size else [], P)).ravel()

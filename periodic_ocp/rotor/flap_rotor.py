@@ -108,6 +108,11 @@ class FlapRotor(CoupledRotor):
         self.station_bounds = _station_bounds(station_bounds, self.flap_list)
         self._flapset = None
         self._baseline = None
+        self._gamma_fn = None
+        self._baseline_field = self._baseline_wake = None
+        #: free-wake summaries (the baseline's coupling), see :meth:`baseline`; ``log``: progress callable
+        self.wake_info: dict = {}
+        self.log = None
         # the objective is declared with the problem (Eq. 9–11), not added to the NLP afterwards
         kw.setdefault("objective", FlapVibrationObjective(tuple(self.beta), self.actuator.n_params, rotor.n_blades,
                                                           input_mask=getattr(self.actuator, "penalty_mask", None)))
@@ -236,13 +241,48 @@ class FlapRotor(CoupledRotor):
         return {"flap": u} if self.station_bounds is None else {"flap": u, "flap_station": self.stations}
 
     def baseline(self) -> FlapResult:
-        """The trimmed rotor with the flaps at δ = 0 (their mass still on the blade)."""
+        """The trimmed rotor with the flaps at δ = 0 (their mass still on the blade); with the free
+        wake the converged wake ↔ trim iteration, whose field is kept as the controllers' frozen wake."""
         if self._baseline is None:
             t0 = time.perf_counter()
             z = np.zeros(self.n_inputs)
-            res = self.solve_trim(fix_params=self._fixed(z), disable=self._limit_groups())
+            if self.free_wake:
+                from .wake.coupling import couple_free_wake
+
+                fix, off = self._fixed(z), self._limit_groups()
+                c = couple_free_wake(self, lambda init: self.solve_trim(initial=init, fix_params=fix, disable=off,
+                                                                        options=self.response_options),
+                                     log=self.log, **self.wake_coupling)
+                res = c.result
+                self._baseline_field, self._baseline_wake = self.inflow.data.copy(), c.wake
+                self.wake_info["baseline"] = c.summary()
+            else:
+                res = self.solve_trim(fix_params=self._fixed(z), disable=self._limit_groups())
             self._baseline = self.flap_result(res, z, time.perf_counter() - t0)
         return self._baseline
+
+    # -- free-wake inflow (rotor.flap_wake) ---------------------------------------------------
+    @property
+    def free_wake(self) -> bool:
+        return getattr(self.inflow, "settings", None) is not None
+
+    @property
+    def wake_coupling(self) -> dict:
+        """The outer iteration's options ({tol, max_outer}) of the free-wake inflow."""
+        return dict(getattr(self.inflow, "coupling", {}))
+
+    def freeze_baseline_wake(self) -> None:
+        """Put the baseline's converged wake field back into the NLP (free wake only)."""
+        if self.free_wake:
+            self.baseline()
+            self.set_inflow_field(self._baseline_field)
+
+    def extra_circulation(self, sol, edges, psi) -> np.ndarray:
+        """The coupling's hook: the flaps' bound circulation on the wake panels between ``edges``
+        (:func:`.flap_wake.flap_panel_circulation`), added to the blade sections' Γ."""
+        from .flap_wake import flap_panel_circulation
+
+        return flap_panel_circulation(self, sol, edges, psi)
 
     def _limit_groups(self) -> tuple:
         return ("flap_power_budget",) + (("flap_delta_mean",) if getattr(self.actuator, "zero_mean_delta", False)
@@ -253,6 +293,7 @@ class FlapRotor(CoupledRotor):
         """Trimmed periodic response with the flap inputs ``u`` fixed (the paper's one aeroelastic call)."""
         t0 = time.perf_counter()
         b = self.baseline()
+        self.freeze_baseline_wake()   # free wake: the controllers' plant is the baseline's frozen wake
         res = self.solve_trim(initial=initial or b.rotor.solution, fix_params=self._fixed(u),
                               disable=self._limit_groups(), options=self.response_options)
         return self.flap_result(res, u, time.perf_counter() - t0)

@@ -247,7 +247,9 @@ class FlapSet:
         ``kin``: psi, p, pd, pdd (modal), th_c, th_c_d, th_c_dd (control pitch), mu_x, mu_y, inflow
         (callable (x column, ψ) → λ), nonlinear.  ``deltas``: per flap (δ, δ', δ'') [rad, per ψ].
         ``lag_x``/``lag_xd``: the lag states and their ψ-derivatives (n_states).
-        Returns dict Q (nm), F (3), M (3) about the hub centre, ``lag_res`` (n_states), ``Mh`` (n_flaps).
+        Returns dict Q (nm), F (3), M (3) about the hub centre, ``lag_res`` (n_states), ``Mh`` (n_flaps),
+        ``gamma`` (n_flaps·n_gauss): the bound circulation Γ/(ΩR²) = ½ U c ΔC_l of the flap's circulatory
+        lift at its Gauss points ``gamma_x`` (flap-major) — the flap's part of a wake's bound circulation.
         """
         psi, p, pd, pdd = kin["psi"], kin["p"], kin["pd"], kin["pdd"]
         cpsi, spsi = ca.cos(psi), ca.sin(psi)
@@ -258,7 +260,7 @@ class FlapSet:
         Q = ca.SX.zeros(nm)
         F = ca.SX.zeros(3)
         M = ca.SX.zeros(3)
-        lag_res, Mh = [], []
+        lag_res, Mh, gam, gam_x = [], [], [], []
         il = 0
         for jf, (f, q, (d, dd, ddd)) in enumerate(zip(self.flaps, self.quad, deltas)):
             if stations is not None:
@@ -309,6 +311,9 @@ class FlapSet:
                 wcU2 = wqsU2
             s = sec.aero_scale
             L = s * k * (2 * math.pi * pg * wcU2 + co.cl_nc[1] * b * U * dd + co.cl_nc[2] * b * b * ddd)
+            # bound circulation of the circulatory lift (Kutta–Joukowski Γ = L_c/(ρU) = ½ U c ΔC_l,c)
+            gam.append(s * math.pi * c * pg * wcU2 / U)
+            gam_x.append(_col(q["x"]))
             m_a = s * k * c * (co.cm[0] * U2 * d + co.cm[1] * b * U * dd + co.cm[2] * b * b * ddd)
             h_a = s * k * c * (co.ch_w * pg * wcU2 + co.ch_nc[0] * U2 * d + co.ch_nc[1] * b * U * dd
                                + co.ch_nc[2] * b * b * ddd)
@@ -330,7 +335,7 @@ class FlapSet:
                             ca.dot(wq, xs * fy - kq["v"] * fx))
             Mh.append(ca.dot(wq, h_a + h_i))
         return dict(Q=Q, F=F, M=M, lag_res=ca.vertcat(*lag_res) if lag_res else ca.SX(0, 1),
-                    Mh=ca.vertcat(*Mh))
+                    Mh=ca.vertcat(*Mh), gamma=ca.vertcat(*gam), gamma_x=ca.vertcat(*gam_x))
 
 
 def _rows(S):

@@ -5,7 +5,8 @@ as data of an :class:`..inflow.InflowField` (Fourier coefficients in ψ at the w
 stations), so a wake update changes a datum, not the NLP.  Between solves:
 
 1. bound circulation Γ(x, ψ) = L/(ρU) from the solution's sectional lift (Kutta–Joukowski,
-   :meth:`..coupled.CoupledRotor.section_circulation`), interpolated onto the wake panels;
+   :meth:`..coupled.CoupledRotor.section_circulation`), interpolated onto the wake panels, plus that
+   of attached sections (a rotor's ``extra_circulation`` hook: the flaps' ½ U c ΔC_l δ);
 2. wake relaxation for that Γ at the solution's shaft tilt (:meth:`.model.FreeWake.relax`, warm
    started from the previous wake);
 3. new field z ← z + ω_k (z_wake − z) with Aitken's dynamic relaxation factor (Irons & Tuck 1969;
@@ -84,7 +85,15 @@ def _panel_circulation(cr, sol, fw: FreeWake) -> np.ndarray:
     gam = cr.section_circulation(sol, fw.psi)                    # (n_gauss_stations, n_psi)
     on = np.asarray(cr.basis.aero) > 0
     xa = np.asarray(cr.basis.x)[on]
-    return np.stack([np.interp(fw.stations, xa, gam[on, i]) for i in range(fw.psi.size)], axis=1)
+    out = np.stack([np.interp(fw.stations, xa, gam[on, i]) for i in range(fw.psi.size)], axis=1)
+    return out + _attached_circulation(cr, sol, fw)
+
+
+def _attached_circulation(cr, sol, fw: FreeWake):
+    """Γ of sections attached to the blade (trailing-edge flaps: ½ U c ΔC_l δ) on the wake panels, from
+    the rotor's hook ``extra_circulation(sol, panel edges, ψ)``; 0 for a rotor without one."""
+    hook = getattr(cr, "extra_circulation", None)
+    return 0.0 if hook is None else hook(sol, fw.edges, fw.psi)
 
 
 def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial_wake: WakeSolution | None = None,

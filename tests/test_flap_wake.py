@@ -1,0 +1,98 @@
+"""The flap rotor with the free wake (issue 11, rotor.flap_wake).
+
+The flap's lift enters the wake's bound circulation: for a steady deflection δ0 of one quasi-steady
+flap (blade undeformed, no inflow, compressibility off, so U = x + μ sin ψ), Kutta–Joukowski gives
+Γ_f = ½ U c C_lδ δ0 with Theodorsen's closed-form slope C_lδ = 2 T10 = 2(√(1 − e²) + arccos e),
+e = 1 − 2 c_f/c (NACA Rep. 496) — written out here, not taken from rotor.flap_aero; the wake panels
+see its exact panel average ∫ ½ (x + μ sin ψ) c C_lδ δ0 dx / Δx over their overlap with the flap,
+and nothing else changes (the other flap at δ = 0, the blade sections, the panels off the flap).
+"""
+import math
+from dataclasses import dataclass, replace
+from types import SimpleNamespace
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from periodic_ocp.config import load_problem, problem_from_dict
+from periodic_ocp.core import CollocationGrid
+from periodic_ocp.rotor.flap_rotor import FlapRotor
+from periodic_ocp.rotor.flaps import Flap, FlapSection
+from periodic_ocp.rotor.wake.coupling import _panel_circulation, free_wake_inflow
+from periodic_ocp.rotor.wake.model import FreeWake, WakeSettings
+from periodic_ocp.studies.rotor import read_rotor_model
+
+MU = 0.3
+
+
+@dataclass(frozen=True)
+class SteadyDeflection:
+    """δ(ψ) = δ0 (the actuator interface of rotor.flap_actuation, one parameter)."""
+
+    harmonics: tuple = (0,)
+    n_states = 0
+    n_params = 1
+
+    def deflection(self, psi, coef, x=None, xd=None):
+        return coef[0], 0, 0, ca.SX(0, 1)
+
+    def delta_samples(self, coef, psi):
+        return np.full(np.shape(psi), float(coef[0]))
+
+    def input_bounds(self):
+        return np.array([-0.5]), np.array([0.5])
+
+    def limit_constraint(self, grid, lower, upper):
+        return np.ones((1, 1)), np.array([lower]), np.array([upper])
+
+
+@pytest.fixture(scope="module")
+def rotor():
+    d = load_problem("problems/flap_baseline.toml").to_dict()
+    d["model"]["mode_set"] = "2F/1L/1T"
+    cfg = read_rotor_model(problem_from_dict(d, "test"))
+    aero = replace(cfg["aero"], compressibility=False)
+    settings = WakeSettings(step_deg=30.0, length_revs=1.0, root_cutout=aero.root_cutout)
+    sec = FlapSection(unsteady=False)
+    flaps = [Flap("in", 0.65, sec), Flap("out", 0.83, sec)]
+    fr = FlapRotor(cfg["blade"].fem, [], cfg["rotor"], aero, free_wake_inflow(settings, 2), MU, flaps=flaps,
+                   actuator=SteadyDeflection(), mode_set="2F/1L/1T", grid=CollocationGrid(6, 3))
+    return fr, FreeWake(fr.N, settings)
+
+
+def _solution(fr, delta_in, delta_out):
+    """An undeformed blade, θ0 = 8°, α_s = 0, zero induced inflow, the flaps at the given δ."""
+    nx = fr.ocp.nx
+    p = np.concatenate([[math.radians(8.0), 0, 0, 0, 0, 0], np.zeros(fr.inflow.n_states), [delta_in, delta_out]])
+    return SimpleNamespace(x=lambda t: np.zeros((nx, np.size(t))), xdot=lambda t: np.zeros((nx, np.size(t))),
+                           u=lambda t: np.zeros((0, np.size(t))), p=p)
+
+
+def test_steady_flap_deflection_adds_half_U_c_Cl_delta_to_the_wake_circulation(rotor):
+    from periodic_ocp.rotor.flap_wake import flap_point_circulation
+
+    fr, fw = rotor
+    d0 = math.radians(2.0)
+    e = 1.0 - 2.0 * 0.20
+    cl_delta = 2.0 * (math.sqrt(1 - e * e) + math.acos(e))      # Theodorsen, NACA Rep. 496
+    c = fr.aero.chord
+    on, off = _solution(fr, d0, 0.0), _solution(fr, 0.0, 0.0)
+
+    # at the flap's own stations
+    g, xs = flap_point_circulation(fr, on, fw.psi)
+    n_in = fr.flap_list[0].section.n_gauss
+    U = xs + MU * np.sin(fw.psi)[None, :]
+    assert np.allclose(g[:n_in], 0.5 * U[:n_in] * c * cl_delta * d0, rtol=1e-9, atol=0)
+    assert np.all(g[n_in:] == 0.0)                                # the other flap at δ = 0
+
+    # on the wake panels through the coupling (blade sections + the hook): only the panels that
+    # overlap the inboard flap change, by the exact panel average
+    dG = _panel_circulation(fr, on, fw) - _panel_circulation(fr, off, fw)
+    lo, hi = fr.flap_list[0].inner, fr.flap_list[0].outer
+    a, b = np.clip(fw.edges[:-1], lo, hi), np.clip(fw.edges[1:], lo, hi)
+    ref = 0.5 * c * cl_delta * d0 * ((b**2 - a**2) / 2 + MU * np.sin(fw.psi)[None, :].T * (b - a)).T
+    ref /= np.diff(fw.edges)[:, None]
+    assert np.count_nonzero(np.any(ref != 0, axis=1)) >= 1
+    assert np.allclose(dG, ref, rtol=1e-9, atol=1e-14)
+    assert np.all(dG[np.all(ref == 0, axis=1)] == 0.0)
