@@ -23,7 +23,12 @@ def build_flap_rotor(model: dict, flaps, control: dict, mu: float, harmonics=Non
     m = model["model"]
     beta = control["beta"] if beta is None else list(np.ravel(beta))
     act = actuator or LinearFlapActuator(tuple(harmonics or control["harmonics"]))
-    return FlapRotor(model["blade"].fem, model["devices"], model["rotor"], model["aero"], m["inflow"], mu,
+    inflow = m["inflow"]
+    if getattr(inflow, "data_size", 0):   # a wake's field is per rotor (each couples its own wake)
+        import copy
+
+        inflow = copy.deepcopy(inflow)
+    return FlapRotor(model["blade"].fem, model["devices"], model["rotor"], model["aero"], inflow, mu,
                      flaps=flaps, actuator=act,
                      delta_limit_deg=control["delta_limit_deg"], beta=beta[0] if len(beta) == 1 else beta,
                      mode_set=m["mode_set"], grid=model["grid"], nonlinear=m["nonlinear"], n_gauss=m["n_gauss"],

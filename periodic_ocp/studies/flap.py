@@ -95,7 +95,7 @@ class FlapStudy:
         self.rotor = build_flap_rotor(cfg, cfg["flaps"], cfg["control"], cfg["mu"])
         self.rotor.baseline()
         self._free = None
-        self._tmatrix = None
+        self._tmatrix = self._tmatrix_own = None
 
     @property
     def free(self):
@@ -108,9 +108,27 @@ class FlapStudy:
         return self._free
 
     def tmatrix(self, case: Case):
+        """The T-matrix answer (on the baseline's frozen wake with the free wake: the OCPs' seed)."""
         if self._tmatrix is None:
             self._tmatrix = self.rotor.tmatrix(delta=case.delta, iterations=case.iterations)
         return self._tmatrix
+
+    def tmatrix_reported(self, case: Case):
+        """The T-matrix answer as reported: with the free wake re-evaluated on its own converged wake
+        (:func:`~periodic_ocp.rotor.flap_wake.evaluate_own_wake`; ``info["free_wake"]`` keeps Jv on the
+        baseline's frozen wake, where it was identified), else :meth:`tmatrix`."""
+        tm = self.tmatrix(case)
+        if not self.rotor.free_wake:
+            return tm
+        if self._tmatrix_own is None:
+            from ..rotor.flap_wake import evaluate_own_wake
+
+            own = evaluate_own_wake(self.rotor, tm.inputs, tm)
+            own.info = {**tm.info, "free_wake": own.info["free_wake"], "status": own.info["status"],
+                        "iterations": own.info["iterations"]}
+            own.wall_time_s += tm.wall_time_s
+            self._tmatrix_own = own
+        return self._tmatrix_own
 
 
 def flap_case_record(fr, case: Case, r, verification: dict | None = None) -> CaseRecord:
@@ -127,6 +145,12 @@ def flap_case_record(fr, case: Case, r, verification: dict | None = None) -> Cas
         info=dict(Jv_ratio=d["Jv_ratio"], Z=d["Z"], units=d["units"]))
     if "scale" in r.info:
         rec.scale = r.info["scale"]
+    if fr.free_wake:
+        # outer wake ↔ solve iterations of this method and of the baseline (Jv_baseline there)
+        fw = r.info.get("free_wake")
+        rec.details = dict(free_wake=dict(method=fw, baseline=fr.wake_info.get("baseline"),
+                                          outer_iterations=(fw or {}).get("outer_iterations"),
+                                          baseline_outer_iterations=fr.wake_info["baseline"]["outer_iterations"]))
     return rec
 
 
@@ -199,10 +223,12 @@ class FlapAdapter:
             return voltage_case_record(model, case, log)
         t0 = time.perf_counter()
         m = case.method
+        model.rotor.log = log if model.rotor.free_wake else None   # the free wake's outer iterations
         tm = model.tmatrix(case)
         if m == "tmatrix":
             fr = model.rotor
-            rec = flap_case_record(fr, case, tm)
+            r = model.tmatrix_reported(case)
+            rec = flap_case_record(fr, case, r)
             rec.info.update(tmatrix=dict(history=tm.info["history"], beta_sensitivity=fr.beta_sensitivity(
                 tm.info["T"], tm.info["z0"], [1e-8, 1e-7, 1e-6, 1e-5, 1e-4])))
         else:
@@ -211,9 +237,17 @@ class FlapAdapter:
             fr, seed = model.rotor, tm.inputs
             if m == "ocp_free":
                 fr = model.free
+                fr.log = model.rotor.log
                 seed = expand_inputs(tm.inputs, model.rotor, fr)
             budget_W = case.option("power_budget_W")
-            r = fr.solve_ocp(seed=seed, power_budget=None if budget_W is None else budget_W / fr.power_unit_W)
+            budget = None if budget_W is None else budget_W / fr.power_unit_W
+            if fr.free_wake:   # the wake frozen inside IPOPT, updated between OCP solves
+                from ..rotor.flap_wake import restore_field, solve_ocp_free_wake
+
+                r = solve_ocp_free_wake(fr, seed, power_budget=budget)
+                restore_field(fr, r)   # verify on the OCP's own converged wake
+            else:
+                r = fr.solve_ocp(seed=seed, power_budget=budget)
             r.response_solves += tm.response_solves   # the case's cost includes its T-matrix start
             rec = flap_case_record(fr, case, r, fr.verify(r))
             rec.info.update(power_budget_W=budget_W, power_budget_satisfied=r.info.get("power_budget_satisfied"))
@@ -229,6 +263,9 @@ class FlapAdapter:
         if rec.voltage:
             sur = "" if rec.Jv_surrogate is None else f" (surrogate {rec.Jv_surrogate / rec.Jv_baseline:.4f})"
             extra = f"{sur}, u ∈ [{min(v['min_V'] for v in rec.voltage):.1f}, {max(v['max_V'] for v in rec.voltage):.1f}] V"
+        fw = (rec.details or {}).get("free_wake")
+        if fw:
+            extra += f", free wake: {fw['outer_iterations']} outer iterations (baseline {fw['baseline_outer_iterations']})"
         return (f"{rec.method} ({rec.actuator}): Jv/Jv0 = {rec.Jv / rec.Jv_baseline:.4f}, "
                 f"P_t = {rec.flap_power['P_t_W']:.3f} W, peak δ = {peak:.2f}°{extra}, {rec.wall_time_s:.1f} s, "
                 f"{rec.response_solves} response solves")
