@@ -96,3 +96,45 @@ def test_steady_flap_deflection_adds_half_U_c_Cl_delta_to_the_wake_circulation(r
     assert np.count_nonzero(np.any(ref != 0, axis=1)) >= 1
     assert np.allclose(dG, ref, rtol=1e-9, atol=1e-14)
     assert np.all(dG[np.all(ref == 0, axis=1)] == 0.0)
+
+
+@pytest.mark.slow
+def test_flap_ocp_with_wake_updates_is_the_fixed_input_coupled_solution():
+    """The OCP with the wake frozen inside IPOPT and updated between solves reaches the fixed point
+    of a second method (its inputs fixed, trim and own wake iterated from the baseline's wake), and
+    the T-matrix answer on its own wake does not beat it.  A coarse free wake (30° steps, one
+    revolution, 4 inflow harmonics — small for speed, not accuracy), 2F/1L/1T, 12 elements."""
+    from periodic_ocp.rotor.flap_actuation import LinearFlapActuator
+    from periodic_ocp.rotor.flap_wake import evaluate_own_wake, restore_field, solve_ocp_free_wake
+
+    d = load_problem("problems/flap_baseline.toml").to_dict()
+    d["model"]["mode_set"] = "2F/1L/1T"
+    cfg = read_rotor_model(problem_from_dict(d, "test"))
+    s = WakeSettings(step_deg=30.0, near_wake_deg=30.0, length_revs=1.0, root_cutout=cfg["aero"].root_cutout,
+                     relaxation=0.3, tol_geometry=5e-4, max_iter=300)
+    inflow = free_wake_inflow(s, 4)
+    inflow.coupling = dict(tol=5e-3, max_outer=15)
+    flaps = [Flap("in", 0.65, FlapSection()), Flap("out", 0.83, FlapSection())]
+    fr = FlapRotor(cfg["blade"].fem, [], cfg["rotor"], cfg["aero"], inflow, MU, flaps=flaps,
+                   actuator=LinearFlapActuator((2, 3, 4, 5)), mode_set="2F/1L/1T", grid=CollocationGrid(12, 3),
+                   options=cfg["solver"])
+    b = fr.baseline()
+    assert fr.wake_info["baseline"]["converged"]
+    oc = solve_ocp_free_wake(fr)
+    fw = oc.info["free_wake"]
+    assert fw["converged"] and fw["inflow_change"][-1] < 5e-3 and fw["hub_4p_change"][-1] < 5e-3
+    assert oc.Jv < b.Jv
+    restore_field(fr, oc)
+    v = fr.verify(oc)
+    assert v["resolve_rel_diff"] < 1e-3 and v["max_limit_violation_deg"] <= 1e-6
+    # second method: the OCP's inputs fixed, trim + own wake coupled from the baseline's frozen wake
+    own = evaluate_own_wake(fr, oc.inputs)
+    assert own.info["free_wake"]["converged"]
+    assert own.Jv == pytest.approx(oc.Jv, rel=0.03, abs=0.005 * b.Jv)
+    tm = fr.tmatrix(delta=math.radians(0.5), iterations=2)
+    tm_own = evaluate_own_wake(fr, tm.inputs, tm)
+    assert fr.J(oc.Z, oc.inputs) <= fr.J(tm_own.Z, tm_own.inputs) * 1.02
+    print(f"baseline {fr.wake_info['baseline']['outer_iterations']} outer; OCP Jv/Jv0 {oc.Jv / b.Jv:.4f} "
+          f"({fw['outer_iterations']} outer, IPOPT {fw['ipopt_iterations']}); fixed-input coupled "
+          f"{own.Jv / b.Jv:.4f}; T-matrix own wake {tm_own.Jv / b.Jv:.4f} ({tm_own.info['free_wake']['outer_iterations']} "
+          f"outer), on the baseline wake {tm.Jv / b.Jv:.4f}")

@@ -14,6 +14,12 @@ answer, which seeds the OCPs (computed once per model, whichever case needs it f
 Summary ``cases``: one :class:`~.record.CaseRecord` per case with ``method``, ``Jv``, ``Jv_baseline``,
 ``hub_4p`` {Fx..Mz: N/rev amplitude}, ``flap_power`` {P_t, P_t_W, …}, ``flaps`` [{station,
 delta_harmonics, delta_peak_deg}], ``status``, ``wall_time_s``, ``response_solves`` (issue 8).
+
+With ``[model] inflow = "free_wake"`` (issue 11, :mod:`periodic_ocp.rotor.flap_wake`) the baseline is
+the converged wake ↔ trim iteration, the T-matrix is identified on the baseline's frozen wake and its
+answer reported on its own converged wake, the OCPs are re-solved between wake updates; each record's
+``details["free_wake"]`` gives the outer iterations of the method (``outer_iterations``) and of the
+baseline, and the T-matrix's Jv on the frozen wake (``method.Jv_baseline_wake``).
 """
 from __future__ import annotations
 
@@ -48,6 +54,9 @@ def read_problem(problem: Table) -> dict:
         raise problem.error(err.field, err.message) from None
     control = read_control(problem.table("control", {}), len(flaps))
     actuator = _read_actuator(problem, control) if "actuator" in problem.keys() else None
+    if actuator is not None and model["model"]["inflow"].name == "free_wake":
+        raise problem.error("actuator", "the voltage actuator runs with Drees inflow; the free wake "
+                                        "([model] inflow = \"free_wake\") takes the deflection input (no [actuator])")
     flight = problem.table("flight", {})
     mu = flight.float("mu", 0.30, ge=0.0, lt=0.5)
     flight.done()
