@@ -9,6 +9,7 @@ and nothing else changes (the other flap at δ = 0, the blade sections, the pane
 """
 import math
 from dataclasses import dataclass, replace
+from pathlib import Path
 from types import SimpleNamespace
 
 import casadi as ca
@@ -138,3 +139,39 @@ def test_flap_ocp_with_wake_updates_is_the_fixed_input_coupled_solution():
           f"({fw['outer_iterations']} outer, IPOPT {fw['ipopt_iterations']}); fixed-input coupled "
           f"{own.Jv / b.Jv:.4f}; T-matrix own wake {tm_own.Jv / b.Jv:.4f} ({tm_own.info['free_wake']['outer_iterations']} "
           f"outer), on the baseline wake {tm.Jv / b.Jv:.4f}")
+
+
+FW_PROBLEM = Path(__file__).resolve().parents[1] / "problems" / "flap_control_fw.toml"
+
+
+def _fw_variant(tmp_path, old, new):
+    text = FW_PROBLEM.read_text()
+    assert old in text
+    text = text.replace(old, new).replace('include = ["data/', f'include = ["{FW_PROBLEM.parent}/data/')
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    return p
+
+
+def test_flap_problem_selects_the_free_wake():
+    from periodic_ocp.studies.flap import read_problem
+
+    cfg = read_problem(load_problem(FW_PROBLEM))
+    inflow = cfg["model"]["inflow"]
+    assert inflow.name == "free_wake" and inflow.settings.step_deg == 10.0 and inflow.coupling["tol"] == 5e-3
+
+
+@pytest.mark.parametrize("old, new, key", [
+    ("step_deg = 10.0", "step_deg = 7.0", "inflow.free_wake.step_deg"),          # does not divide 360/N
+    ("core_radius = 0.05", "core_radius = 0.0", "inflow.free_wake.core_radius"),  # non-positive core
+    ('[cases.tmatrix]', '[actuator]\ndata = "data/actuator_apa.toml"\n[cases.tmatrix]', "actuator: the voltage actuator runs with Drees"),
+])
+def test_bad_free_wake_flap_input_exits_2_naming_the_key(tmp_path, capsys, old, new, key):
+    import re
+
+    from periodic_ocp.cli import main
+
+    rc = main(["run", str(_fw_variant(tmp_path, old, new)), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1
+    assert re.search(re.escape(key), err), err
