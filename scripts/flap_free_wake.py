@@ -5,7 +5,14 @@ Runs problems/flap_control_fw.toml (T-matrix and OCP with the free wake) and the
 ``OUT/summary.json`` and ``OUT/summary.md``: the baseline 4/rev hub loads, T-matrix Jv/Jv0, OCP
 Jv/Jv0 of both inflows, the free wake's outer iterations per method and the T-matrix answer's Jv on
 the baseline's frozen wake beside its own wake.  Case records resume from ``OUT/{drees,free_wake}``.
-Usage: python scripts/flap_free_wake.py [--out results/flap_free_wake] [--problem FILE]
+``--flap-lift-check`` also re-evaluates the free-wake T-matrix and OCP inputs on their own wake with
+the flaps' lift left out of the wake's bound circulation (the coupling hook switched off).
+Usage: python scripts/flap_free_wake.py [--out results/flap_free_wake] [--problem FILE] [--flap-lift-check]
+
+Measured (problems/flap_control_fw.toml: 2F/2L/2T, 16 elements, 10° / 2-revolution wake), Drees | free wake:
+baseline Jv0 7.38e-7 | 2.19e-4 (4/rev Fz 0.6 | 16 % of thrust; 8 outer iterations); T-matrix Jv/Jv0
+0.051 | 0.724 (own wake, 4 outer; 0.779 on the baseline's frozen wake); OCP 0.011 | 0.454 (5 outer).
+Flap lift left out of the wake: T-matrix inputs 0.673, OCP inputs 0.339 (instead of 0.724, 0.454).
 """
 from __future__ import annotations
 
@@ -49,6 +56,34 @@ def closing_numbers(records: dict) -> dict:
     return out
 
 
+def flap_lift_check(problem, cases: Path) -> dict:
+    """Jv/Jv0 of each case's inputs on their own wake with and without the flaps' lift in the wake."""
+    import numpy as np
+
+    from periodic_ocp.rotor.flap_cases import build_flap_rotor
+    from periodic_ocp.rotor.flap_wake import evaluate_own_wake
+    from periodic_ocp.studies.flap import read_problem
+
+    cfg = read_problem(problem)
+    fr = build_flap_rotor(cfg, cfg["flaps"], cfg["control"], cfg["mu"])
+    b = fr.baseline()
+    out = {}
+    for f in sorted((cases / "cases").glob("*.json")):
+        rec = json.loads(f.read_text())
+        rec = rec.get("record", rec)
+        u = np.radians([v for fl in rec["flaps"] for cs in fl["delta_harmonics"].values() for v in cs])
+        with_lift = evaluate_own_wake(fr, u)
+        fr.extra_circulation = lambda sol, edges, psi: 0.0   # the coupling hook off
+        try:
+            without = evaluate_own_wake(fr, u)
+        finally:
+            del fr.extra_circulation
+        out[f.stem] = dict(Jv_ratio_with_flap_lift=with_lift.Jv / b.Jv, Jv_ratio_without_flap_lift=without.Jv / b.Jv)
+        print(f"{f.stem}: Jv/Jv0 on its own wake {out[f.stem]['Jv_ratio_with_flap_lift']:.4f} with the flaps' lift "
+              f"in the wake, {out[f.stem]['Jv_ratio_without_flap_lift']:.4f} without")
+    return out
+
+
 def markdown(res: dict) -> str:
     d, f = res["drees"], res["free_wake"]
     lines = ["| quantity | Drees | free wake |", "|---|---|---|"]
@@ -65,6 +100,9 @@ def markdown(res: dict) -> str:
     if f.get("tmatrix", {}).get("Jv_ratio_baseline_wake") is not None:
         lines.append(f"| tmatrix Jv/Jv0 on the baseline's frozen wake | – | "
                      f"{f['tmatrix']['Jv_ratio_baseline_wake']:.4f} |")
+    for m, v in (res.get("flap_lift_check") or {}).items():
+        lines.append(f"| {m} Jv/Jv0 own wake, flaps' lift left out of the wake | – | "
+                     f"{v['Jv_ratio_without_flap_lift']:.4f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -72,6 +110,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "results" / "flap_free_wake"))
     ap.add_argument("--problem", default=str(ROOT / "problems" / "flap_control_fw.toml"))
+    ap.add_argument("--flap-lift-check", action="store_true")
     a = ap.parse_args(argv)
     out = Path(a.out)
     fw = load_problem(a.problem)
@@ -80,6 +119,8 @@ def main(argv=None) -> int:
         print(f"== {name}")
         _, records = run_problem(pr, out / name, print)
         res[name] = closing_numbers(records)
+    if a.flap_lift_check:
+        res["flap_lift_check"] = flap_lift_check(fw, out / "free_wake")
     (out / "summary.json").write_text(json.dumps(res, indent=2, default=json_default))
     md = markdown(res)
     (out / "summary.md").write_text(md)
