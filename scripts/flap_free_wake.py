@@ -7,12 +7,15 @@ Jv/Jv0 of both inflows, the free wake's outer iterations per method and the T-ma
 the baseline's frozen wake beside its own wake.  Case records resume from ``OUT/{drees,free_wake}``.
 ``--flap-lift-check`` also re-evaluates the free-wake T-matrix and OCP inputs on their own wake with
 the flaps' lift left out of the wake's bound circulation (the coupling hook switched off).
-Usage: python scripts/flap_free_wake.py [--out results/flap_free_wake] [--problem FILE] [--flap-lift-check]
+Usage: python scripts/flap_free_wake.py [--out results/flap_free_wake] [--problem FILE] [--flap-lift-check] [--tmatrix-own-wake]
 
 Measured (problems/flap_control_fw.toml: 2F/2L/2T, 16 elements, 10° / 2-revolution wake), Drees | free wake:
 baseline Jv0 7.38e-7 | 2.19e-4 (4/rev Fz 0.6 | 16 % of thrust; 8 outer iterations); T-matrix Jv/Jv0
 0.051 | 0.724 (own wake, 4 outer; 0.779 on the baseline's frozen wake); OCP 0.011 | 0.454 (5 outer).
 Flap lift left out of the wake: T-matrix inputs 0.673, OCP inputs 0.339 (instead of 0.724, 0.454).
+``--tmatrix-own-wake``: the T-matrix with every plant call on its own converged wake gives 0.765 (scale
+0.042 to the 4° limit; 20 plant calls, 74 outer iterations, 194 s) against 0.724 for the default
+(identified on the baseline's frozen wake: scale 0.118, 35 s) — the default is kept.
 """
 from __future__ import annotations
 
@@ -84,6 +87,24 @@ def flap_lift_check(problem, cases: Path) -> dict:
     return out
 
 
+def tmatrix_identified_on_own_wakes(problem) -> dict:
+    """The T-matrix controller with every plant call on its own converged wake (flap_wake.tmatrix_own_wake)."""
+    from periodic_ocp.rotor.flap_cases import build_flap_rotor
+    from periodic_ocp.rotor.flap_wake import tmatrix_own_wake
+    from periodic_ocp.studies.flap import read_problem
+
+    cfg = read_problem(problem)
+    fr = build_flap_rotor(cfg, cfg["flaps"], cfg["control"], cfg["mu"])
+    b = fr.baseline()
+    r = tmatrix_own_wake(fr, delta=cfg["control"]["perturbation"], iterations=cfg["control"]["iterations"])
+    out = dict(Jv_ratio=r.Jv / b.Jv, scale=r.info["scale"], response_solves=r.response_solves,
+               outer_iterations_total=r.info["outer_iterations_total"],
+               answer_outer_iterations=r.info["free_wake"]["outer_iterations"], wall_time_s=r.wall_time_s)
+    print(f"T-matrix identified on own wakes: Jv/Jv0 {out['Jv_ratio']:.4f} (scale {out['scale']:.3f}, "
+          f"{out['outer_iterations_total']} outer iterations over {out['response_solves']} plant calls)")
+    return out
+
+
 def markdown(res: dict) -> str:
     d, f = res["drees"], res["free_wake"]
     lines = ["| quantity | Drees | free wake |", "|---|---|---|"]
@@ -100,6 +121,8 @@ def markdown(res: dict) -> str:
     if f.get("tmatrix", {}).get("Jv_ratio_baseline_wake") is not None:
         lines.append(f"| tmatrix Jv/Jv0 on the baseline's frozen wake | – | "
                      f"{f['tmatrix']['Jv_ratio_baseline_wake']:.4f} |")
+    if res.get("tmatrix_own_wake"):
+        lines.append(f"| tmatrix Jv/Jv0, every plant call on its own wake | – | {res['tmatrix_own_wake']['Jv_ratio']:.4f} |")
     for m, v in (res.get("flap_lift_check") or {}).items():
         lines.append(f"| {m} Jv/Jv0 own wake, flaps' lift left out of the wake | – | "
                      f"{v['Jv_ratio_without_flap_lift']:.4f} |")
@@ -111,6 +134,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "results" / "flap_free_wake"))
     ap.add_argument("--problem", default=str(ROOT / "problems" / "flap_control_fw.toml"))
     ap.add_argument("--flap-lift-check", action="store_true")
+    ap.add_argument("--tmatrix-own-wake", action="store_true")
     a = ap.parse_args(argv)
     out = Path(a.out)
     fw = load_problem(a.problem)
@@ -121,6 +145,8 @@ def main(argv=None) -> int:
         res[name] = closing_numbers(records)
     if a.flap_lift_check:
         res["flap_lift_check"] = flap_lift_check(fw, out / "free_wake")
+    if a.tmatrix_own_wake:
+        res["tmatrix_own_wake"] = tmatrix_identified_on_own_wakes(fw)
     (out / "summary.json").write_text(json.dumps(res, indent=2, default=json_default))
     md = markdown(res)
     (out / "summary.md").write_text(md)

@@ -133,3 +133,35 @@ def solve_ocp_free_wake(fr, seed=None, **kw):
     r.info.update(iterations=int(sum(iters)),
                   free_wake=dict(c.summary(), ipopt_iterations=iters, Jv_first_solve_baseline_wake=last[0].Jv))
     return r
+
+
+def tmatrix_own_wake(fr, *, delta: float, iterations: int = 3):
+    """The paper's T-matrix controller (:meth:`FlapRotor.tmatrix`'s settings: T₀ about zero input,
+    Eq. 13, Eq. 12 iterated with the same T₀, scaled to the δ limit) with *every* plant evaluation on
+    its own converged wake (:func:`evaluate_own_wake`: the paper's aeroelastic analysis has its free
+    wake inside each call), instead of the baseline's frozen wake.  Returns the FlapResult of the
+    answer (``info["free_wake"]`` of its own coupling, ``info["outer_iterations_total"]`` over all
+    plant calls)."""
+    from ..control.tmatrix import tmatrix_control
+
+    t0 = time.perf_counter()
+    fr.baseline()
+    cache = {}
+
+    def result(u):
+        key = tuple(np.round(u, 15))
+        if key not in cache:
+            cache[key] = evaluate_own_wake(fr, u)
+        return cache[key]
+
+    W = fr.objective
+    peak, limit = fr._tmatrix_peak()
+    tm = tmatrix_control(lambda u: result(u).Z, np.zeros(fr.n_inputs), delta, W.w_z * np.eye(12),
+                         np.diag(W.input_weights), peak=peak, limit=limit, iterations=max(1, iterations),
+                         relinearise=False)
+    r = result(tm.u)
+    out = fr.flap_result(r.rotor, tm.u, time.perf_counter() - t0, solves=len(cache), method="tmatrix_own_wake",
+                         scale=tm.scale, history=[dict(Jv=float(result(u).Jv)) for u in tm.history])
+    out.info["free_wake"] = r.info["free_wake"]
+    out.info["outer_iterations_total"] = int(sum(c.info["free_wake"]["outer_iterations"] for c in cache.values()))
+    return out
