@@ -11,7 +11,10 @@ Two pieces:
 * **the solves with the wake frozen inside IPOPT and updated between them**
   (:func:`.wake.coupling.couple_free_wake`, as the semi-active rotor): the converged baseline
   (δ = 0) in :meth:`FlapRotor.baseline`, a fixed input on its own wake (:func:`evaluate_own_wake`)
-  and the OCP re-solved between wake updates (:func:`solve_ocp_free_wake`).
+  and the OCP re-solved between wake updates (:func:`solve_ocp_free_wake`).  The T-matrix controller
+  is identified on the baseline's frozen wake (:meth:`FlapRotor.evaluate`) and its answer evaluated on
+  its own wake; :func:`tmatrix_own_wake` identifies with every plant call on its own wake instead
+  (measured on problems/flap_control_fw.toml: Jv/Jv0 0.765 against 0.724, at 5.5 times the cost).
 """
 from __future__ import annotations
 
@@ -23,7 +26,7 @@ import numpy as np
 from .inflow import free_stream
 
 __all__ = ["flap_point_circulation", "flap_panel_circulation", "evaluate_own_wake", "solve_ocp_free_wake",
-           "restore_field"]
+           "tmatrix_own_wake", "restore_field"]
 
 
 def _gamma_function(fr) -> ca.Function:
