@@ -36,6 +36,7 @@ __all__ = [
     "SteadyState",
     "simulate",
     "build_isolator_ocp",
+    "SharedIsolatorOCP",
     "OBJECTIVES",
 ]
 
@@ -360,3 +361,67 @@ def build_isolator_ocp(p: IsolatorParams, grid, control, objective: str = "first
     else:
         ocp.set_objective(lambda s: (s.coef["power"][0, 0] - s.coef["Fs"][0, 0] ** 2) / F02)
     return ocp
+
+
+class SharedIsolatorOCP:
+    """One isolator NLP for both devices and both objectives of a control parametrisation, so a study of
+    several cases builds (transcribes, expands, differentiates) it once and re-solves it.
+
+    The device authorities enter as fixed NLP parameters ``[k1, c1]``: K(u) = K0 + k1 u, C(u) = C0 + c1 u
+    (Eq. 9.1–9.4; the stiffness device is k1 = K1, c1 = 0, the damper k1 = 0, c1 = C1), and the
+    objective is ``w1 |Fs(Ω)|² + w2 (mean square of the oscillating Fs)`` over F0² with the weights as
+    problem data (``(1, 0)``: ``"first_harmonic"``, ``(0, 1)``: ``"total_force"``, as
+    :func:`build_isolator_ocp`).  With ``zero_mean`` the constraint mean(u) = 0 is declared and is
+    switched on per solve.  ``p`` gives m, C0, K0, F0 and Ω; its device is chosen at each solve.
+    """
+
+    def __init__(self, p: IsolatorParams, grid, control, *, n_report: int = 7, zero_mean: bool = False,
+                 phase: float = 0.0):
+        from .core.problem import Parameter, PeriodicOCP
+
+        self.params, self.grid, self.control = p, grid, control
+        t, x, xd, u = ca.SX.sym("t"), ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("u", 1)
+        dev = ca.SX.sym("device", 2)
+        K, C = p.K0 + dev[0] * u, p.C0 + dev[1] * u
+        acc = (p.disturbance(t, phase) - C * x[1] - K * x[0]) / p.m
+        Fs = C * x[1] + K * x[0]
+        res = ca.Function("isolator_residual", [t, x, xd, u, dev], [ca.vertcat(xd[0] - x[1], xd[1] - acc)])
+        outputs = ca.Function("outputs", [t, x, xd, u, dev], [ca.vertcat(Fs, Fs**2)])
+        ocp = PeriodicOCP(grid, 2, res, controls=[control], params=[Parameter("device", 2, 0.0, np.inf, 0.0)],
+                          outputs=outputs, output_names=["Fs", "Fs2"], name="isolator_shared")
+        ocp.add_harmonics("Fs", list(range(n_report + 1)), outputs=["Fs"])
+        ocp.add_harmonics("power", [0], outputs=["Fs2"])
+        ocp.add_data("objective_weights", 2, [1.0, 0.0])
+        F02 = p.F0**2
+
+        def objective(s):
+            w, c = s.q["objective_weights"], s.coef["Fs"]
+            return (w[0] * (c[0, 1] ** 2 + c[0, 2] ** 2) + w[1] * (s.coef["power"][0, 0] - c[0, 0] ** 2)) / F02
+
+        ocp.set_objective(objective)
+        self.zero_mean = zero_mean
+        if zero_mean:
+            ocp.add_constraint("zero_mean", lambda s: ca.sum1(s.c[control.name]) / grid.n_elements, 0.0, 0.0)
+        self.ocp = ocp
+
+    def device_values(self, device: str) -> list:
+        """``[k1, c1]`` of ``device`` ("stiffness" or "damper")."""
+        if device not in DEVICES:
+            raise ValueError(f"device must be one of {DEVICES}, got {device!r}")
+        p = self.params
+        return [p.K1, 0.0] if device == "stiffness" else [0.0, p.C1]
+
+    def solve(self, device: str, objective: str = "first_harmonic", *, initial_control=None,
+              zero_mean: bool = False, options=None):
+        """Solve for ``device`` and ``objective``, starting from the control coefficients
+        ``initial_control`` (default: the control's own initial values)."""
+        if objective not in OBJECTIVES:
+            raise ValueError(f"objective must be one of {OBJECTIVES}, got {objective!r}")
+        if zero_mean and not self.zero_mean:
+            raise ValueError("zero_mean: this NLP was built without the zero-mean constraint")
+        if initial_control is not None:
+            self.control.initial = np.asarray(initial_control, float).ravel().copy()
+        w = [1.0, 0.0] if objective == "first_harmonic" else [0.0, 1.0]
+        disable = ("zero_mean",) if self.zero_mean and not zero_mean else ()
+        return self.ocp.solve(options=options, fix_params={"device": self.device_values(device)},
+                              data={"objective_weights": w}, disable=disable)

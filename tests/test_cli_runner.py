@@ -75,7 +75,7 @@ def test_cases_that_are_the_same_computation_run_once(monkeypatch):
 
     calls = []
     real = isolator.run_case
-    monkeypatch.setattr(isolator, "run_case", lambda case, cfg, cache: calls.append(case["name"]) or real(case, cfg, cache))
+    monkeypatch.setattr(isolator, "run_case", lambda case, cfg, cache, *shared: calls.append(case["name"]) or real(case, cfg, cache, *shared))
     p = RotorProblem.from_dict(tomllib.loads(ISOLATOR))
     a = isolator.as_case(next(c for c in p.cases if c["name"] == "passive"))
     recs = run_cases(p, [a, a.replace(name="again")], log=lambda m: None)

@@ -20,18 +20,18 @@ is reported (``verification``).
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import replace
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
 from ..config import Table
 from ..core import CollocationGrid, FreeControl, HarmonicControl, IpoptOptions
 from .case import Case
 from .record import CaseRecord
-from ..isolator import (OBJECTIVES, IsolatorParams, build_isolator_ocp, harmonic_input,
+from ..isolator import (OBJECTIVES, IsolatorParams, SharedIsolatorOCP, harmonic_input,
                         passive_transmissibility, periodic_steady_state)
 
 METHODS = ("passive", "tmatrix", "tmatrix_scaled", "ocp_harmonic", "ocp_free")
@@ -86,10 +86,17 @@ def read_grid(t: Table, period: float) -> CollocationGrid:
     return g
 
 
+#: MUMPS fill-reducing ordering of the isolator's KKT systems: AMD (0) instead of the package default
+#: METIS (5, chosen for the rotor).  Measured in one run on the default job's 11 OCP cases (60
+#: elements): IPOPT 0.11 → 0.05 s on the free-form case, the same iterates (|Fs(Ω)| within 7e-16).
+ISOLATOR_PIVOT_ORDER = 0
+
+
 def read_solver(t: Table) -> IpoptOptions:
     o = IpoptOptions(linear_solver=t.str("linear_solver", "mumps", choices=("mumps", "spral")),
                      tol=t.float("tol", 1e-10, gt=0, lt=1), max_iter=t.int("max_iter", 500, ge=1),
-                     print_level=t.int("print_level", 0, ge=0, le=12))
+                     print_level=t.int("print_level", 0, ge=0, le=12),
+                     extra={"mumps_pivot_order": ISOLATOR_PIVOT_ORDER})
     t.done()
     return o
 
@@ -168,6 +175,36 @@ def _sample_record(t, u, x, Fs) -> dict:
                 Fs=np.asarray(Fs).tolist())
 
 
+def input_function(ctrl, coef, period: float):
+    """u(t) of a harmonic or free control with coefficients ``coef`` as a scalar Python function: the
+    value of ``ctrl.evaluate(coef, [t], period)`` (the same formula) without building a basis matrix per
+    call — the right-hand side of the verification's integration calls it ~1600 times per case."""
+    coef = [float(c) for c in np.asarray(coef, float).ravel()]
+    if isinstance(ctrl, HarmonicControl):
+        w = 2 * np.pi / period
+        terms, k = [], 0
+        for n in ctrl.harmonics:
+            if n == 0:
+                terms.append((0.0, coef[k], 0.0))
+                k += 1
+            else:
+                terms.append((n * w, coef[k], coef[k + 1]))
+                k += 2
+        cos, sin = math.cos, math.sin
+        return lambda t: sum(a if nw == 0.0 else a * cos(nw * t) + b * sin(nw * t) for nw, a, b in terms)
+    N = len(coef)
+    h = period / N
+
+    def u(t):
+        t = float(t) % period
+        k = min(int(t / h), N - 1)
+        if ctrl.degree == 0:
+            return coef[k]
+        tau = t / h - k
+        return (1.0 - tau) * coef[k] + tau * coef[(k + 1) % N]
+    return u
+
+
 def _steady_record(p: IsolatorParams, u_of_t, n_samples: int, breakpoints=()) -> tuple[dict, object]:
     ss = periodic_steady_state(p, u_of_t, breakpoints=breakpoints, n_samples=max(n_samples, 1024))
     amps = {str(n): a for n, a in ss.support_amplitudes(REPORT_HARMONICS).items()}
@@ -178,32 +215,53 @@ def _steady_record(p: IsolatorParams, u_of_t, n_samples: int, breakpoints=()) ->
     return rec, ss
 
 
-def run_ocp(case: dict, p: IsolatorParams, grid: CollocationGrid, solver: IpoptOptions,
-            n_samples: int, seed_u=None) -> dict:
-    """Solve one OCP case and verify it by exact re-simulation of its own u(t)."""
+def _case_control(case: dict, p: IsolatorParams, grid: CollocationGrid, seed_u=None):
+    """The control of an OCP case (its path bound) and its initial coefficients (the 2Ω seed)."""
     lim = case["limit"]
     lo, hi = (-lim, lim) if lim is not None else (-np.inf, np.inf)
     if case["method"] == "ocp_harmonic":
         ctrl = HarmonicControl("u", case["harmonics"], lo, hi, coef_bound=50.0)
+        init = np.zeros(ctrl.n_params)
         if seed_u is not None and 2 in case["harmonics"]:
             i = 2 * case["harmonics"].index(2)
-            ctrl.initial[i:i + 2] = seed_u
-    else:
-        init = 0.0
-        if seed_u is not None:
-            init = np.clip(harmonic_input(seed_u[0], seed_u[1], p.omega)(grid.t_start), lo, hi)
-        ctrl = FreeControl("u", lo, hi, degree=case["free_degree"], initial=init)
-    ocp = build_isolator_ocp(p, grid, ctrl, case["objective"], n_report=max(REPORT_HARMONICS))
-    if case.get("zero_mean"):
-        # same mean stiffness/damping as the passive device: only the modulation is free
-        ocp.add_constraint("zero_mean", lambda s: ca.sum1(s.c["u"]) / grid.n_elements, 0.0, 0.0)
+            init[i:i + 2] = seed_u
+        return ctrl, init
+    init = np.zeros(grid.n_elements)
+    if seed_u is not None:
+        init = np.clip(harmonic_input(seed_u[0], seed_u[1], p.omega)(grid.t_start), lo, hi)
+    return FreeControl("u", lo, hi, degree=case["free_degree"], initial=init), init
+
+
+def shared_ocp(case: dict, p: IsolatorParams, grid: CollocationGrid, ocps: dict) -> SharedIsolatorOCP:
+    """The NLP of an OCP case from ``ocps`` (built on first use): one per control parametrisation,
+    limit and zero-mean row, shared by both devices and both objectives (the default job: 4 NLPs for 11
+    cases).  The zero-mean row stays out of the NLPs that do not need it: its dense Jacobian row doubles
+    the expanded free-form build (measured: 0.34 s against 0.20 s CPU)."""
+    structure = tuple(case["harmonics"]) if case["method"] == "ocp_harmonic" else case["free_degree"]
+    zero_mean = bool(case.get("zero_mean"))
+    key = (case["method"], structure, case["limit"], zero_mean)
+    if key not in ocps:
+        ctrl, _ = _case_control(case, p, grid)
+        ocps[key] = SharedIsolatorOCP(p, grid, ctrl, n_report=max(REPORT_HARMONICS), zero_mean=zero_mean)
+    return ocps[key]
+
+
+def run_ocp(case: dict, p: IsolatorParams, grid: CollocationGrid, solver: IpoptOptions,
+            n_samples: int, seed_u=None, ocps: dict | None = None) -> dict:
+    """Solve one OCP case (on the shared NLP of ``ocps``, :func:`shared_ocp`) and verify it by exact
+    re-simulation of its own u(t)."""
+    shared = shared_ocp(case, p, grid, {} if ocps is None else ocps)
+    ctrl = shared.control
+    _, init = _case_control(case, p, grid, seed_u)
     if case["method"] == "ocp_harmonic" and solver.expand:
         # a few coefficients against ~1400 path rows: CasADi's AD of the unexpanded graph builds the
         # solver in 0.04 s instead of 0.28 s (expanded) at the same IPOPT time and optimum (measured,
         # Table 9.1, 60 elements); the free-form OCP stays expanded (its IPOPT time halves)
         solver = replace(solver, expand=False, derivatives="graph")
     t0 = time.perf_counter()
-    sol = ocp.solve(options=solver)
+    # zero_mean: the same mean stiffness/damping as the passive device, only the modulation free
+    sol = shared.solve(p.device, case["objective"], initial_control=init, zero_mean=bool(case.get("zero_mean")),
+                       options=solver)
     wall = time.perf_counter() - t0
     c = sol.coef["Fs"][0]
     rec = dict(support_amplitude=_amplitudes_from_coef(c, p.F0),
@@ -216,10 +274,9 @@ def run_ocp(case: dict, p: IsolatorParams, grid: CollocationGrid, solver: IpoptO
         if 2 in case["harmonics"]:
             i = 2 * case["harmonics"].index(2)
             rec["u2c"], rec["u2s"] = float(coefs[i]), float(coefs[i + 1])
-        u_of_t, bps = (lambda t: float(ctrl.evaluate(coefs, [t], p.period)[0])), ()
+        u_of_t, bps = input_function(ctrl, coefs, p.period), ()
     else:
-        knots = sol.controls["u"]
-        u_of_t, bps = (lambda t: float(ctrl.evaluate(knots, [t], p.period)[0])), grid.t_start
+        u_of_t, bps = input_function(ctrl, sol.controls["u"], p.period), grid.t_start
     # independent verification: exact periodic orbit of the OCP's own u(t)
     ver, _ = _steady_record(p, u_of_t, n_samples, bps)
     ts = p.period * np.arange(n_samples) / n_samples
@@ -240,7 +297,7 @@ def run_ocp(case: dict, p: IsolatorParams, grid: CollocationGrid, solver: IpoptO
     return rec
 
 
-def run_case(case: dict, cfg: dict, cache: dict) -> dict:
+def run_case(case: dict, cfg: dict, cache: dict, ocps: dict | None = None) -> dict:
     p = cfg["system"].with_device(case["device"])
     rec = dict(device=case["device"], method=case["method"], limit=case["limit"])
     t0 = time.perf_counter()
@@ -264,7 +321,7 @@ def run_case(case: dict, cfg: dict, cache: dict) -> dict:
         if seed_u is None:
             seed_u, _ = tmatrix_input(p, cfg["delta"], case["limit"] or 1.0)
         rec["objective"] = case["objective"]
-        rec.update(run_ocp(case, p, cfg["grid"], cfg["solver"], cfg["n_samples"], seed_u))
+        rec.update(run_ocp(case, p, cfg["grid"], cfg["solver"], cfg["n_samples"], seed_u, ocps))
     rec["wall_time_s"] = time.perf_counter() - t0
     return rec
 
@@ -312,7 +369,8 @@ def as_case(case: dict) -> Case:
 
 class IsolatorAdapter:
     """The model adapter of ``kind = "isolator"`` (see :mod:`periodic_ocp.studies.runner`): one model
-    per problem, its configuration and the T-matrix seeds of its OCPs (:func:`seed_cache`)."""
+    per problem, its configuration, the T-matrix seeds of its OCPs (:func:`seed_cache`) and the OCPs
+    its cases share (:func:`shared_ocp`)."""
 
     kind = "isolator"
 
@@ -323,12 +381,12 @@ class IsolatorAdapter:
     @staticmethod
     def build(problem, case: Case) -> dict:
         cfg = problem.config
-        return dict(cfg=cfg, cache=seed_cache(cfg))
+        return dict(cfg=cfg, cache=seed_cache(cfg), ocps={})
 
     @staticmethod
     def run(model: dict, problem, case: Case, log) -> CaseRecord:
         d = dict(name=case.name, method=case.method, limit=case.limit, **dict(case.extra))
-        rec = run_case(d, model["cfg"], model["cache"])
+        rec = run_case(d, model["cfg"], model["cache"], model["ocps"])
         return CaseRecord(name=case.name, kind="isolator", method=case.method, limit=case.limit,
                           solver=rec.get("solver"), wall_time_s=rec["wall_time_s"],
                           response_solves=rec.get("response_solves"), details=rec)
