@@ -230,9 +230,11 @@ class SemiActiveRotor:
     def free_wake(self) -> bool:
         return self.wake_coupling is not None
 
-    def baseline(self) -> RotorResult:
+    def baseline(self, initial: Solution | None = None) -> RotorResult:
         """The trimmed uncontrolled rotor (Jz = 100 by definition); with the free wake the converged
-        wake ↔ trim iteration (its field is kept as the controllers' frozen wake)."""
+        wake ↔ trim iteration (its field is kept as the controllers' frozen wake).  ``initial``: the
+        start of its first solve (e.g. a neighbouring rotor's baseline; default the rigid-blade trim
+        and the periodic response at it; not used with the free wake)."""
         if self._baseline is None:
             if self.free_wake:
                 from .wake.coupling import couple_free_wake
@@ -246,7 +248,7 @@ class SemiActiveRotor:
                 self.wake_info["baseline"] = c.summary()
                 self._baseline = c.result
             else:
-                self._baseline = self.cr.solve_trim(fix_controls=self.zero())
+                self._baseline = self.cr.solve_trim(initial=initial, fix_controls=self.zero())
         return self._baseline
 
     def freeze_baseline_wake(self) -> None:

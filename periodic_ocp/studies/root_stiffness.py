@@ -18,7 +18,7 @@ Phase convention (DESIGN.md, Eq. 2.12): a harmonic ΔP sin(nψ + φ) has cos/sin
 from __future__ import annotations
 
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -35,7 +35,8 @@ from .semi_active import rotor_args
 __all__ = ["ROOT_LOADS", "FAMILY_DEVICE", "SENSITIVITY_HARMONICS", "load_config",
            "ReferencedRotor", "fixed_input_rotor", "single_harmonic_inputs", "root_amplitudes",
            "response_record", "sensitivity_point", "verified_sensitivity_point", "contour_point", "optimal_control_rotor",
-           "frequencies", "control_sweep_point", "multistart_point", "parse_spec"]
+           "frequencies", "control_sweep_point", "multistart_point", "parse_spec", "SolvedPoint",
+           "nearest_solved", "modal_projection", "mapped_solution"]
 
 #: device names of data/blade_uniform_root_element.toml by stiffness family (Eq. 2.12)
 FAMILY_DEVICE = {"flap": "flap_root", "lag": "lag_root", "torsion": "torsion_root"}
@@ -219,22 +220,112 @@ def multistart_point(point: dict) -> dict:
     return rec
 
 
+# -- neighbour warm starts of the sweep points ---------------------------------------------------
+@dataclass
+class SolvedPoint:
+    """What a solved sweep point leaves for its neighbours in this process: its place in the sweep
+    (family, stiffness factor, μ), the FE mode shapes of its basis, its baseline and its OCP optimum
+    (the baseline start)."""
+
+    family: str
+    factor: float
+    mu: float
+    shapes: np.ndarray
+    baseline: object
+    ocp: object
+
+
+#: per process, {(problem, n_elements, spec, Wu): [SolvedPoint, …]} — the sweep points solved here
+_SOLVED: dict = {}
+
+
+def nearest_solved(key: tuple, family: str, factor: float, mu: float) -> SolvedPoint | None:
+    """The solved point of sweep ``key`` nearest to (family, factor, μ): the same family or the
+    nominal blade ("none"; for a nominal-blade point any family), distance |Δfactor| + 4 |Δμ| (a sweep
+    step of either is ≈ 0.1)."""
+    cands = [s for s in _SOLVED.get(key, ()) if family == "none" or s.family in (family, "none")]
+    if not cands:
+        return None
+    return min(cands, key=lambda s: abs(s.factor - factor) + 4.0 * abs(s.mu - mu))
+
+
+def modal_projection(cr, shapes_old: np.ndarray) -> np.ndarray:
+    """T = Φᵀ M Φ_old: the modal coordinates of another basis of the same blade mesh in ``cr``'s basis
+    (mass-weighted projection; ΦᵀMΦ = I, so T = I for an equal basis and a mode whose sign flipped
+    gets −1).  M is the FE mass matrix with the devices at their nominal values."""
+    from ..rotor.devices import total_matrices
+
+    M = total_matrices(cr.fem, cr.devices)[0]
+    return cr.basis.modes.shapes.T @ (M @ shapes_old)
+
+
+def mapped_solution(sol, cr, T: np.ndarray):
+    """A start for ``cr``'s NLP from a neighbouring rotor's solution ``sol``: its modal states (X0, Xc,
+    XD: [q; q̇] per point) projected by T, every other block (hub-frame outputs and their Fourier
+    accumulators, trim, inflow, inputs) as it is."""
+    from dataclasses import replace as _replace
+
+    if cr.ocp._built is None:
+        cr.ocp.build()
+    b = cr.ocp._built
+    w = np.asarray(sol._w, float).copy()
+    B = np.kron(np.eye(2), T)
+    for blk in ("X0", "Xc", "XD"):
+        sl = b.wsl[blk]
+        X = w[sl].reshape(B.shape[0], -1, order="F")
+        w[sl] = (B @ X).ravel(order="F")
+    return _replace(sol, grid=cr.ocp.grid, _w=w, _lam_x=None, _lam_g=None)
+
+
+def _warm(solve, cold):
+    """``solve()`` from a neighbour's start; on a failed solve ``cold()`` (the start of a lone point)."""
+    from ..core.solver import SolveError
+
+    try:
+        return solve(), True
+    except SolveError:
+        return cold(), False
+
+
 def control_sweep_point(point: dict) -> dict:
     """A point of the Figs. 5.6–5.9 sweeps: the uncontrolled Jz, the scaled one-step T-matrix and the
     OCP (started from the baseline and from the T-matrix answer; the better is kept) for inputs
     ``spec`` (a string "dev:2,3;dev:2,3") with weight ``Wu``, at ``family`` stiffness × ``factor``
-    and advance ratio ``mu``; all Jz on the nominal rotor's scale."""
+    and advance ratio ``mu``; all Jz on the nominal rotor's scale.
+
+    Warm start from the nearest point this process solved (:func:`nearest_solved`; ``point["warm"]``
+    false: none): the baseline trim from its baseline and the baseline-start OCP from its OCP optimum,
+    the modal states mapped by :func:`modal_projection` (the bases differ); a start that fails is
+    re-solved cold.  Measured at 36 elements (column ``warm_start`` names the neighbour): the same Jz, T-matrix
+    and OCP optimum to ≤ 1e-8, the baseline trim 2 instead of 3 + 3 iterations, the OCP 6 instead of 9."""
     spec = parse_spec(point["spec"])
     fam = point["family"] if point["family"] in FAMILY_DEVICE else None
+    factor, mu = float(point["factor"]), float(point["mu"])
     sa = optimal_control_rotor(str(point["problem"]), int(point["n_elements"]) or None, spec, float(point["Wu"]),
-                               fam, float(point["factor"]), float(point["mu"]), one_off=True)
+                               fam, factor, mu, one_off=True)
     t0 = time.perf_counter()
-    base = sa.baseline()
+    key = (str(point["problem"]), int(point["n_elements"]), str(point["spec"]), float(point["Wu"]))
+    near = nearest_solved(key, point["family"], factor, mu) if point.get("warm", True) else None
+    T = modal_projection(sa.cr, near.shapes) if near is not None else None
+    warm = dict(baseline=False, ocp=False)
+    if near is not None:
+        base, warm["baseline"] = _warm(lambda: sa.baseline(mapped_solution(near.baseline.solution, sa.cr, T)),
+                                       sa.baseline)
+    else:
+        base = sa.baseline()
     rec = dict(frequencies(sa), Jz_uncontrolled=sa.Jz(base))
     rec.update({f"{k}_pF0_uncontrolled": v for k, v in base.hub_np_percent().items()})
+    # the T-matrix perturbations start from this point's own baseline, as for a lone point: started
+    # from the neighbour's responses (baseline + its change) they converge in 1 Newton iteration instead
+    # of 2, but the identification then moves Jz_tmatrix by up to 3e-5 (12 elements; the response
+    # tolerance divided by δ = 0.05 and amplified by the inversion) for ≈ 0.05 s CPU per solve
     tm = sa.tmatrix(delta=0.05, scaled=True)
     rec.update(Jz_tmatrix=tm.Jz, Ju_tmatrix=tm.Ju, tmatrix_solves=tm.response_solves, tmatrix_s=tm.wall_time_s)
-    starts = [sa.solve_ocp()]
+    if near is not None:
+        first, warm["ocp"] = _warm(lambda: sa.solve_ocp(initial=mapped_solution(near.ocp, sa.cr, T)), sa.solve_ocp)
+    else:
+        first = sa.solve_ocp()
+    starts = [first]
     try:
         starts.append(sa.solve_ocp(seed=tm.inputs))
     except Exception:  # the baseline start stands; recorded as a one-start spread
@@ -250,9 +341,13 @@ def control_sweep_point(point: dict) -> dict:
                peak_modulation=max(float(np.max(np.abs(c.evaluate(best.inputs[c.name], psi, 2 * np.pi))))
                                    for c in sa.cr.controls))
     for r in sa.inputs_report(best.inputs):
-        key = f"{r['device']}_{r['harmonic']}"
-        rec[f"{key}_amp"], rec[f"{key}_phase"] = r["amplitude_percent"], r["phase_deg"]
+        key_ = f"{r['device']}_{r['harmonic']}"
+        rec[f"{key_}_amp"], rec[f"{key_}_phase"] = r["amplitude_percent"], r["phase_deg"]
+    rec["warm_start"] = (f"{near.family} x{near.factor:g} mu {near.mu:g}: "
+                         + ", ".join(k for k, v in warm.items() if v)) if near is not None else "cold"
     rec["wall_s"] = time.perf_counter() - t0
+    _SOLVED.setdefault(key, []).append(SolvedPoint(point["family"], factor, mu, sa.cr.basis.modes.shapes.copy(),
+                                                   base, first.result.solution))
     return rec
 
 
