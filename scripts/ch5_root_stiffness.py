@@ -17,7 +17,9 @@ Runs ``problems/ch5_root_stiffness.toml`` (μ = 0.30, 2F/2L/2T, Drees) and write
   ``sweeps.csv`` (resumable :func:`~periodic_ocp.studies.sweep.run_sweep` files).
 
 Ctrl-C keeps every finished case and sweep point.  Development: ``--elements 24 --generations 5
---contour-step 0.05``.
+--contour-step 0.05``.  ``--workers 2`` runs the sweep points on a process pool; each point is
+warm-started from the nearest point its process solved
+(:func:`~periodic_ocp.studies.root_stiffness.control_sweep_point`).
 
 Usage: OMP_NUM_THREADS=1 python scripts/ch5_root_stiffness.py [--out DIR] [--elements N]
        [--generations N] [--contour-step F] [--workers N] [--only cases contour sweeps]
@@ -368,8 +370,10 @@ def root_tables(recs):
 def sweep_tables(rows):
     lines = ["## Figs. 5.6–5.9: 2,3/rev flap and lag stiffness with Wu = I at off-nominal rotors and speeds", "",
              "Jz of every configuration on the nominal rotor's scale (100 = nominal rotor at μ = 0.30, as the seed's "
-             "figures).  OCP: best of two starts (baseline, T-matrix answer); T-matrix: one step about that "
-             "configuration's baseline, scaled to the limits.", ""]
+             "figures).  OCP: best of two starts (the nearest solved configuration's optimum — the baseline for the "
+             "first point of a process — and the T-matrix answer); T-matrix: one step about that configuration's "
+             "baseline, scaled to the limits.  Each point's baseline trim starts from the nearest solved "
+             "configuration's (column warm_start of sweeps.csv).", ""]
     for fam, (values, fig, xkey, xlabel, statement) in SWEEPS.items():
         sel = sweep_rows(rows, fam)
         if not sel:
