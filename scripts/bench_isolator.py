@@ -30,12 +30,14 @@ from periodic_ocp.studies.isolator import tmatrix_input
 
 
 def time_it(fn, repeat):
-    times, out = [], None
+    """(median wall, median CPU, last result) of ``repeat`` calls."""
+    times, cpus, out = [], [], None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
+        cpus.append(time.process_time() - c0)
+    return statistics.median(times), statistics.median(cpus), out
 
 
 def default_job_cases(repeat: int) -> list[str]:
@@ -86,8 +88,8 @@ def main(argv=None):
         u, info = tmatrix_input(p, 1e-4, 1.0)
         return periodic_steady_state(p, harmonic_input(u[0], u[1], p.omega)).support_amplitudes([1])[1], info
 
-    t, (amp, info) = time_it(tmatrix, a.repeat)
-    rows.append(("T-matrix (identify + gain + scale)", t, amp, f"{info['response_solves']} response solves"))
+    t, c, (amp, info) = time_it(tmatrix, a.repeat)
+    rows.append(("T-matrix (identify + gain + scale)", t, c, amp, f"{info['response_solves']} response solves"))
 
     for label, make in (("OCP, 2Ω harmonics (build + solve)", lambda: HarmonicControl("u", [2], -1, 1)),
                         ("OCP, free-form (build + solve)", lambda: FreeControl("u", -1, 1, degree=1))):
@@ -95,16 +97,16 @@ def main(argv=None):
             sol = build_isolator_ocp(p, grid, make(), "first_harmonic").solve(options=opts)
             c = sol.coef["Fs"][0]
             return float(np.hypot(c[1], c[2])), sol
-        t, (amp, sol) = time_it(ocp, a.repeat)
-        rows.append((label, t, amp, f"{sol.stats.iterations} IPOPT iterations, "
+        t, c, (amp, sol) = time_it(ocp, a.repeat)
+        rows.append((label, t, c, amp, f"{sol.stats.iterations} IPOPT iterations, "
                      f"solve {sol.stats.wall_time_s:.3f} s, build {sol.stats.build_time_s:.3f} s"))
 
     lines = ["# Isolator benchmark (Table 9.1, stiffness device, |u| ≤ 1)", "",
              f"median of {a.repeat} runs; one process, OMP_NUM_THREADS as set in the environment", "",
-             "| method | wall time [s] | |Fs(Ω)|/Fo | note |", "|---|---|---|---|"]
-    for label, t, amp, note in rows:
-        lines.append(f"| {label} | {t:.3f} | {amp:.4f} | {note} |")
-        print(f"{label:40s} {t:8.3f} s   |Fs(Ω)| = {amp:.4f} Fo   {note}")
+             "| method | wall / CPU [s] | |Fs(Ω)|/Fo | note |", "|---|---|---|---|"]
+    for label, t, c, amp, note in rows:
+        lines.append(f"| {label} | {t:.3f} / {c:.3f} | {amp:.4f} | {note} |")
+        print(f"{label:40s} {t:8.3f} s wall {c:8.3f} s CPU   |Fs(Ω)| = {amp:.4f} Fo   {note}")
     lines += ["", *default_job_cases(a.repeat)]
     a.out.mkdir(parents=True, exist_ok=True)
     (a.out / "isolator.md").write_text("\n".join(lines) + "\n")
