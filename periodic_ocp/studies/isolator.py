@@ -90,6 +90,9 @@ def read_grid(t: Table, period: float) -> CollocationGrid:
 #: METIS (5, chosen for the rotor).  Measured in one run on the default job's 11 OCP cases (60
 #: elements): IPOPT 0.11 → 0.05 s on the free-form case, the same iterates (|Fs(Ω)| within 7e-16).
 ISOLATOR_PIVOT_ORDER = 0
+#: (IPOPT's adaptive barrier update was measured too: 163 → 123 iterations over those cases, but the
+#: flat first-harmonic optima moved by up to 2.9e-6 in u2s, above this job's 1e-8 reproducibility
+#: bar for its summary, so the monotone default stays.)
 
 
 def read_solver(t: Table) -> IpoptOptions:
