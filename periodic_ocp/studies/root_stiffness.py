@@ -263,18 +263,19 @@ def mapped_solution(sol, cr, T: np.ndarray):
     """A start for ``cr``'s NLP from a neighbouring rotor's solution ``sol``: its modal states (X0, Xc,
     XD: [q; q̇] per point) projected by T, every other block (hub-frame outputs and their Fourier
     accumulators, trim, inflow, inputs) as it is."""
-    from dataclasses import replace as _replace
-
     if cr.ocp._built is None:
         cr.ocp.build()
     b = cr.ocp._built
     w = np.asarray(sol._w, float).copy()
-    B = np.kron(np.eye(2), T)
+    nx = cr.ocp.nx
+    B = np.eye(nx)
+    B[:2 * T.shape[0], :2 * T.shape[0]] = np.kron(np.eye(2), T)  # states beyond [q; q̇] as they are
     for blk in ("X0", "Xc", "XD"):
         sl = b.wsl[blk]
-        X = w[sl].reshape(B.shape[0], -1, order="F")
+        X = w[sl].reshape(nx, -1, order="F")
         w[sl] = (B @ X).ravel(order="F")
-    return _replace(sol, grid=cr.ocp.grid, _w=w, _lam_x=None, _lam_g=None)
+    # the grid object of cr's NLP: the same-grid test of a warm start compares grids (equal values)
+    return replace(sol, grid=cr.ocp.grid, _w=w, _lam_x=None, _lam_g=None)
 
 
 def _warm(solve, cold):
