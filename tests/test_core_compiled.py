@@ -29,8 +29,11 @@ def problem(n_elements=12):
     return ocp
 
 
-def test_explicit_jacobian_and_hessian_equal_graph_ad():
+@pytest.mark.parametrize("lift", [False, True])
+def test_explicit_jacobian_and_hessian_equal_graph_ad(lift):
+    """Node inputs a selection of w (x' lifted) or a linear map of it (x' the collocation derivative)."""
     ocp = problem()
+    ocp.lift_derivatives = lift
     ocp.build()
     b = ocp._built
     nlp = b.nlp
@@ -61,6 +64,21 @@ def test_solution_and_iterations_same_for_graph_and_node_derivatives():
     assert a.stats.iterations == b.stats.iterations
     np.testing.assert_allclose(b.objective, a.objective, rtol=1e-9)
     np.testing.assert_allclose(b.controls["u"], a.controls["u"], atol=1e-8)
+
+
+def test_lifted_and_substituted_state_derivatives_give_the_same_optimum():
+    """The two transcriptions of x' describe the same collocation polynomial: the same optimum, and
+    the lift carries 2 × (n_x · N d) more variables and rows."""
+    sols, sizes = {}, {}
+    for lift in (False, True):
+        ocp = problem()
+        ocp.lift_derivatives = lift
+        sols[lift] = ocp.solve(options=IpoptOptions(expand=False, derivatives="nodes"))
+        sizes[lift] = (ocp._built.lbx.size, ocp._built.lbg.size)
+    np.testing.assert_allclose(sols[False].objective, sols[True].objective, rtol=1e-9)
+    np.testing.assert_allclose(sols[False].controls["u"], sols[True].controls["u"], atol=1e-8)
+    n = 2 * 12 * 3
+    assert (sizes[True][0] - sizes[False][0], sizes[True][1] - sizes[False][1]) == (n, n)
 
 
 @pytest.fixture

@@ -7,8 +7,9 @@ directions over one adjoint), against 124k and 226k for the SX Jacobian and Hess
 node, whose unit seeds CasADi folds away (measured, see ``scripts/bench_ocp.py``).
 
 Here every nonlinear constraint of the NLP is an affine image of the node outputs
-``o_k = [res; y; path](t_k, z_k)`` with ``z_k = (x_k, x'_k, u_k, p)`` a *selection* of the primal
-vector ``w`` (this is how :meth:`PeriodicOCP.build` lifts them), so
+``o_k = [res; y; path](t_k, z_k)`` with ``z_k = (x_k, x'_k, u_k, p) = S_k w`` a constant linear map
+of the primal vector ``w`` (a selection of lifted variables, or the collocation derivative of the
+element's states: this is how :meth:`PeriodicOCP.build` transcribes them), so
 
     g(w) = G(w, O),        O = [o_1 … o_n],   G affine in O with constant ∂G/∂O = D,
     ∂g/∂w = ∂G/∂w + D · blkdiag_k(∂o_k/∂z_k) · S_k,
@@ -110,39 +111,87 @@ def _node_blocks(fn: ca.Function, ser: str) -> dict:
                 n_out=o.numel(), n_z=z.numel(), key=key)
 
 
-def _scatter(rows, cols, shape):
-    """Sparsity of the triplets (duplicates summed) and the 0/1 matrix taking the triplet values to
-    its nonzeros (CCS order)."""
+def _scatter(rows, cols, shape, weights=None, sources=None, n_sources=None):
+    """Sparsity of the triplets (duplicates summed) and the matrix taking the source values to its
+    nonzeros (CCS order): triplet i adds ``weights[i] * value[sources[i]]`` (default weight 1, source
+    i)."""
     rows, cols = np.asarray(rows, int), np.asarray(cols, int)
+    weights = np.ones(rows.size) if weights is None else np.asarray(weights, float)
+    sources = np.arange(rows.size) if sources is None else np.asarray(sources, int)
+    n_sources = rows.size if n_sources is None else int(n_sources)
     pat = coo_matrix((np.ones(rows.size), (rows, cols)), shape=shape).tocsc()
     pat.sum_duplicates()
     pat.sort_indices()
     sp = ca.Sparsity(shape[0], shape[1], pat.indptr.tolist(), pat.indices.tolist())
-    # position of every triplet among the nonzeros
-    pos = np.empty(rows.size, int)
-    for j in np.unique(cols):
-        lo, hi = pat.indptr[j], pat.indptr[j + 1]
-        sel = np.nonzero(cols == j)[0]
-        pos[sel] = lo + np.searchsorted(pat.indices[lo:hi], rows[sel])
-    S = coo_matrix((np.ones(rows.size), (pos, np.arange(rows.size))), shape=(pat.nnz, rows.size)).tocsc()
+    # position of every triplet among the nonzeros: CCS order is (column, row) lexicographic
+    key = cols * shape[0] + rows
+    pkey = np.repeat(np.arange(shape[1]), np.diff(pat.indptr)) * shape[0] + pat.indices
+    pos = np.searchsorted(pkey, key)
+    S = coo_matrix((weights, (pos, sources)), shape=(pat.nnz, n_sources)).tocsc()
+    S.sum_duplicates()
     S.sort_indices()
     Sdm = ca.DM(ca.Sparsity(S.shape[0], S.shape[1], S.indptr.tolist(), S.indices.tolist()), S.data.tolist())
     return sp, Sdm
 
 
-def _selection_indices(exprs, w) -> np.ndarray:
-    """Indices into ``w`` of the entries of ``exprs`` (each must be a plain copy of one entry)."""
+def _linear_map(exprs, w):
+    """``(A, b)`` with ``vec(exprs) = A w + b`` (scipy CSR ``A``); raises unless every entry is affine
+    in ``w`` (a selection of one entry, or a linear combination such as the collocation derivative)."""
+    from scipy.sparse import csr_matrix
+
     e = ca.vertcat(*[ca.vec(x) for x in exprs])
     if e.numel() == 0:
-        return np.zeros(0, int)
-    Jd = ca.Function("sel_jac", [w], [ca.jacobian(e, w)])(np.zeros(w.numel()))
-    r, c = Jd.sparsity().get_triplet()
-    vals = np.array(Jd.nonzeros())
-    if len(r) != e.numel() or len(set(r)) != e.numel() or not np.allclose(vals, 1.0):
-        raise ValueError("node inputs are not a selection of the primal vector")
-    idx = np.empty(e.numel(), int)
-    idx[np.asarray(r, int)] = np.asarray(c, int)
-    return idx
+        return csr_matrix((0, w.numel())), np.zeros(0)
+    Jx = ca.jacobian(e, w)
+    if ca.depends_on(Jx, w):
+        raise ValueError("node inputs are not affine in the primal vector")
+    Jd = ca.Function("lin_jac", [w], [Jx, e])
+    J0, e0 = Jd(np.zeros(w.numel()))
+    r, c = J0.sparsity().get_triplet()
+    A = csr_matrix((np.array(J0.nonzeros()), (np.asarray(r, int), np.asarray(c, int))), shape=J0.shape)
+    A.sort_indices()
+    return A, np.array(e0).ravel()
+
+
+def _expand_rows(S, zrows):
+    """For every entry of ``zrows`` (rows of the CSR matrix ``S``): (triplet number, column, value) of
+    each nonzero of that row, concatenated."""
+    cnt = np.diff(S.indptr)[zrows]
+    src = np.repeat(np.arange(zrows.size), cnt)
+    start = np.repeat(S.indptr[zrows] - np.concatenate([[0], np.cumsum(cnt)[:-1]]), cnt)
+    k = np.arange(src.size) + start
+    return src, S.indices[k], S.data[k]
+
+
+def _node_input_map(zin, w, nn: int, nz: int):
+    """The constant sparse map ``S`` (nz nn × nw, CSR) with ``z_k = S[k nz:(k+1) nz] w`` for every node
+    ``k`` (z = the node's inputs after ``t``): per-node inputs are (n_i, nn) matrices, a global input
+    (the parameters) is one column shared by every node."""
+    from scipy.sparse import coo_matrix as coo
+
+    rows, cols, vals = [], [], []
+    r0 = 0
+    for inp in zin:
+        m = inp.size1()
+        if m == 0:
+            continue
+        A, _ = _linear_map([inp], w)
+        A = A.tocoo()
+        if inp.size2() == nn:  # entry (i, k) of the input is row i + m k of vec(inp)
+            i, k = A.row % m, A.row // m
+            rows.append(k * nz + r0 + i)
+            cols.append(A.col)
+            vals.append(A.data)
+        else:  # global: the same rows at every node
+            for k in range(nn):
+                rows.append(k * nz + r0 + A.row)
+                cols.append(A.col)
+                vals.append(A.data)
+        r0 += m
+    S = coo((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nz * nn, w.numel())).tocsr()
+    S.sum_duplicates()
+    S.sort_indices()
+    return S
 
 
 def explicit_derivatives(nlp: dict, call: NodeCall, blocks: dict, functions: dict | None = None) -> dict:
@@ -179,45 +228,55 @@ def explicit_derivatives(nlp: dict, call: NodeCall, blocks: dict, functions: dic
     if ca.depends_on(f_O, vO) or any(ca.which_depends(g_O, ca.vertcat(vO, w), 2, True)[:no * nn]):
         raise ValueError("the NLP is not affine in the node outputs")
 
-    # indices into w of every node's z = (x, xd, u, p): per-node inputs are (n_i, nn) matrices
-    zidx = np.zeros((nz, nn), int)
-    r0 = 0
-    for inp in zin:
-        m = inp.size1()
-        if m == 0:
-            continue
-        idx = _selection_indices([inp], w)
-        if inp.size2() == nn:
-            zidx[r0:r0 + m] = idx.reshape(m, nn, order="F")
-        else:  # a global input (the parameters): the same entries at every node
-            zidx[r0:r0 + m] = idx[:, None]
-        r0 += m
+    # every node's z = (x, xd, u, p) as a constant linear map of w: a selection of lifted variables,
+    # or a combination (the collocation derivative of the element's states, controls of their
+    # coefficients)
+    S = _node_input_map(zin, w, nn, nz)
     zin_mx = list(zin)
 
-    # Jacobian: dg/dw = dG/dw + D dO/dw
+    # Jacobian: dg/dw = dG/dw + D blkdiag(do_k/dz_k) S
     D = ca.jacobian(g_O, vO)
     Dfun = ca.Function("D", [w, Os, p], [D])
     Dnum = Dfun(np.zeros(nw), np.zeros((no, nn)), np.zeros(p.numel()))
     jr, jc = blocks["jac_sp"].get_triplet()
     jr, jc = np.asarray(jr, int), np.asarray(jc, int)
+    nj = jr.size
     rows = (jr[None, :] + no * np.arange(nn)[:, None]).ravel()
-    cols = zidx[jc, :].T.ravel()
-    spJO, SJ = _scatter(rows, cols, (no * nn, nw))
+    zcol = (jc[None, :] + nz * np.arange(nn)[:, None]).ravel()
+    src, cols, vals = _expand_rows(S, zcol)
+    spJO, SJ = _scatter(rows[src], cols, (no * nn, nw), vals, src, nj * nn)
     o_map, jnz = fns["node_jac"].map(nn)(T, *zin_mx)
     JO = ca.MX(spJO, ca.mtimes(SJ, ca.vec(jnz)))
     g_eval = ca.substitute(g_O, Os, o_map)
     J = ca.jacobian(g_O, w) + ca.mtimes(ca.DM(Dnum), JO)
     jac_g = ca.Function("nlp_jac_g", [w, p], [g_eval, J], ["x", "p"], ["g", "jac_g_x"])
 
-    # Hessian of the Lagrangian: graph part with O fixed + node blocks with mu = D' lam
+    # Hessian of the Lagrangian: graph part with O fixed + Σ_k S_kᵀ H_k S_k with mu = D' lam; the
+    # node blocks are upper triangles h_ab (a ≤ b): H_w[c1, c2] gets S[a, c1] S[b, c2] h_ab, and
+    # its mirror S[b, c1] S[a, c2] h_ab when a ≠ b; only the upper triangle of H_w is kept
     lam_f = ca.MX.sym("lam_f")
     lam_g = ca.MX.sym("lam_g", g_O.numel())
     H_rest = ca.triu(ca.hessian(lam_f * f_O + ca.dot(lam_g, g_O), w)[0])
     mu = ca.reshape(ca.mtimes(ca.DM(Dnum).T, lam_g), no, nn)
     hr, hc = blocks["hess_sp"].get_triplet()
     hr, hc = np.asarray(hr, int), np.asarray(hc, int)
-    a, b = zidx[hr, :].T.ravel(), zidx[hc, :].T.ravel()
-    spHO, SH = _scatter(np.minimum(a, b), np.maximum(a, b), (nw, nw))
+    nh = hr.size
+    za = (hr[None, :] + nz * np.arange(nn)[:, None]).ravel()
+    zb = (hc[None, :] + nz * np.arange(nn)[:, None]).ravel()
+    na, nb = np.diff(S.indptr)[za], np.diff(S.indptr)[zb]
+    npair = na * nb
+    t = np.repeat(np.arange(za.size), npair)
+    q = np.arange(t.size) - np.repeat(np.concatenate([[0], np.cumsum(npair)[:-1]]), npair)
+    ka = S.indptr[za[t]] + q // nb[t]
+    kb = S.indptr[zb[t]] + q % nb[t]
+    c1, c2, v = S.indices[ka], S.indices[kb], S.data[ka] * S.data[kb]
+    off_diag = za[t] != zb[t]
+    r_all = np.concatenate([c1, c2[off_diag]])
+    c_all = np.concatenate([c2, c1[off_diag]])
+    v_all = np.concatenate([v, v[off_diag]])
+    t_all = np.concatenate([t, t[off_diag]])
+    keep = r_all <= c_all
+    spHO, SH = _scatter(r_all[keep], c_all[keep], (nw, nw), v_all[keep], t_all[keep], nh * nn)
     hnz = fns["node_hess"].map(nn)(T, *zin_mx, mu)
     HO = ca.MX(spHO, ca.mtimes(SH, ca.vec(hnz)))
     # the node blocks do not depend on the (symbolic) O; H_rest neither

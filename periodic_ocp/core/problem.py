@@ -102,7 +102,7 @@ class Symbols:
 class Transcription:
     """The NLP a :class:`PeriodicOCP` transcribes its declared problem into (built once, reused by
     every solve): the CasADi NLP ``{x, f, g, p}``, variable bounds ``lbx``/``ubx``, constraint bounds
-    ``lbg``/``ubg``, the slices of each variable block (``wsl``: "X0", "Xc", "XD", "U", "Y", "A",
+    ``lbg``/``ubg``, the slices of each variable block (``wsl``: "X0", "Xc", "XD" (if lifted), "U", "Y", "A",
     "p:NAME", "c:NAME") and constraint group (``gsl``), the number of Fourier accumulators ``nA``, the
     output rows they project, the per-node function, and the IPOPT instances per option set."""
 
@@ -184,6 +184,13 @@ class PeriodicOCP:
         self._objective: Callable | None = None
         self._data: dict[str, tuple] = {}
         self._built = None
+        #: lift the state derivatives at the collocation points as variables tied by linear rows
+        #: (False: the node's x' is the collocation polynomial's derivative, a linear map of the
+        #: element's states).  Measured on the Ch. 8 flap + lag OCP (10 modes, 48 elements): without
+        #: the lift 5871 instead of 8751 variables, MUMPS factors with 1.72M instead of 1.89M entries
+        #: and 4400 instead of 6600 delayed pivots, IPOPT's linear algebra 10 % faster; the same 12
+        #: iterations and Jz (scripts/bench_ocp.py).
+        self.lift_derivatives = False
         self._check_signature()
 
     # -- declaration -----------------------------------------------------------------------
@@ -297,11 +304,12 @@ class PeriodicOCP:
     def build(self) -> None:
         """Transcribe to an NLP (done automatically by :meth:`solve`).
 
-        Every nonlinear constraint is local to one collocation point: the state derivatives, the
-        controls and the outputs of the harmonic sets are lifted as node variables tied to the
-        states and control coefficients by linear equations.  The Jacobian's nonlinear rows then
-        couple only one node's variables and the Lagrangian Hessian is block-diagonal over the
-        nodes, which keeps CasADi's derivative colourings small.
+        Every nonlinear constraint is local to one collocation point: the controls and the outputs
+        of the harmonic sets are lifted as node variables tied to the states and control
+        coefficients by linear equations; the state derivatives are the collocation polynomial's
+        (a linear map of the element's states), or lifted too with :attr:`lift_derivatives`.  The
+        node inputs are affine in the primal vector, so the explicit per-node derivatives
+        (:mod:`.node_derivatives`) map each node's Jacobian and Hessian block through that map.
         """
         t0 = time.perf_counter()
         g, nx, nu = self.grid, self.nx, self.nu
@@ -311,7 +319,6 @@ class PeriodicOCP:
         ny = len(rows)
         X0 = ca.MX.sym("X0", nx, N)
         Xc = ca.MX.sym("Xc", nx, nn)
-        XD = ca.MX.sym("XD", nx, nn)
         Yn = ca.MX.sym("Y", ny, nn)
         Un = ca.MX.sym("U", nu, nn)
         nA = sum(h.size for h in self._harm)
@@ -335,6 +342,10 @@ class PeriodicOCP:
             M.sort_indices()
             return ca.DM(ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist()), M.data.tolist())
 
+        # state derivatives at the collocation points: lifted variables tied by linear rows, or the
+        # collocation polynomial's derivative itself (smaller KKT system, denser node Jacobian rows)
+        XDlin = ca.mtimes(X0, sp(E0)) + ca.mtimes(Xc, sp(Ec))
+        XD = ca.MX.sym("XD", nx, nn) if self.lift_derivatives else XDlin
         node_fn = self._node_function()
         node = node_fn.map(nn)
         res, yfun, path = node(ca.DM(g.t_nodes).T, Xc, XD, Un, pvec)
@@ -342,7 +353,8 @@ class PeriodicOCP:
 
         groups = []  # (name, expr, lb, ub)
         groups.append(("collocation", ca.vec(res), 0.0, 0.0))
-        groups.append(("derivative", ca.vec(XD - ca.mtimes(X0, sp(E0)) - ca.mtimes(Xc, sp(Ec))), 0.0, 0.0))
+        if self.lift_derivatives:
+            groups.append(("derivative", ca.vec(XD - XDlin), 0.0, 0.0))
         groups.append(("continuity", ca.vec(ca.mtimes(X0, sp(F0)) + ca.mtimes(Xc, sp(Fc)) - X0), 0.0, 0.0))
         if ny:
             groups.append(("outputs", ca.vec(Yn - yfun), 0.0, 0.0))
@@ -384,9 +396,10 @@ class PeriodicOCP:
         w_obj = ca.MX.sym("objective_weight")
         f = w_obj * (self._objective(sym) if self._objective is not None else ca.MX(0))
         pnlp = ca.vertcat(w_obj, *sym.q.values())
-        names = ["X0", "Xc", "XD", "Y", "U", "A"] + [f"p:{p.name}" for p in self.params] \
+        lifted = ["XD"] if self.lift_derivatives else []
+        names = ["X0", "Xc"] + lifted + ["Y", "U", "A"] + [f"p:{p.name}" for p in self.params] \
             + [f"c:{c.name}" for c in self.controls]
-        w_parts = [ca.vec(X0), ca.vec(Xc), ca.vec(XD), ca.vec(Yn), ca.vec(Un), ca.vec(A)] + P + Cv
+        w_parts = [ca.vec(X0), ca.vec(Xc)] + [ca.vec(XD)] * len(lifted) + [ca.vec(Yn), ca.vec(Un), ca.vec(A)] + P + Cv
         w = ca.vertcat(*w_parts)
         gexpr = ca.vertcat(*[e for _, e, _, _ in groups])
         slices, off = {}, 0
@@ -459,7 +472,8 @@ class PeriodicOCP:
         Xc = w[b.wsl["Xc"]].reshape(nx, N * g.degree, order="F")
         Z = np.concatenate([X0[:, :, None], Xc.reshape(nx, N, g.degree)], axis=2)  # (nx, N, d+1)
         XD = np.einsum("xkr,rj->xkj", Z, g.C).reshape(nx, -1) / g.h
-        w[b.wsl["XD"]] = XD.ravel(order="F")
+        if "XD" in b.wsl:
+            w[b.wsl["XD"]] = XD.ravel(order="F")
         U = np.zeros((self.nu, g.n_nodes))
         for i, c in enumerate(self.controls):
             U[i] = c.node_matrix(g) @ w[b.wsl[f"c:{c.name}"]]
@@ -620,7 +634,7 @@ class PeriodicOCP:
                     return idx(wsl[key])
             raise KeyError(f"unknown control or parameter {name!r}")
 
-        dep = np.concatenate([idx(wsl[k]) for k in ("X0", "Xc", "XD", "Y", "U", "A")]
+        dep = np.concatenate([idx(wsl[k]) for k in ("X0", "Xc", "XD", "Y", "U", "A") if k in wsl]
                              + [idx(wsl[f"p:{p}"]) for p in implicit_params])
         ind = np.concatenate([var(n) for n in wrt])
         rows = np.concatenate([idx(gsl[k]) for k in ("collocation", "derivative", "continuity", "outputs",
