@@ -33,10 +33,17 @@ import numpy as np
 from .collocation import CollocationGrid
 from .controls import FreeControl, HarmonicControl
 from .fourier import FourierProjection, coefficient_labels
+from .newton import newton_square, square_structure
 from .node_derivatives import NodeCall
 from .solver import IpoptOptions, NlpSolver, SolveError, SolverStats, as_column
 
 __all__ = ["Parameter", "PeriodicOCP", "Symbols", "Solution"]
+
+#: ‖g − b‖∞ at which a square (periodic-response) solve by Newton's method stops; IPOPT's own
+#: response solves end at 1e-13…1e-11 on the rotor (assumption: a root to 1e-10 in the
+#: nondimensional residuals moves Jz by far less than the 1e-6 issue 15 allows — measured in
+#: scripts/bench_ocp.py)
+NEWTON_TOL = 1e-11
 
 
 @dataclass
@@ -565,7 +572,11 @@ class PeriodicOCP:
         if rows is not None:
             lbg, ubg = lbg[rows], ubg[rows]
             lam_g0 = None if lam_g0 is None else lam_g0[rows]
-        res, stats = b.solver.solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=pvals)
+        res = None
+        if options.newton and objective_weight == 0 and lam_g0 is None:
+            res, stats = self._solve_square(b.solver, w0, lbx, ubx, lbg, ubg, pvals)
+        if res is None:
+            res, stats = b.solver.solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=pvals)
         if rows is not None:  # multipliers of the full g (zero on the dropped rows)
             lam = np.zeros(b.lbg.size)
             lam[rows] = np.array(res["lam_g"]).ravel()
@@ -579,6 +590,31 @@ class PeriodicOCP:
                                  "success": False})
             raise SolveError(f"{self.name}: control bound violated between samples", bad)
         return sol
+
+    @staticmethod
+    def _solve_square(solver: NlpSolver, w0, lbx, ubx, lbg, ubg, p) -> tuple:
+        """``(result, stats)`` of a square solve by :func:`~.newton.newton_square` with the
+        factorisation kept per structure (free variables, equality rows) on ``solver``, or
+        ``(None, None)`` when the problem is not square or Newton's method does not converge."""
+        import hashlib
+
+        st = square_structure(lbx, ubx, lbg, ubg)
+        if st is None:
+            return None, None
+        free, eq = st
+        key = hashlib.sha1(free.tobytes() + b"|" + eq.tobytes()).hexdigest()
+        cache = solver.newton_cache.setdefault(key, {})
+        g, jac = solver.residual_functions()
+        t0 = time.perf_counter()
+        w, info = newton_square(g, jac, w0, p, free, eq, lbg[eq], lbx, ubx, cache, tol=NEWTON_TOL)
+        if w is None:
+            return None, None
+        stats = SolverStats(status="Solve_Succeeded", success=True, iterations=info.iterations, objective=0.0,
+                            primal_infeasibility=info.residual, dual_infeasibility=0.0,
+                            wall_time_s=time.perf_counter() - t0,
+                            linear_solver=f"newton (SuperLU, {info.factorizations} factorisations)",
+                            build_time_s=solver.build_time_s)
+        return dict(x=w, f=0.0, lam_x=np.zeros(w.size), lam_g=np.zeros(lbg.size)), stats
 
     def _rebound(self, bounds: dict, lbg: np.ndarray, ubg: np.ndarray) -> dict:
         """Set the path rows of ``bounds`` = {control: (lower, upper)} in ``lbg``/``ubg``; return the

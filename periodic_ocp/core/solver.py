@@ -22,6 +22,10 @@ from .interrupt import Interrupted, watch
 
 __all__ = ["IpoptOptions", "SolverStats", "SolveError", "NlpSolver"]
 
+#: IPOPT options of a solve started from a previous solution with its multipliers
+WARM_START = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9,
+              "mu_init": 1e-6}
+
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma86", "ma97")
 DERIVATIVES = ("auto", "graph", "nodes", "compiled")
 
@@ -63,6 +67,12 @@ class IpoptOptions:
         10.4 s (graph), 2.8 s (nodes), 1.15 s (compiled, -O1); the solve 13.9, 6.0, 4.2 s.
     compile_flags : str
         Optimisation flags of that compilation.
+    newton : bool
+        Solve a square problem (zero objective, every constraint an equality or switched off, as many
+        equalities as free variables: the periodic response with every input fixed) by Newton's
+        method with a kept LU factorisation (:mod:`.newton`), falling back to IPOPT when it does not
+        converge.  The same root as IPOPT's to its tolerance; measured on the Ch. 8 rotor (10 modes,
+        48 elements): see ``scripts/bench_ocp.py``.
     extra : dict
         Raw ``ipopt.*`` options (keys without the ``ipopt.`` prefix).
     """
@@ -77,6 +87,7 @@ class IpoptOptions:
     hsllib: str | None = field(default_factory=lambda: os.environ.get("PERIODIC_OCP_HSLLIB"))
     derivatives: str = "auto"
     compile_flags: str = "-O1"
+    newton: bool = True
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -162,6 +173,8 @@ class NlpSolver:
         self._solvers: dict[tuple, ca.Function] = {}
         self.build_time_s = 0.0
         self.compile_info = None  #: what the compilation of the node functions did (or None)
+        self._residuals = None    # (g, jac_g) functions of the square Newton solves
+        self.newton_cache: dict = {}  #: kept factorisations of the square solves, by structure
 
     def _derivative_options(self) -> tuple[dict, dict]:
         """The NLP given to nlpsol and the ``jac_g``/``hess_lag`` options (:mod:`.node_derivatives`)."""
@@ -184,7 +197,22 @@ class NlpSolver:
         info = self.compile_info
         if info is not None and info.pending and info.library and os.path.exists(info.library):
             self._solvers.clear()
+            self._residuals = None
             self.compile_info = None
+
+    def residual_functions(self) -> tuple[ca.Function, ca.Function]:
+        """``g(x, p)`` and ``jac_g(x, p) -> (g, ∂g/∂x)`` of the NLP (the explicit node derivatives when
+        the NLP has them, else CasADi's AD of its graph), for :mod:`.newton`."""
+        self._refresh()
+        if self._residuals is None:
+            nlp, fns = self._derivative_options()
+            x, p = nlp["x"], nlp["p"]
+            g = ca.Function("nlp_g", [x, p], [nlp["g"]])
+            jac = fns.get("jac_g") or ca.Function("nlp_jac_g", [x, p], [nlp["g"], ca.jacobian(nlp["g"], x)])
+            if self.options.expand:
+                g, jac = g.expand(), jac.expand()
+            self._residuals = (g, jac)
+        return self._residuals
 
     def _solver(self, linear_solver: str, warm: bool) -> ca.Function:
         key = (linear_solver, warm)
@@ -193,11 +221,9 @@ class NlpSolver:
             opts = self.options.nlpsol_options(linear_solver)
             nlp, fns = self._derivative_options()
             opts.update(fns)
-            if warm:
-                opts.update({"ipopt.warm_start_init_point": "yes",
-                             "ipopt.warm_start_bound_push": 1e-9,
-                             "ipopt.warm_start_mult_bound_push": 1e-9,
-                             "ipopt.mu_init": 1e-6})
+            if warm:  # warm-start defaults; an option given in ``extra`` keeps its value
+                for k, v in WARM_START.items():
+                    opts.setdefault(f"ipopt.{k}", v)
             self._solvers[key] = ca.nlpsol(self.name, "ipopt", nlp, opts)
             self.build_time_s += time.perf_counter() - t0
         return self._solvers[key]
