@@ -15,7 +15,10 @@ single-threaded with OMP_NUM_THREADS=1, so other processes on the shared cores d
   multipliers; ``ocp cold (limit ±79 %)`` — the same from the baseline;
 * ``tmatrix_scaled``, ``tmatrix`` — the seed's controller (Eq. 3.3–3.5, §9.2.2);
 * ``response solve`` — one trimmed periodic response with the inputs fixed (what the controllers
-  and the search repeat);
+  and the search repeat): a square system, solved by Broyden steps on a kept LU factorisation
+  (:mod:`periodic_ocp.core.newton`); ``response solve (IPOPT)`` — the same by IPOPT, as before issue
+  15's fourth round (``--square ipopt`` makes every square solve, the baseline and the controllers'
+  included, use IPOPT);
 * ``non-gradient, per generation`` — the search's wall time over its generations + 1 (the initial
   population is one more generation of response solves); ``--workers 2`` evaluates each generation
   on two forked processes (deferred updating: another, equally seeded search; their CPU time is not
@@ -26,7 +29,8 @@ the whole NLP graph, the code before issue 15; ``nodes``: explicit per-node SX b
 those blocks compiled to C, cached on disk — the compile time and whether the cache was hit are
 printed).  ``--reference ocp.json`` compares every method's Jz with an earlier run (relative
 difference; issue 15 asks for 1e-6).  ``--profile`` re-solves the OCP with IPOPT's timing
-statistics (``ipopt_timing.log`` beside the table).
+statistics (``ipopt_timing.log`` beside the table).  ``--lift-derivatives`` transcribes the state
+derivatives as lifted variables (the NLP before the fourth round; ``PeriodicOCP.lift_derivatives``).
 
 Writes ``results/bench/ocp.md`` and ``ocp.json``.  Run::
 
@@ -80,9 +84,10 @@ def parse_timing(log: str) -> dict:
     return out
 
 
-def with_derivatives(sa, mode: str, flags: str):
-    sa.cr.options = replace(sa.cr.options, derivatives=mode, compile_flags=flags)
-    sa.cr.response_options = replace(sa.cr.response_options, derivatives=mode, compile_flags=flags)
+def with_derivatives(sa, mode: str, flags: str, newton: bool = True, lift: bool = False):
+    sa.cr.options = replace(sa.cr.options, derivatives=mode, compile_flags=flags, newton=newton)
+    sa.cr.response_options = replace(sa.cr.response_options, derivatives=mode, compile_flags=flags, newton=newton)
+    sa.cr.ocp.lift_derivatives = lift
     return sa
 
 
@@ -106,6 +111,9 @@ def main(argv=None) -> int:
                     help="processes evaluating each non-gradient generation (>1: deferred updating, another search)")
     ap.add_argument("--derivatives", default="compiled", choices=("graph", "nodes", "compiled"))
     ap.add_argument("--compile-flags", default="-O1")
+    ap.add_argument("--square", default="newton", choices=("newton", "ipopt"),
+                    help="how square (periodic-response) solves are solved")
+    ap.add_argument("--lift-derivatives", action="store_true", help="lift the state derivatives as NLP variables")
     ap.add_argument("--profile", action="store_true", help="re-solve the OCP with IPOPT timing statistics")
     ap.add_argument("--ipopt", nargs="*", default=[], metavar="KEY=VALUE",
                     help="extra IPOPT options for an additional OCP row, e.g. mu_strategy=adaptive")
@@ -117,13 +125,18 @@ def main(argv=None) -> int:
 
     cfg = RotorProblem.load(args.problem, {"grid.n_elements": args.elements} if args.elements else None).config
     case = next(c for c in cfg["cases"] if c.method == "ocp")
-    sa, t_setup = timed(lambda: with_derivatives(make_rotor(cfg, case), args.derivatives, args.compile_flags))
+    sa, t_setup = timed(lambda: with_derivatives(make_rotor(cfg, case), args.derivatives, args.compile_flags,
+                                                 args.square == "newton", args.lift_derivatives))
     base, t_base = timed(sa.baseline)
+    c_base = CPU[0]
     comp = compiled.history()
     grid = cfg["grid"]
+    built = sa.cr.ocp._built
+    kkt = dict(variables=int(built.lbx.size), constraints=int(built.lbg.size))
     print(f"Ch. 8 flap+lag dampers, {cfg['model']['mode_set']}, {grid.n_elements} elements x {grid.degree}, "
-          f"mu = {cfg['mu']}, limit ±{100 * case.limit:.0f} %, derivatives {args.derivatives}; setup "
-          f"{t_setup:.1f} s, baseline trim {t_base:.1f} s", flush=True)
+          f"mu = {cfg['mu']}, limit ±{100 * case.limit:.0f} %, derivatives {args.derivatives}, square solves "
+          f"{args.square}; NLP {kkt['variables']} variables, {kkt['constraints']} constraints; setup "
+          f"{t_setup:.1f} s, baseline trim {t_base:.1f} s ({c_base:.1f} s CPU)", flush=True)
 
     rows = []
 
@@ -169,8 +182,18 @@ def main(argv=None) -> int:
     r, t = timed(lambda: sa.evaluate(tms["tmatrix_scaled"].inputs))
     rows.append(dict(method="response solve", Jz=sa.Jz(r), Ju=sa.Ju(tms["tmatrix_scaled"].inputs), wall_s=t, cpu_s=CPU[0],
                      iterations=r.extra.get("iterations"), response_solves=1,
-                     violation=sa.peak_violation(tms["tmatrix_scaled"].inputs), note="the scaled T-matrix input"))
-    print(f"  one response solve: {t:.2f} s", flush=True)
+                     violation=sa.peak_violation(tms["tmatrix_scaled"].inputs),
+                     note=f"the scaled T-matrix input; {r.solution.stats.linear_solver}"))
+    print(f"  one response solve: {t:.2f} s ({r.solution.stats.linear_solver})", flush=True)
+    if args.square == "newton":
+        ipo = replace(sa.cr.response_options, newton=False)
+        r2, t = timed(lambda: sa.cr.solve_trim(initial=base.solution, fix_controls=tms["tmatrix_scaled"].inputs,
+                                               options=ipo))
+        rows.append(dict(method="response solve (IPOPT)", Jz=sa.Jz(r2), Ju=sa.Ju(tms["tmatrix_scaled"].inputs),
+                         wall_s=t, cpu_s=CPU[0], iterations=r2.solution.stats.iterations, response_solves=1,
+                         violation=sa.peak_violation(tms["tmatrix_scaled"].inputs),
+                         note="the same solve by IPOPT (the code before the Newton solves)"))
+        print(f"  the same by IPOPT: {t:.2f} s", flush=True)
 
     ga, t = timed(lambda: sa.nongradient(population=args.population, generations=args.generations, seed=0,
                                          progress=lambda m: print("    " + m, flush=True),
@@ -195,7 +218,8 @@ def main(argv=None) -> int:
     ref = None
     if args.reference:
         ref = {r["method"]: r["Jz"] for r in json.loads(Path(args.reference).read_text())["rows"]}
-    write(out, cfg, case, grid, rows, dict(setup=t_setup, baseline=t_base), timing, comp, ref, args)
+    write(out, cfg, case, grid, rows, dict(setup=t_setup, baseline=t_base, baseline_cpu=c_base, **kkt), timing,
+          comp, ref, args)
     return 0
 
 
@@ -220,9 +244,11 @@ def write(out: Path, cfg, case, grid, rows, times, timing, comp, ref, args):
         lines.append(f"| {r['method']} | {jz} | {ju} | {r['wall_s']:.2f} | {r['wall_s'] / t_ocp:.2f} | "
                      f"{r['cpu_s']:.2f} | {r['cpu_s'] / c_ocp:.2f} | {it} | "
                      f"{r['response_solves']} | {vi} | {r['note']} |")
-    lines += ["", f"Shared: rotor setup {times['setup']:.1f} s, trimmed baseline {times['baseline']:.1f} s (not in the "
-              f"rows; it builds the NLP).  The non-gradient search ran {args.generations} generation(s) of population "
-              f"{args.population} (seed: 50–200).", "",
+    lines += ["", f"Shared: rotor setup {times['setup']:.1f} s, trimmed baseline {times['baseline']:.1f} s "
+              f"({times['baseline_cpu']:.1f} s CPU; not in the rows; it builds the NLP).  NLP: {times['variables']} "
+              f"variables, {times['constraints']} constraints; square solves: {args.square}"
+              f"{'; state derivatives lifted' if args.lift_derivatives else ''}.  The non-gradient search ran "
+              f"{args.generations} generation(s) of population {args.population} (seed: 50–200).", "",
               f"Scaled T-matrix / OCP wall time: {tm['wall_s'] / t_ocp:.2f}, CPU time {tm['cpu_s'] / c_ocp:.2f} (issue 15 "
               "asks for ≥ 5).  CPU time is this process's (single-threaded: OMP_NUM_THREADS=1), the measure "
               "that the load of other processes on the shared cores does not inflate; worker processes of the "

@@ -17,7 +17,17 @@ import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
 
-__all__ = ["IpoptOption", "ipopt_options", "check_ipopt_option"]
+__all__ = ["IpoptOption", "ipopt_options", "check_ipopt_option", "OCP_COLD_START"]
+
+#: IPOPT options of a cold optimal-control solve with many inactive path inequalities (the rotor's
+#: device limits: 2108 samples per device).  Adaptive μ: 12 instead of 15 iterations on the Ch. 8
+#: flap + lag OCP.  Bound multipliers μ-based (z = μ_init/s) with μ_init = 1e-4 instead of z = 1:
+#: the slacks of the inactive samples start near complementarity instead of at s z ≈ 0.8 —
+#: measured from the trimmed baseline at the limits ±80/79/60/40 %: 10, 10, 11, 14 iterations
+#: instead of 13, 13, 14, 16, Jz within 1e-9 (μ_init = 1e-6: 38 iterations but Jz moved 1.3e-6 at
+#: ±60 %; monotone μ: 15 at ±80 %; MUMPS scaling/ordering options and min_refinement_steps: no change
+#: beyond the noise of the shared machine).  Warm starts use :data:`.solver.WARM_START` instead.
+OCP_COLD_START = {"mu_strategy": "adaptive", "bound_mult_init_method": "mu-based", "mu_init": 1e-4}
 
 _NUM = re.compile(r"^(\w+)\s+(\S+)\s+(<=?)\s+\(\s*(\S+)\)\s+(<=?)\s+(\S+)\s*$")
 _STR = re.compile(r'^(\w+)\s+\("(.*)"\)\s*$')

@@ -221,9 +221,8 @@ class NlpSolver:
             opts = self.options.nlpsol_options(linear_solver)
             nlp, fns = self._derivative_options()
             opts.update(fns)
-            if warm:  # warm-start defaults; an option given in ``extra`` keeps its value
-                for k, v in WARM_START.items():
-                    opts.setdefault(f"ipopt.{k}", v)
+            if warm:
+                opts.update({f"ipopt.{k}": v for k, v in WARM_START.items()})
             self._solvers[key] = ca.nlpsol(self.name, "ipopt", nlp, opts)
             self.build_time_s += time.perf_counter() - t0
         return self._solvers[key]

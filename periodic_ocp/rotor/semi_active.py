@@ -331,10 +331,13 @@ class SemiActiveRotor:
             init = self.evaluate(self.split(u0 * 0.999)).solution
         opts = options or self.cr.options
         if "mu_strategy" not in opts.extra:
-            # measured on the Ch. 8 flap+lag case: 12 iterations instead of 15, the same optimum
+            # the cold-start options measured on the Ch. 8 flap+lag case (core.ipopt_options); a warm
+            # start with multipliers replaces mu_init by its own
             from dataclasses import replace
 
-            opts = replace(opts, extra={**opts.extra, "mu_strategy": "adaptive"})
+            from ..core.ipopt_options import OCP_COLD_START
+
+            opts = replace(opts, extra={**OCP_COLD_START, **opts.extra})
         # J ≈ 100 at the baseline: scale it to O(1) for IPOPT's tolerances (DESIGN/ocp_anchors §4.2)
         data = self.objective_data
         n_ipopt = []
