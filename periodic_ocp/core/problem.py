@@ -39,11 +39,12 @@ from .solver import IpoptOptions, NlpSolver, SolveError, SolverStats, as_column
 
 __all__ = ["Parameter", "PeriodicOCP", "Symbols", "Solution"]
 
-#: ‖g − b‖∞ at which a square (periodic-response) solve by Newton's method stops; IPOPT's own
-#: response solves end at 1e-13…1e-11 on the rotor (assumption: a root to 1e-10 in the
-#: nondimensional residuals moves Jz by far less than the 1e-6 issue 15 allows — measured in
-#: scripts/bench_ocp.py)
-NEWTON_TOL = 1e-11
+#: ‖g − b‖∞ at which a square (periodic-response) solve by Newton's method stops.  Measured on the
+#: Ch. 8 rotor (10 modes): a root to 1e-10 moves Jz by 5e-10 relative from the root to 1e-13, IPOPT's
+#: default tolerance by up to 2.7e-8 (IPOPT at tol 1e-12 agrees with the 1e-13 root to 1e-12);
+#: 1e-12 keeps answers that reach a root along different paths (another kept factorisation) equal
+#: to ~1e-11 relative
+NEWTON_TOL = 1e-12
 
 
 @dataclass
