@@ -32,6 +32,28 @@ difference; issue 15 asks for 1e-6).  ``--profile`` re-solves the OCP with IPOPT
 statistics (``ipopt_timing.log`` beside the table).  ``--lift-derivatives`` transcribes the state
 derivatives as lifted variables (the NLP before the fourth round; ``PeriodicOCP.lift_derivatives``).
 
+Measured (issue 15, fourth round; this script before and after the round, back to back in one
+session, compiled node functions from the cache, 2 shared cores at load average 7–8; CPU seconds of
+this process):
+
+=============================  ======  =====  =====
+row                            before  after  ratio
+=============================  ======  =====  =====
+ocp (cold, builds its solver)  2.78    1.82   1.5
+ocp again                      2.28    1.68   1.4
+ocp warm (limit ±79 %)         0.92    0.85   1.1
+tmatrix_scaled (10 solves)     4.01    0.62   6.5
+response solve                 0.41    0.07   5.9
+non-gradient, per generation   9.62    3.88   2.5
+=============================  ======  =====  =====
+
+IPOPT iterations of the cold OCP 12 → 10 (bound multipliers μ-based, ``OCP_COLD_START``); NLP 8751 →
+5871 variables (x' not lifted); the square solves by Broyden steps on a kept LU.  Every Jz within
+2.3e-7 of the earlier run (the baseline's normalising amplitudes are now the root to 1e-12 instead
+of IPOPT's 1e-9 tolerance).  Scaled T-matrix / OCP CPU time 1.44 → 0.34: the plant evaluations got
+cheaper than the OCP's interior-point iterations (MUMPS factorisations of the KKT system, ~0.06 s
+each, and the node Hessian, ~0.035 s, per iteration).
+
 Writes ``results/bench/ocp.md`` and ``ocp.json``.  Run::
 
     OMP_NUM_THREADS=1 python scripts/bench_ocp.py [--generations 1] [--derivatives graph] [--profile]
