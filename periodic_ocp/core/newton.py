@@ -4,7 +4,8 @@ A solve with every input fixed and a zero objective (the plant evaluation of the
 and of the non-gradient search) is a square nonlinear system ``g_E(w_F) = b_E``: the equality rows
 ``E`` of the NLP in its free variables ``F``.  IPOPT solves it in 2–3 interior-point iterations but
 pays a fill-reducing ordering, a multiplier initialisation and a factorisation of the whole KKT
-matrix per iteration (0.3 s of 0.3 s on the 10-mode rotor).  Here the Jacobian ``A = ∂g_E/∂w_F``
+matrix per iteration (0.32–0.41 s CPU on the 10-mode Ch. 8 rotor, 48 elements; here 0.07 s: one
+SuperLU factorisation costs 0.09 s, a step 0.004 s).  Here the Jacobian ``A = ∂g_E/∂w_F``
 is factored once (SuperLU, COLAMD ordering) and kept: every solve of the same structure (the
 next plant evaluation) takes Broyden steps on that factorisation (superlinear, one sparse
 triangular solve per step) and refactors at the current iterate only when a step does not reduce
