@@ -73,10 +73,10 @@ class CollocationGrid:
     degree: int = 3
     scheme: str = "legendre"
     period: float = 2.0 * np.pi
-    tau: np.ndarray = field(init=False, repr=False)
-    C: np.ndarray = field(init=False, repr=False)
-    D: np.ndarray = field(init=False, repr=False)
-    B: np.ndarray = field(init=False, repr=False)
+    tau: np.ndarray = field(init=False, repr=False, compare=False)
+    C: np.ndarray = field(init=False, repr=False, compare=False)
+    D: np.ndarray = field(init=False, repr=False, compare=False)
+    B: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         if int(self.n_elements) != self.n_elements or self.n_elements < 2:
