@@ -15,7 +15,7 @@ import pytest
 from periodic_ocp.config import ConfigError
 from periodic_ocp.rotor.fem import shape_matrices
 from periodic_ocp.rotor.flaps import SpanwiseShapes
-from periodic_ocp.studies.flap_placement import placement_cases
+from periodic_ocp.studies.flap_placement import placement_cases, points_problem, round_stations
 from periodic_ocp.studies.problem import RotorProblem
 
 PROBLEM = "problems/flap_placement.toml"
@@ -32,7 +32,7 @@ def test_problem_file_reads_and_rejects_bad_keys(small):
     cfg = small.config
     assert [f.station for f in cfg["flaps"]] == [0.65, 0.83]          # Table 2 initial layout
     assert cfg["placement"].limits.alpha == pytest.approx(2 ** 0.5)
-    with pytest.raises(ConfigError, match="actuator"):
+    with pytest.raises(ConfigError, match="study.actuator"):       # hysteresis needs [actuator]
         small.with_overrides({"study.actuator": "hysteresis"})
     with pytest.raises(ConfigError, match="flaps.inboard.station"):
         small.with_overrides({"flaps.inboard.station": 0.66})
@@ -47,6 +47,34 @@ def test_placement_cases_share_one_rotor_and_fingerprint_by_stations():
     assert [x.method for x in a] == ["tmatrix", "ocp"]
     assert [x.fingerprint for x in a] == [x.fingerprint for x in b]
     assert a[0].fingerprint != c[0].fingerprint
+
+
+def test_hysteresis_problem_reads_and_refuses_the_free_station_nlp():
+    h = RotorProblem.load("problems/flap_placement_hysteresis.toml")
+    assert h.config["study"]["actuator"] == "hysteresis" and h.config["actuator"]["perturbation_V"] == 10.0
+    assert not h.config["study"]["direct"] and not h.config["study"]["epsilon_front"]
+    with pytest.raises(ConfigError, match="study.direct"):
+        h.with_overrides({"study.direct": True})
+    a, b = placement_cases([0.65, 0.83], 0.3), placement_cases([0.65, 0.83], 0.3, "hysteresis")
+    assert a[0].name != b[0].name and a[0].fingerprint != b[0].fingerprint
+
+
+def test_stations_rounded_once_so_a_recomputed_point_keeps_its_fingerprint():
+    # an RSM configuration recomputed on resume differs by < 1e-10; 0.7 + 5e-11 rounds to the same
+    # 10-digit value only by chance, the 7-digit stations always (away from a rounding boundary)
+    x = 0.64999999995
+    assert round_stations([x, 0.83]) == round_stations([x + 9e-11, 0.83]) == (0.65, 0.83)
+    assert placement_cases([x, 0.83], 0.3)[1].fingerprint == placement_cases([x + 9e-11, 0.83], 0.3)[1].fingerprint
+
+
+def test_points_fingerprint_ignores_how_the_study_is_run(small):
+    from periodic_ocp.studies.runner import case_fingerprint
+
+    c = placement_cases([0.65, 0.83], 0.3)[1]
+    other = small.with_overrides({"study.speeds": [0.2, 0.3], "study.hessian_check": False})
+    assert case_fingerprint(points_problem(small), c) == case_fingerprint(points_problem(other), c)
+    physics = small.with_overrides({"flight.mu": 0.25})
+    assert case_fingerprint(points_problem(small), c) != case_fingerprint(points_problem(physics), c)
 
 
 def _free_rotor_parts(cfg):

@@ -12,8 +12,14 @@ Problem file: the flap_control tables (rotor model, ``[flaps]`` with the two fla
 configuration = the centre of the move limits, ``[control]``, ``[flight]``), ``[placement]``
 (:mod:`.placement_config`) and ``[study]``:
 
-``actuator``        "linear" (the deflection is the input).  The switch for the dynamic hysteresis
-                    actuator of the actuator issue: "hysteresis" is refused until FlapRotor takes it.
+``actuator``        "linear" (the deflection is the input) or "hysteresis": the piezo-stack voltage
+                    through the dynamic Preisach actuator, as ``problems/flap_hysteresis.toml`` runs
+                    it (:class:`~periodic_ocp.rotor.flap_voltage.VoltageStudy`, kind
+                    "preisach_dynamic": the T-matrix through the exact actuator, the OCP through
+                    its smooth surrogate seeded by it, both re-evaluated with the exact actuator);
+                    needs the ``[actuator]`` table of flap_control (``data``, ``perturbation_V``,
+                    ``harmonics``) and, for the surrogate's ~31/rev lag, about 48 elements.  The
+                    free-station NLP (``direct``, ``epsilon_front``) takes the deflection only.
 ``hessian_check``   the true model's finite-difference Hessian at the surfaces' stationary points (true)
 ``speeds``          forward-speed sweep μ for the initial configuration and A, B, C (Fig. 14; [] = off)
 ``workers``         process-pool size (2; the CLI's ``--workers`` overrides it)
@@ -40,6 +46,7 @@ from ..config import Table
 from ..rotor.flap_cases import build_flap_rotor
 from ..rotor.flap_config import read_control, read_flaps
 from .case import Case
+from .flap import _read_actuator
 from .placement_config import read_placement
 from .placement_rsm import run_placement_rsm
 from .record import CaseRecord
@@ -48,8 +55,14 @@ from .rotor import read_rotor_model
 __all__ = ["read_problem", "ADAPTER", "PlacementPoints", "placement_cases", "run", "ACTUATORS"]
 
 KIND = "flap_placement"
-#: actuator switch of ``[study] actuator``; "hysteresis" waits for the dynamic actuator in FlapRotor
+#: actuator switch of ``[study] actuator``: the deflection, or the voltage through the dynamic Preisach model
 ACTUATORS = ("linear", "hysteresis")
+#: the actuators.build_actuator kind of "hysteresis" (the rate-dependent model of the actuator issue)
+HYSTERESIS_KIND = "preisach_dynamic"
+#: decimals of the flap stations (fraction of R) of every placement point: rounded once, where a point
+#: enters the pipeline, so that a recomputed point (e.g. an RSM configuration, < 1e-10 apart between
+#: runs) has the same case fingerprint on resume.  Assumption: 1e-7 R (~0.5 µm) is far below physics.
+STATION_DECIMALS = 7
 CONTROLLERS = ("ocp", "tmatrix")
 
 
@@ -70,27 +83,47 @@ def read_problem(problem: Table) -> dict:
         if abs(f.station - c) > 1e-9:
             raise problem.error(f"flaps.{f.name}.station",
                                 f"must be the centre of its move limits (the initial configuration) {c:.4f}")
+    act_table = _read_actuator(problem, control) if "actuator" in problem.keys() else None
     st = problem.table("study", {})
     actuator = st.str("actuator", "linear", choices=ACTUATORS)
-    if actuator == "hysteresis":
-        raise st.error("actuator", "the dynamic hysteresis actuator is not wired into FlapRotor yet; use 'linear'")
     study = dict(actuator=actuator, hessian_check=st.bool("hessian_check", True),
-                 direct=st.bool("direct", True), epsilon_front=st.bool("epsilon_front", True),
+                 direct=st.bool("direct", actuator == "linear"),
+                 epsilon_front=st.bool("epsilon_front", actuator == "linear"),
                  epsilon_points=st.int("epsilon_points", 3, ge=2, le=50),
                  speeds=st.floats("speeds", [], ge=0.0, lt=0.5), workers=st.int("workers", 2, ge=1, le=64))
+    if actuator == "hysteresis":
+        if act_table is None:
+            raise st.error("actuator", "'hysteresis' needs an [actuator] table (data, perturbation_V), "
+                                       "as problems/flap_hysteresis.toml")
+        for key in ("direct", "epsilon_front"):
+            if study[key]:
+                raise st.error(key, "the free-station NLP takes the deflection input only: set it false "
+                                    "with actuator = 'hysteresis'")
     st.done()
     problem.done()
     return dict(title=title, model=model, flaps=sorted(flaps, key=lambda f: f.station), control=control, mu=mu,
-                placement=pl, study=study, cases=[])
+                placement=pl, study=study, actuator=act_table, cases=[])
 
 
 # -- the model adapter (studies.runner) -----------------------------------------------------------
-def placement_cases(stations, mu: float) -> list[Case]:
-    """The two cases of one placement point: the paper's T-matrix controller, then the OCP (seeded by it)."""
-    s = tuple(round(float(v), 10) for v in stations)
-    tag = "_".join(f"{v:.6f}" for v in s) + f"_mu{mu:.4f}"
-    extra = (("stations", s), ("mu", float(mu)))
+def round_stations(stations) -> tuple:
+    """The stations of a placement point, rounded once to :data:`STATION_DECIMALS` (see there)."""
+    return tuple(round(float(v), STATION_DECIMALS) for v in stations)
+
+
+def placement_cases(stations, mu: float, actuator: str = "linear") -> list[Case]:
+    """The two cases of one placement point: the paper's T-matrix controller, then the OCP (seeded
+    by it); ``actuator`` is part of the case (name and fingerprint)."""
+    s = round_stations(stations)
+    tag = "_".join(f"{v:.6f}" for v in s) + f"_mu{mu:.4f}" + ("" if actuator == "linear" else f"_{actuator}")
+    extra = (("stations", s), ("mu", float(mu)), ("actuator", actuator))
     return [Case(name=f"{m}_{tag}", method=m, inputs=(), limit=None, verify=False, extra=extra) for m in CONTROLLERS[::-1]]
+
+
+def points_problem(problem):
+    """The problem the placement points are fingerprinted on: without ``[study]`` (how the study is
+    run — speeds, checks, workers — does not change a point; the actuator is in the case)."""
+    return problem.with_overrides({"study": None}) if "study" in problem.data else problem
 
 
 class FlapPlacementAdapter:
@@ -100,17 +133,29 @@ class FlapPlacementAdapter:
 
     @staticmethod
     def group_key(problem, case: Case) -> tuple:
-        return tuple(case.option("stations")), case.option("mu")
+        return tuple(case.option("stations")), case.option("mu"), case.option("actuator", "linear")
 
     @staticmethod
     def build(problem, case: Case):
         cfg = problem.config
         placed = [dataclasses.replace(f, station=float(s)) for f, s in zip(cfg["flaps"], case.option("stations"))]
+        if case.option("actuator", "linear") == "hysteresis":
+            from ..rotor.flap_voltage import VoltageStudy
+
+            if cfg["actuator"] is None:
+                raise ValueError(f"case {case.name!r}: the hysteresis actuator needs an [actuator] table")
+            vcfg = dict(cfg["model"], flaps=placed, control=cfg["control"], mu=case.option("mu"),
+                        actuator=cfg["actuator"])
+            return VoltageStudy(vcfg, HYSTERESIS_KIND)
         fr = build_flap_rotor(cfg["model"], placed, cfg["control"], case.option("mu"))
         fr.baseline()
         return fr
 
     def run(self, fr, problem, case: Case, log) -> CaseRecord:
+        from ..rotor.flap_voltage import VoltageStudy
+
+        if isinstance(fr, VoltageStudy):
+            return self._run_voltage(fr, case)
         t0 = time.perf_counter()
         c = problem.config["control"]
         tm = getattr(fr, "_placement_tmatrix", None)   # one T-matrix answer per rotor, seeding its OCP
@@ -131,6 +176,27 @@ class FlapPlacementAdapter:
             trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
 
     @staticmethod
+    def _run_voltage(vs, case: Case) -> CaseRecord:
+        """The hysteresis point: the answer re-evaluated with the exact actuator (Jv, P_t); the
+        surrogate's claim, the voltage range and the δ peaks beside it."""
+        t0 = time.perf_counter()
+        ans = vs.tmatrix() if case.method == "tmatrix" else vs.ocp()
+        fr, r, acts = vs.plant.rotor, ans["exact"], ans["actuation"]
+        b = fr.baseline()
+        volts = vs.plant.voltage_report(acts, ans["harmonics_V"], [f.name for f in fr.flap_list])
+        return CaseRecord(
+            name=case.name, kind=KIND, method=case.method, Jv=r.Jv, Jv_baseline=b.Jv, Jv_surrogate=ans.get("Jv_surrogate"),
+            flap_power=r.flap_power["P_t"], actuator="hysteresis", voltage=volts,
+            flaps=[dict(name=f.name, station=f.station, delta_peak_deg=float(np.max(np.abs(a["delta_deg"]))),
+                        delta_truncation=a["truncation"]) for f, a in zip(fr.flap_list, acts)],
+            inputs=[float(v) for v in ans["harmonics_V"]], n_blades=fr.N, harmonic=fr.N,
+            solver=dict(status=ans["status"], iterations=ans.get("iterations"), P_t_W=r.flap_power["P_t_W"],
+                        power_unit_W=fr.power_unit_W, scale=ans.get("scale")),
+            wall_time_s=ans["wall_time_s"], case_wall_time_s=time.perf_counter() - t0,
+            response_solves=ans["response_solves"],
+            trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
+
+    @staticmethod
     def progress(rec: CaseRecord) -> str:
         st = [f["station"] for f in rec.flaps]
         return (f"{rec.method} at x = ({st[0]:.4f}, {st[1]:.4f}): Jv/Jv0 = {rec.Jv / rec.Jv_baseline:.4f}, "
@@ -145,22 +211,26 @@ class PlacementPoints:
     """``evaluate``/``map`` pair for :func:`run_placement_rsm`: each batch of stations is one
     :func:`run_cases` call (both controllers per point, resumable in ``out``, on ``executor``)."""
 
-    def __init__(self, problem, out: Path | None, executor=None, log=print, mu: float | None = None):
+    def __init__(self, problem, out: Path | None, executor=None, log=print, mu: float | None = None,
+                 actuator: str | None = None):
         self.problem, self.out, self.executor, self.log = problem, out, executor, log
+        self.points = points_problem(problem)
         self.mu = problem.config["mu"] if mu is None else mu
+        self.actuator = problem.config["study"]["actuator"] if actuator is None else actuator
         self.records: dict = {}   # (stations, mu) -> {method: CaseRecord}
 
     def batch(self, stations_list, mu: float | None = None) -> list[dict]:
         from .runner import run_cases
 
         mu = self.mu if mu is None else mu
-        cases = [c for s in stations_list for c in placement_cases(s, mu)]
+        stations_list = [round_stations(s) for s in stations_list]
+        cases = [c for s in stations_list for c in placement_cases(s, mu, self.actuator)]
         uniq = list({c.name: c for c in cases}.values())
-        recs = run_cases(self.problem, uniq, out=self.out, executor=self.executor, log=self.log, errors="raise")
+        recs = run_cases(self.points, uniq, out=self.out, executor=self.executor, log=self.log, errors="raise")
         out = []
         for s in stations_list:
-            got = {c.method: recs[c.name] for c in placement_cases(s, mu)}
-            self.records[(tuple(round(float(v), 10) for v in s), mu)] = got
+            got = {c.method: recs[c.name] for c in placement_cases(s, mu, self.actuator)}
+            self.records[(s, mu)] = got
             out.append(got)
         return out
 
@@ -190,7 +260,8 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
     try:
         pts = PlacementPoints(rp, out, pool, log)
         kw = dict(n_centre=pl.centre_points, n_grid=pl.grid, region=pl.region, log=log)
-        free = FreePlacement(cfg, pts, pl.limits, log, out)
+        linear = st["actuator"] == "linear"
+        free = FreePlacement(cfg, pts, pl.limits, log, out) if linear else None
         eps = dict(epsilon_solve=free.epsilon_solve, epsilon_summary=free.epsilon_summary,
                    epsilon_verify=free.epsilon_verify, epsilon_points=st["epsilon_points"]) if st["epsilon_front"] else {}
         summary = run_placement_rsm(_never, pl.limits, map=pts.map_for("ocp"),
@@ -201,7 +272,9 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
                 F = np.array([[c["F_v"], c["F_p"]] for c in summary["ccd"]])
                 summary["pareto_below_direct"] = free.front_below(summary["direct"], st["epsilon_points"], F)
         ccd = pts.batch([c["stations"] for c in summary["ccd"]])
-        summary["ccd_objective"] = [_objective(cfg, g["ocp"]) / free.ref["J"] for g in ccd]
+        # J of Eq. 9 with the deflection's β (the voltage's β is in V⁻²: the hysteresis study has no J ratio)
+        summary["ccd_objective"] = [_objective(cfg, g["ocp"]) / free.ref["J"] for g in ccd] if linear else None
+        summary["ccd_actuation"] = [{m: _actuation(g[m]) for m in CONTROLLERS} for g in ccd]
         # per point: model setup + T-matrix + OCP, as recorded when it was computed (a resumed run's
         # ccd_wall_time_s only counts what it computed itself)
         summary["ccd_point_time_s"] = [sum((r.setup_s or 0.0) + (r.case_wall_time_s or 0.0) for r in g.values())
@@ -236,6 +309,15 @@ def speed_sweep(pts: PlacementPoints, summary: dict, speeds, limits) -> dict:
                                                         P_t=g[m].flap_power, P_t_W=g[m].solver["P_t_W"])
                                                  for m in CONTROLLERS}})
     return dict(layouts=layouts, rows=rows)
+
+
+def _actuation(rec: CaseRecord) -> dict:
+    """Per flap the peak δ [deg] (and the voltage range [V] with the hysteresis actuator): where a
+    point's answer sits against its limits (|δ| ≤ delta_limit_deg, u ∈ [u_min, u_max])."""
+    d = dict(delta_peak_deg=[float(f["delta_peak_deg"]) for f in rec.flaps])
+    if rec.voltage:
+        d["voltage_V"] = [[float(v["min_V"]), float(v["max_V"])] for v in rec.voltage]
+    return d
 
 
 def _objective(cfg: dict, rec: CaseRecord) -> float:

@@ -1,0 +1,156 @@
+"""Why the quadratic surfaces miss the nine CCD points on the true flap rotor (placement issue, ±5 %).
+
+Evaluates the nine-point CCD and a full n×n grid of true points inside the move limits through the
+study pipeline (resumable records in OUT/cases, shared with ``periodic-ocp run``), then reports per
+controller (OCP, the paper's T-matrix) and per response (F_v, F_p): the CCD quadratic's errors per
+point; the grid's quadratic, cubic and quartic (R², adjusted R², leave-one-out); the grid
+quadratic's errors at the CCD's factorial points; the points whose answer is at a limit (|δ| or
+voltage); each F_v error restated in % of the point's uncontrolled J_v (module
+periodic_ocp.studies.placement_diagnosis).  Writes OUT/diagnosis.json and OUT/diagnosis.md.
+
+    OMP_NUM_THREADS=1 python scripts/placement_rsm_diagnosis.py [--problem P] [--out DIR]
+        [--grid 5] [--workers 2] [--set control.delta_limit_deg=20]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from periodic_ocp.core.response_surface import central_composite  # noqa: E402
+from periodic_ocp.studies.flap_placement import PlacementPoints  # noqa: E402
+from periodic_ocp.studies.output import json_default  # noqa: E402
+from periodic_ocp.studies.placement_diagnosis import (absolute_errors, active_limits, fit_polynomial,  # noqa: E402
+                                                     full_grid, prediction_errors_percent)
+from periodic_ocp.studies.problem import RotorProblem  # noqa: E402
+
+
+def _value(text: str):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def diagnose(pts: PlacementPoints, limits, n_grid: int, delta_limit, u_limits, objective=None) -> dict:
+    """``objective(record)``: J of Eq. 9 of a record (F_J = J/J(initial), the OCP's optimal value)."""
+    X = central_composite(limits.k, limits.alpha, 1)
+    G = full_grid(limits, n_grid)
+    recs_X = pts.batch([limits.to_physical(x) for x in X])
+    recs_G = pts.batch([limits.to_physical(x) for x in G])
+    fact = np.all(np.isclose(np.abs(X), 1.0), axis=1)   # the factorial points: not on the grid
+    out = {"design": X.tolist(), "grid": G.tolist(), "factorial": fact.tolist()}
+    for m in ("ocp", "tmatrix"):
+        d = {}
+        ref = recs_X[0][m]
+        resp = [("F_v", lambda r: r.Jv), ("F_p", lambda r: r.flap_power)]
+        if objective is not None:
+            resp.append(("F_J", objective))
+        for name, get in resp:
+            FX = np.array([get(g[m]) for g in recs_X]) / get(ref)
+            FG = np.array([get(g[m]) for g in recs_G]) / get(ref)
+            ccd = fit_polynomial(X, FX, 2)
+            row = dict(ccd_values=FX.tolist(), grid_values=FG.tolist(), ccd_quadratic=ccd,
+                       grid_fits={str(p): fit_polynomial(G, FG, p) for p in (2, 3, 4)})
+            row["grid_quadratic_at_factorial_percent"] = [
+                e for e, f in zip(prediction_errors_percent(row["grid_fits"]["2"], X, FX), fact) if f]
+            row["ccd_quadratic_on_grid_percent"] = prediction_errors_percent(ccd, G, FG)
+            if name == "F_v":
+                row["ccd_errors_percent_of_uncontrolled"] = absolute_errors(
+                    ccd["errors_percent"], FX, ref.Jv, [g[m].Jv_baseline for g in recs_X])
+                row["controlled_fraction"] = [g[m].Jv / g[m].Jv_baseline for g in recs_X]
+            d[name] = row
+        peaks = [[f["delta_peak_deg"] for f in g[m].flaps] for g in recs_X]
+        volts = [[[v["min_V"], v["max_V"]] for v in g[m].voltage] for g in recs_X] if recs_X[0][m].voltage else None
+        d["active_limits"] = active_limits(peaks, delta_limit if volts is None else None, volts, u_limits)
+        d["delta_peak_deg"] = peaks
+        peaks_G = [[f["delta_peak_deg"] for f in g[m].flaps] for g in recs_G]
+        volts_G = [[[v["min_V"], v["max_V"]] for v in g[m].voltage] for g in recs_G] if recs_G[0][m].voltage else None
+        d["grid_active_limits"] = active_limits(peaks_G, delta_limit if volts_G is None else None, volts_G, u_limits)
+        out[m] = d
+    return out
+
+
+def markdown(d: dict) -> str:
+    L = ["# Why the quadratic misses: per-point errors (%)", ""]
+    for m in ("ocp", "tmatrix"):
+        v = d[m]
+        L += [f"## {m}", "", "| x1 | x2 | F_v | err F_v | LOO-free? | err in % of J_v0 | F_p | err F_p | at limit |",
+              "|---|---|---|---|---|---|---|---|---|"]
+        fv, fp = v["F_v"], v["F_p"]
+        for i, x in enumerate(d["design"]):
+            L.append(f"| {x[0]:+.3f} | {x[1]:+.3f} | {fv['ccd_values'][i]:.4f} | {fv['ccd_quadratic']['errors_percent'][i]:+.2f} "
+                     f"| {fv['ccd_quadratic']['loo_errors_percent'][i]:+.1f} | {fv['ccd_errors_percent_of_uncontrolled'][i]:+.4f} "
+                     f"| {fp['ccd_values'][i]:.4f} | {fp['ccd_quadratic']['errors_percent'][i]:+.2f} "
+                     f"| {' '.join(v['active_limits'][i]) or '-'} |")
+        L += ["", "| response | fit | points | R² | R²adj | max abs err % | max abs LOO % |", "|---|---|---|---|---|---|---|"]
+        for nm in [k for k in ("F_v", "F_p", "F_J") if k in v]:
+            r = v[nm]
+            fits = [("CCD quadratic", r["ccd_quadratic"])] + [(f"grid deg {p}", r["grid_fits"][p]) for p in ("2", "3", "4")]
+            for lab, f in fits:
+                L.append(f"| {nm} | {lab} | {f['n_points']} | {f['r2']:.4f} | {f['r2_adj']:.4f} | "
+                         f"{f['max_abs_error_percent']:.2f} | {f['max_abs_loo_error_percent']:.2f} |")
+            L.append(f"| {nm} | grid quadratic at the 4 factorial points | | | | "
+                     f"{max(abs(e) for e in r['grid_quadratic_at_factorial_percent']):.2f} | |")
+            L.append(f"| {nm} | CCD quadratic on the grid | 25 | | | "
+                     f"{max(abs(e) for e in r['ccd_quadratic_on_grid_percent']):.2f} | |")
+        n_act = sum(bool(a) for a in v["grid_active_limits"])
+        L += ["", f"grid points with an answer at a limit: {n_act} of {len(v['grid_active_limits'])}", ""]
+    return "\n".join(L) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--problem", type=Path, default=ROOT / "problems" / "flap_placement.toml")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "flap_placement")
+    ap.add_argument("--grid", type=int, default=5)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    a = ap.parse_args(argv)
+    if a.workers < 1 or a.grid < 3:
+        ap.error("--workers must be >= 1 and --grid >= 3")
+    over = {}
+    for s in a.set:
+        if "=" not in s:
+            ap.error(f"--set {s!r}: KEY=VALUE expected")
+        k, v = s.split("=", 1)
+        over[k] = _value(v)
+    rp = RotorProblem.load(a.problem, over or None)
+    cfg = rp.config
+    a.out.mkdir(parents=True, exist_ok=True)
+    pool = ProcessPoolExecutor(a.workers) if a.workers > 1 else None
+    try:
+        pts = PlacementPoints(rp, a.out, pool, lambda m: print(m, flush=True))
+        u_lim = None
+        if cfg["actuator"] is not None:
+            from periodic_ocp.actuators.data import load_actuator_data
+
+            ad = load_actuator_data(cfg["actuator"]["data"])
+            u_lim = (ad.u_min, ad.u_max)
+        obj = None
+        if cfg["study"]["actuator"] == "linear":
+            from periodic_ocp.studies.flap_placement import _objective
+
+            obj = lambda rec: _objective(cfg, rec)  # noqa: E731
+        d = diagnose(pts, cfg["placement"].limits, a.grid, cfg["control"]["delta_limit_deg"], u_lim, obj)
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    d.update(problem=str(a.problem), overrides=over, actuator=cfg["study"]["actuator"])
+    (a.out / "diagnosis.json").write_text(json.dumps(d, indent=1, default=json_default) + "\n")
+    (a.out / "diagnosis.md").write_text(markdown(d))
+    print(markdown(d))
+    return 0
+
+
+if __name__ == "__main__":
+    from periodic_ocp.core.interrupt import run_main
+
+    sys.exit(run_main(main))
