@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from periodic_ocp.core.response_surface import (
-    MoveLimits, QuadraticSurface, analyse_placement, central_composite, classify_hessian,
+    KNEE_RULE, MoveLimits, QuadraticSurface, analyse_placement, central_composite, classify_hessian,
     coefficient_names, design_grid, dominated_by, finite_difference_hessian,
     fit_quadratic, minimize_in_region, pareto_mask, prediction_variance, quadratic_basis,
     rotatable_alpha)
@@ -326,14 +326,20 @@ def test_swept_epsilon_front_on_eq17_matches_the_grid_front():
         assert np.max(vals - grid_best) > 0.05
 
 
-def test_continuous_front_has_no_tradeoff_c():
+def test_continuous_front_has_no_gap_c_and_falls_back_to_the_knee():
     """Two convex bowls with minima (0, 0) and (1, 0): the front is the segment between them, a
-    continuous curve, so the paper's gap rule does not apply and C is omitted."""
+    continuous curve, so the paper's gap rule does not apply: C is omitted without the fallback, and
+    the knee with it.  On the segment x = (t, 0): a = t², b = (1 − t)², both ranging over [0, 1], so
+    the distance to the utopia point t⁴ + (1 − t)⁴ is least at t = 1/2 (closed form)."""
     lim = paper_limits()
+    bowls = {"a": QuadraticSurface([0, 0, 0, 1, 0, 1]), "b": QuadraticSurface([1, -2, 0, 1, 0, 1])}
     for n in (51, 201):
-        r = analyse_placement({"a": QuadraticSurface([0, 0, 0, 1, 0, 1]), "b": QuadraticSurface([1, -2, 0, 1, 0, 1])},
-                              limits=lim, n_grid=n)
+        r = analyse_placement(bowls, limits=lim, n_grid=n, fallback=None)
         assert set(r.configurations) == {"A", "B"}
+        k = analyse_placement(bowls, limits=lim, n_grid=n)
+        h = 2 * lim.alpha / (n - 1)
+        assert k.configurations["C"].rule == KNEE_RULE
+        assert abs(k.configurations["C"].x[0] - 0.5) <= h and abs(k.configurations["C"].x[1]) < 1e-12
         np.testing.assert_allclose(r.configurations["B"].x, [1, 0], atol=1e-6)
         x = r.grid[r.front]
         h = 2 * lim.alpha / (n - 1)  # the grid step: the grid's nearest points to the segment's ends

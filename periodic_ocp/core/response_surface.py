@@ -22,6 +22,8 @@ Rotor-agnostic (numpy/scipy only).  The method is the flap paper's (seed 001, Se
   (Sec. VI.C, "a jump to the left … owing to the discontinuity"): our reading is that C is the end
   point, on B's side, of the largest discontinuity of the front — the least-vibration design of the
   branch that starts at B.  With Eq. 17 this gives (−0.337, −1.414), F = (0.733, 1.269), as printed.
+  When the front has no such gap (the true flap rotor's), C falls back to the front's knee (ours:
+  the point nearest the utopia point in range-normalised objectives); ``rule`` records which.
 * The model's Hessian by central differences, to check the surfaces' verdicts (beyond the paper);
   the ε-constraint front drivers are in :mod:`periodic_ocp.core.epsilon_front`.
 """
@@ -39,7 +41,7 @@ __all__ = [
     "MoveLimits", "central_composite", "rotatable_alpha", "quadratic_basis", "coefficient_names",
     "QuadraticSurface", "SurfaceFit", "StationaryPoint", "fit_quadratic", "prediction_variance",
     "classify_hessian", "design_grid", "minimize_in_region", "pareto_mask", "dominated_by", "FrontGap",
-    "largest_front_gap", "Configuration", "PlacementRSM", "analyse_placement",
+    "largest_front_gap", "front_knee", "KNEE_RULE", "Configuration", "PlacementRSM", "analyse_placement",
     "finite_difference_hessian",
 ]
 
@@ -482,7 +484,7 @@ class PlacementRSM:
 def analyse_placement(surfaces: Mapping[str, QuadraticSurface] | None = None, *,
                       limits: MoveLimits, design=None, responses: Mapping[str, Sequence[float]] | None = None,
                       n_grid: int = 401, region: str = "box", min_gap_ratio: float = 10.0,
-                      min_gap_fraction: float = 0.05) -> PlacementRSM:
+                      min_gap_fraction: float = 0.05, fallback: str | None = "knee") -> PlacementRSM:
     """Stationary points, configurations A/B/C and the Pareto front of two surfaces (Sec. VI).
 
     Give either ``surfaces`` (``{name: QuadraticSurface}``, two entries: vibration first, power
@@ -491,8 +493,12 @@ def analyse_placement(surfaces: Mapping[str, QuadraticSurface] | None = None, *,
     minimum of the second, C = the end point on B's side of the largest gap of the front (our
     reading of Sec. VI.C).  The front counts as discontinuous when its largest gap exceeds both
     ``min_gap_ratio`` × the median step and ``min_gap_fraction`` × the front's extent (Eq. 17:
-    740× and 21 %); otherwise the rule is void and C is omitted.
+    740× and 21 %); otherwise the paper's rule is void and C is, with ``fallback="knee"`` (ours, not
+    the paper's), the front's knee (:func:`front_knee`), or omitted with ``fallback=None``.  Each
+    configuration's ``rule`` says which rule picked it.
     """
+    if fallback not in ("knee", None):
+        raise ValueError(f"analyse_placement: fallback must be 'knee' or None, got {fallback!r}")
     fits = None
     if surfaces is None:
         if design is None or responses is None:
@@ -525,9 +531,27 @@ def analyse_placement(surfaces: Mapping[str, QuadraticSurface] | None = None, *,
     if gap.size >= min_gap_ratio * gap.median_step and gap.size >= min_gap_fraction * gap.extent:
         configs["C"] = config("C", _branch_end(surfaces[names[0]], grid[front[gap.after]], a, region, n_grid),
                               f"end of the Pareto branch on {names[1]}'s side of the largest front gap")
+    elif fallback == "knee":
+        configs["C"] = config("C", grid[front[front_knee(vals[front])]].copy(), KNEE_RULE)
     return PlacementRSM(limits=limits, names=names, fits=fits, surfaces=dict(surfaces),
                         stationary=stationary, configurations=configs, grid=grid, grid_values=vals,
                         front=front, gap=gap, region=region)
+
+
+#: ``rule`` of a configuration C picked by the fallback (the front has no gap for the paper's rule)
+KNEE_RULE = ("knee (ours; the front has no gap for the paper's rule): the front point nearest the utopia "
+             "point in objectives normalised to [0, 1] over the front")
+
+
+def front_knee(front_F: np.ndarray) -> int:
+    """Index of the knee of a two-objective front: the point nearest the utopia point (each
+    objective's minimum over the front) after scaling each objective by its range over the front
+    to [0, 1] (Euclidean distance).  A single point, or a front with no spread, is its own knee."""
+    F = np.asarray(front_F, float)[:, :2]
+    span = np.ptp(F, axis=0)
+    span[span == 0] = 1.0
+    Z = (F - F.min(axis=0)) / span
+    return int(np.argmin(np.hypot(Z[:, 0], Z[:, 1])))
 
 
 def _branch_end(f: QuadraticSurface, x_grid: np.ndarray, alpha: float, region: str, n_grid: int) -> np.ndarray:

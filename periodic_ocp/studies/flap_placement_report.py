@@ -63,9 +63,14 @@ def _config_table(s: dict, paper: dict, key: str = "configurations") -> str:
                      f"{c.get('F_v_error_percent', float('nan')):.2f}", _f(c["F_p_rsm"]), _f(c.get("F_p")),
                      f"{c.get('F_p_error_percent', float('nan')):.2f}",
                      f"({pc['stations'][0]:.3f}, {pc['stations'][1]:.3f})" if pc else "—",
-                     _f(pc.get("F_v"), 3), _f(pc.get("F_p"), 3)])
+                     _f(pc.get("F_v"), 3), _f(pc.get("F_p"), 3), _rule(c.get("rule", ""))])
     return _t(["config", "stations /R", "F_v RSM", "F_v analysis", "err %", "F_p RSM", "F_p analysis", "err %",
-               "paper stations", "paper F_v", "paper F_p"], rows)
+               "paper stations", "paper F_v", "paper F_p", "rule"], rows)
+
+
+def _rule(rule: str) -> str:
+    """The summary's ``rule`` in a word: the paper's gap rule, our knee fallback or a minimum."""
+    return "knee (no gap)" if rule.startswith("knee") else ("gap" if "gap" in rule else "minimum")
 
 
 def _stationary_table(s: dict, paper: dict) -> str:
@@ -90,8 +95,9 @@ def write_report(s: dict, out: Path) -> Path:
     n_ccd = len(s["ccd"])
     lines = [f"# {s.get('title', 'Flap placement')}", "",
              f"True model: {s['model']['mode_set']}, {s['model']['n_elements']}×{s['model']['degree']} Legendre "
-             f"collocation, μ = {s['mu']}, actuator = {s['actuator']} (deflection = input; the dynamic hysteresis "
-             "actuator is the `[study] actuator` switch).  At every point: the paper's T-matrix controller "
+             f"collocation, μ = {s['mu']}, actuator = {s['actuator']} (`[study] actuator`: \"linear\" = the deflection is "
+             "the input; \"hysteresis\" = the voltage through the dynamic Preisach actuator, F_v and F_p from the "
+             "exact re-evaluation).  At every point: the paper's T-matrix controller "
              "(Eq. 9–13) and the joint OCP seeded by it.  F_v = Jv/Jv(initial), F_p = P_t/P_t(initial) "
              "(Eq. 7), each with its own controller's initial-configuration values.", "",
              f"**Timing**: the {n_ccd}-point CCD took {s['ccd_wall_time_s']:.0f} s wall on {s['workers']} worker(s) "

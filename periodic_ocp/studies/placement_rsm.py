@@ -26,7 +26,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ..core.epsilon_front import swept_front
-from ..core.response_surface import (MoveLimits, analyse_placement, central_composite, dominated_by,
+from ..core.response_surface import (KNEE_RULE, MoveLimits, analyse_placement, central_composite, dominated_by,
                                      finite_difference_hessian)
 
 __all__ = ["ModelEvaluations", "run_placement_rsm"]
@@ -141,7 +141,7 @@ def run_placement_rsm(evaluate: Callable[[tuple], Sequence[float]], limits: Move
         lo, hi = out["configurations"]["B"][names[1]], out["configurations"]["A"][names[1]]
         eps = np.linspace(lo, hi, epsilon_points)
         sweeps = {"A": ("down", c["A"].x), "B": ("up", c["B"].x)}
-        if "C" in c:
+        if "C" in c and c["C"].rule != KNEE_RULE:   # a C at a front gap starts the branch past it
             sweeps["C"] = ("down", c["C"].x)
         pts = swept_front(epsilon_solve, eps, objective=lambda r: float(epsilon_summary(r)[names[0]]),
                           sweeps=sweeps, verify=epsilon_verify, finished=epsilon_finished,
