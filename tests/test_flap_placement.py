@@ -142,3 +142,33 @@ def test_direct_optimum_not_above_the_ccd_points(small):
     lo, hi = np.array(BOUNDS).T
     assert np.all(np.array(direct.info["stations"]) >= lo - 1e-6)   # IPOPT relaxes bounds by ~1e-8
     assert np.all(np.array(direct.info["stations"]) <= hi + 1e-6)
+
+
+class _Sol:   # stands in for core.problem.Solution: its problem object holds closures
+    def __init__(self):
+        self.problem, self._w = (lambda: None), np.arange(3.0)
+
+
+def test_epsilon_store_resumes_a_chain(tmp_path):
+    """An ε point written by one run is read back by the next with the same key (same start, same
+    ε), its solution without the unpicklable problem object; another start or ε is a new point."""
+    from types import SimpleNamespace
+
+    from periodic_ocp.studies.flap_placement import EpsilonStore
+
+    logs = []
+    st = EpsilonStore(tmp_path / "epsilon", "fp", logs.append)
+    k = st.key(0.8, "x:0.1,0.2")
+    assert k != st.key(0.8, "x:0.1,0.3") and k != st.key(0.7, "x:0.1,0.2")
+    assert st.load(k) is None
+    r = SimpleNamespace(Jv=1.0, flap_power={"P_t": 2.0}, Z=np.ones(2), inputs=np.zeros(4), info={"stations": [0.6, 0.8]},
+                        rotor=SimpleNamespace(solution=_Sol()))
+    assert st.save(k, r).cache_key == k
+    again = EpsilonStore(tmp_path / "epsilon", "fp", logs.append).load(k)
+    assert again.Jv == 1.0 and again.cache_key == k and again.rotor.solution.problem is None
+    np.testing.assert_array_equal(again.rotor.solution._w, np.arange(3.0))
+    assert EpsilonStore(tmp_path / "epsilon", "other physics").key(0.8, "x:0.1,0.2") != k
+    assert st.verified(k, lambda: {"F_v": 0.5}) == {"F_v": 0.5}
+    assert st.verified(k, lambda: 1 / 0) == {"F_v": 0.5}          # read back, not recomputed
+    (tmp_path / "epsilon" / f"{k}.pkl").write_bytes(b"trunc")     # an interrupted write: solve again
+    assert st.load(k) is None

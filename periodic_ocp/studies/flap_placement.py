@@ -35,8 +35,14 @@ normalised with its own controller's values at the initial configuration (Sec. V
 """
 from __future__ import annotations
 
+import copy
 import dataclasses
+import hashlib
+import json
+import pickle
 import time
+from dataclasses import dataclass
+from types import SimpleNamespace
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -356,7 +362,7 @@ class FreePlacement:
 
         from .flap_placement_direct import direct_placement, gradient_check
 
-        fp = self.pts.problem.physics_fingerprint()
+        fp = self.pts.points.physics_fingerprint()
         f = None if self.out is None else Path(self.out) / "direct.json"
         if f is not None and f.exists():
             d = json.loads(f.read_text())
@@ -386,8 +392,13 @@ class FreePlacement:
         from ..core.response_surface import dominated_by
 
         fr = self.rotor
-        start = fr.solve_ocp(seed=self.ref["inputs"], stations=direct["stations"])
         eps = [direct["F_p"] * (1.0 - 0.4 * i / n) for i in range(1, n + 1)]
+        start_key = "direct:" + ",".join(f"{v:.8f}" for v in direct["stations"])
+        if self.store.has(self.store.key(eps[0], start_key)):   # resumed: the first point needs no start
+            start = self.store.Start(start_key)
+        else:
+            start = fr.solve_ocp(seed=self.ref["inputs"], stations=direct["stations"])
+            start.cache_key = start_key
         self.log(f"epsilon-constraint front below the direct optimum (F_p = {direct['F_p']:.4f}): {len(eps)} budgets")
         pts = epsilon_constraint_front(self.epsilon_solve, eps, warm_start=start, verify=self.epsilon_verify,
                                        describe=lambda r: ", ".join(f"{k}={v:.4g}" for k, v in
@@ -406,7 +417,22 @@ class FreePlacement:
             rows.append(row)
         return rows
 
+    @property
+    def store(self) -> "EpsilonStore":
+        if getattr(self, "_store", None) is None:
+            self._store = EpsilonStore(None if self.out is None else Path(self.out) / "epsilon",
+                                       self.pts.points.physics_fingerprint(), self.log)
+        return self._store
+
     def epsilon_solve(self, eps: float, warm):
+        """min J s.t. P_t ≤ ε·P_t(initial), stations free, from ``warm``; kept in ``out/epsilon`` under
+        a key chaining the start (an RSM configuration's x or the neighbour's key) and ε, so an
+        interrupted front resumes with the same warm starts."""
+        parent = ("x:" + ",".join(f"{v:.8f}" for v in warm)) if isinstance(warm, np.ndarray) else warm.cache_key
+        key = self.store.key(eps, parent)
+        got = self.store.load(key)
+        if got is not None:
+            return got
         fr = self.rotor
         if isinstance(warm, np.ndarray):   # an RSM configuration's scaled x: start at its stations
             st = np.clip(self.limits.to_physical(warm), fr.station_bounds[:, 0], fr.station_bounds[:, 1])
@@ -416,7 +442,7 @@ class FreePlacement:
         r = fr.solve_ocp(power_budget=eps * self.ref["P_t"], initial=init)
         if not r.info.get("power_budget_satisfied"):
             raise RuntimeError(f"flap power budget {eps:.4g} x P_t(initial) not met: status {r.info.get('status')}")
-        return r
+        return self.store.save(key, r)
 
     def epsilon_summary(self, r) -> dict:
         return dict(F_v=r.Jv / self.ref["Jv"], F_p=r.flap_power["P_t"] / self.ref["P_t"],
@@ -424,10 +450,82 @@ class FreePlacement:
                     status=r.info.get("status"))
 
     def epsilon_verify(self, eps: float, r) -> dict:
-        """The FE model's fixed-placement OCP at the point's stations under the same budget."""
+        """The FE model's fixed-placement OCP at the point's stations under the same budget (kept
+        beside the point in ``out/epsilon``)."""
+        return self.store.verified(r.cache_key, lambda: self._verify(eps, r))
+
+    def _verify(self, eps: float, r) -> dict:
         placed = [dataclasses.replace(f, station=float(s)) for f, s in zip(self.cfg["flaps"], r.info["stations"])]
         fe = build_flap_rotor(self.cfg["model"], placed, self.cfg["control"], self.cfg["mu"])
         rv = fe.solve_ocp(seed=r.inputs, power_budget=eps * self.ref["P_t"])
         return dict(F_v=rv.Jv / self.ref["Jv"], F_p=rv.flap_power["P_t"] / self.ref["P_t"],
                     F_J=fe.J(rv.Z, rv.inputs) / self.ref["J"], status=rv.info.get("status"),
                     budget_satisfied=rv.info.get("power_budget_satisfied"))
+
+
+@dataclass
+class StoredFrontResult:
+    """A finished ε-constraint point read back from disk: what the summaries and the next warm start
+    use (``rotor.solution`` is the NLP solution without its problem object)."""
+
+    Jv: float
+    flap_power: dict
+    Z: np.ndarray
+    inputs: np.ndarray
+    info: dict
+    rotor: SimpleNamespace
+    cache_key: str = ""
+
+
+class EpsilonStore:
+    """The ε-constraint points of a study on disk (``dir``/*.pkl, the verifications *.json): one file
+    per point, named by the SHA-1 of the points' physics fingerprint, the chain's start and ε — the
+    ε-front's side of the runner's fingerprinted case records.  ``dir=None`` keeps nothing."""
+
+    @dataclass
+    class Start:
+        cache_key: str
+
+    def __init__(self, dir: Path | None, fingerprint: str, log=print):
+        self.dir, self.fp, self.log = dir, fingerprint, log
+        if dir is not None:
+            dir.mkdir(parents=True, exist_ok=True)
+
+    def key(self, eps: float, parent: str) -> str:
+        return hashlib.sha1(f"{self.fp}:{parent}:{float(eps):.12g}".encode()).hexdigest()
+
+    def has(self, key: str) -> bool:
+        return self.dir is not None and (self.dir / f"{key}.pkl").exists()
+
+    def load(self, key: str):
+        if not self.has(key):
+            return None
+        try:
+            r = pickle.loads((self.dir / f"{key}.pkl").read_bytes())
+        except Exception:   # a truncated file of an interrupted write: solve again
+            return None
+        self.log(f"    epsilon point resumed from {self.dir / key}.pkl")
+        return r
+
+    def save(self, key: str, r):
+        sol = copy.copy(r.rotor.solution)
+        sol.problem = None   # holds the compiled NLP (closures): not picklable, not needed to warm start
+        stored = StoredFrontResult(Jv=float(r.Jv), flap_power=dict(r.flap_power), Z=np.asarray(r.Z), inputs=np.asarray(r.inputs),
+                                   info=dict(r.info), rotor=SimpleNamespace(solution=sol), cache_key=key)
+        if self.dir is not None:
+            tmp = self.dir / f"{key}.pkl.tmp"
+            tmp.write_bytes(pickle.dumps(stored))
+            tmp.replace(self.dir / f"{key}.pkl")
+        r.cache_key = key
+        return r
+
+    def verified(self, key: str, compute) -> dict:
+        f = None if self.dir is None else self.dir / f"{key}.verify.json"
+        if f is not None and f.exists():
+            return json.loads(f.read_text())
+        v = compute()
+        if f is not None:
+            from .output import json_default
+
+            f.write_text(json.dumps(v, default=json_default))
+        return v
