@@ -225,14 +225,16 @@ class PlacementPoints:
         self.actuator = problem.config["study"]["actuator"] if actuator is None else actuator
         self.records: dict = {}   # (stations, mu) -> {method: CaseRecord}
 
-    def batch(self, stations_list, mu: float | None = None) -> list[dict]:
+    def batch(self, stations_list, mu: float | None = None, errors: str = "raise") -> list[dict]:
+        """``{method: CaseRecord}`` per stations; ``errors="record"``: a failed point is a record with
+        its ``error`` (the runner's), not an exception."""
         from .runner import run_cases
 
         mu = self.mu if mu is None else mu
         stations_list = [round_stations(s) for s in stations_list]
         cases = [c for s in stations_list for c in placement_cases(s, mu, self.actuator)]
         uniq = list({c.name: c for c in cases}.values())
-        recs = run_cases(self.points, uniq, out=self.out, executor=self.executor, log=self.log, errors="raise")
+        recs = run_cases(self.points, uniq, out=self.out, executor=self.executor, log=self.log, errors=errors)
         out = []
         for s in stations_list:
             got = {c.method: recs[c.name] for c in placement_cases(s, mu, self.actuator)}
@@ -309,12 +311,38 @@ def speed_sweep(pts: PlacementPoints, summary: dict, speeds, limits) -> dict:
     layouts.update({k: c["stations"] for k, c in summary["configurations"].items()})
     rows = {k: [] for k in layouts}
     for mu in speeds:
-        got = pts.batch(list(layouts.values()), mu=float(mu))
+        got = pts.batch(list(layouts.values()), mu=float(mu), errors="record")
         for k, g in zip(layouts, got):
-            rows[k].append({"mu": float(mu), **{m: dict(Jv=g[m].Jv, Jv_ratio=g[m].Jv / g[m].Jv_baseline,
-                                                        P_t=g[m].flap_power, P_t_W=g[m].solver["P_t_W"])
+            rows[k].append({"mu": float(mu), **{m: (dict(error=g[m].error) if g[m].error else
+                                                    dict(Jv=g[m].Jv, Jv_ratio=g[m].Jv / g[m].Jv_baseline,
+                                                         P_t=g[m].flap_power, P_t_W=g[m].solver["P_t_W"]))
                                                  for m in CONTROLLERS}})
-    return dict(layouts=layouts, rows=rows)
+    return dict(layouts=layouts, rows=rows, relative_to_initial=speed_trend(rows))
+
+
+#: the paper's Fig. 14 trend (Sec. VI.D text; the figure prints no numbers): A lowers the vibration
+#: below the initial layout's at every speed for 33–111 % more flap power
+PAPER_A_POWER_INCREASE = (0.33, 1.11)
+
+
+def speed_trend(rows: dict) -> list[dict]:
+    """Per μ, the OCP's Jv and P_t of A, B, C over the initial layout's (Sec. VI.D's statements:
+    A less vibration for 33–111 % more power, B ≈ initial, C less vibration for little more power),
+    and whether A's beat the initial layout's at that speed."""
+    out = []
+    for i, r0 in enumerate(rows["initial"]):
+        d = {"mu": r0["mu"]}
+        for k in (k for k in rows if k != "initial"):
+            r = rows[k][i]["ocp"]
+            if "error" in r or "error" in r0["ocp"]:
+                d[k] = dict(error="a failed point (see rows)")
+                continue
+            d[k] = dict(Jv=r["Jv"] / r0["ocp"]["Jv"], P_t=r["P_t"] / r0["ocp"]["P_t"])
+        if "A" in d and "error" not in d["A"]:
+            lo, hi = PAPER_A_POWER_INCREASE
+            d["A_as_paper"] = bool(d["A"]["Jv"] < 1.0 and lo <= d["A"]["P_t"] - 1.0 <= hi)
+        out.append(d)
+    return out
 
 
 def _actuation(rec: CaseRecord) -> dict:

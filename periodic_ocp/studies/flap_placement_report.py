@@ -68,6 +68,12 @@ def _config_table(s: dict, paper: dict, key: str = "configurations") -> str:
                "paper stations", "paper F_v", "paper F_p", "rule"], rows)
 
 
+def _pair(r: dict) -> str:
+    """``OCP (T-matrix)`` Jv/Jv0 of a speed-sweep row, or which failed (never a number)."""
+    o, t = r["ocp"], r["tmatrix"]
+    return ("failed" if "error" in o else f"{o['Jv_ratio']:.4f}") + " (" + ("failed" if "error" in t else f"{t['Jv_ratio']:.4f}") + ")"
+
+
 def _rule(rule: str) -> str:
     """The summary's ``rule`` in a word: the paper's gap rule, our knee fallback or a minimum."""
     return "knee (no gap)" if rule.startswith("knee") else ("gap" if "gap" in rule else "minimum")
@@ -150,8 +156,18 @@ def write_report(s: dict, out: Path) -> Path:
         mus = [r["mu"] for r in next(iter(sw["rows"].values()))]
         lines += ["## Forward-speed sweep (Fig. 14): Jv/Jv0 of the OCP (T-matrix)", "",
                   _t(["layout", "stations"] + [f"μ = {m:.2f}" for m in mus],
-                     [[k, sw["layouts"][k]] + [f"{r['ocp']['Jv_ratio']:.4f} ({r['tmatrix']['Jv_ratio']:.4f})"
-                                              for r in rows] for k, rows in sw["rows"].items()]), ""]
+                     [[k, "(" + ", ".join(f"{v:.4f}" for v in sw["layouts"][k]) + ")"]
+                      + [_pair(r) for r in rows] for k, rows in sw["rows"].items()]), ""]
+        rel = sw.get("relative_to_initial") or []
+        labs = [k for k in sw["rows"] if k != "initial"]
+        if rel:
+            lines += ["OCP of A, B, C over the initial layout's, Jv / P_t, beside the paper's Fig. 14 trend "
+                      "(Sec. VI.D: A less vibration at every speed for 33–111 % more flap power; B almost "
+                      "identical to the initial layout; C less vibration for a very low power penalty):", "",
+                      _t(["μ"] + [f"{k}: Jv / P_t" for k in labs] + ["A as the paper?"],
+                         [[f"{d['mu']:.2f}"] + [("failed" if "error" in d[k] else f"{d[k]['Jv']:.3f} / {d[k]['P_t']:.3f}")
+                                                for k in labs]
+                          + [d.get("A_as_paper")] for d in rel]), ""]
     lines += ["Figures: fig6_Fv.png, fig7_Fp.png (surfaces, cf. paper Figs. 6–7), fig9_pareto.png (fronts, "
               "cf. Figs. 8–9)" + (", fig14_speed.png" if s.get("speed_sweep") else "") + "."]
     path = out / "report.md"
@@ -241,13 +257,17 @@ def figures(s: dict, out: Path) -> None:
     plt.close(fig)
     if s.get("speed_sweep"):
         sw = s["speed_sweep"]
-        fig, ax = plt.subplots(figsize=(6, 4.5))
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4.2))
         for k, rows in sw["rows"].items():
-            ax.plot([r["mu"] for r in rows], [r["ocp"]["Jv"] for r in rows], "o-", label=f"{k} (OCP)")
+            ok = [r for r in rows if "error" not in r["ocp"]]
+            ax.plot([r["mu"] for r in ok], [100 * (1 - r["ocp"]["Jv_ratio"]) for r in ok], "o-", label=f"{k} (OCP)")
+            bx.plot([r["mu"] for r in ok], [r["ocp"]["P_t_W"] for r in ok], "o-", label=f"{k} (OCP)")
         ax.set_xlabel("μ")
-        ax.set_ylabel("Jv (m0Ω²R² / m0Ω²R³ units)")
-        ax.set_yscale("log")
-        ax.set_title("Forward-speed sweep, cf. paper Fig. 14")
+        ax.set_ylabel("vibration reduction 100 (1 − Jv/Jv0) [%]")
+        ax.set_title("cf. paper Fig. 14 (vibration)")
+        bx.set_xlabel("μ")
+        bx.set_ylabel("flap power P_t [W]")
+        bx.set_title("cf. paper Fig. 14 (flap power)")
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(out / "fig14_speed.png", dpi=110)
