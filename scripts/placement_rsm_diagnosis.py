@@ -9,7 +9,7 @@ voltage); each F_v error restated in % of the point's uncontrolled J_v (module
 periodic_ocp.studies.placement_diagnosis).  Writes OUT/diagnosis.json and OUT/diagnosis.md.
 
     OMP_NUM_THREADS=1 python scripts/placement_rsm_diagnosis.py [--problem P] [--out DIR]
-        [--grid 5] [--workers 2] [--set control.delta_limit_deg=20]
+        [--grid 5 | --grid 0 (CCD only)] [--workers 2] [--set control.delta_limit_deg=20]
 """
 from __future__ import annotations
 
@@ -42,11 +42,14 @@ def _value(text: str):
 def diagnose(pts: PlacementPoints, limits, n_grid: int, delta_limit, u_limits, objective=None) -> dict:
     """``objective(record)``: J of Eq. 9 of a record (F_J = J/J(initial), the OCP's optimal value)."""
     X = central_composite(limits.k, limits.alpha, 1)
-    G = full_grid(limits, n_grid)
     recs_X = pts.batch([limits.to_physical(x) for x in X])
-    recs_G = pts.batch([limits.to_physical(x) for x in G])
+    if not n_grid:   # the nine points only
+        G, recs_G = X, recs_X
+    else:
+        G = full_grid(limits, n_grid)
+        recs_G = pts.batch([limits.to_physical(x) for x in G])
     fact = np.all(np.isclose(np.abs(X), 1.0), axis=1)   # the factorial points: not on the grid
-    out = {"design": X.tolist(), "grid": G.tolist(), "factorial": fact.tolist()}
+    out = {"design": X.tolist(), "grid": G.tolist(), "factorial": fact.tolist(), "grid_size": n_grid}
     for m in ("ocp", "tmatrix"):
         d = {}
         ref = recs_X[0][m]
@@ -58,7 +61,7 @@ def diagnose(pts: PlacementPoints, limits, n_grid: int, delta_limit, u_limits, o
             FG = np.array([get(g[m]) for g in recs_G]) / get(ref)
             ccd = fit_polynomial(X, FX, 2)
             row = dict(ccd_values=FX.tolist(), grid_values=FG.tolist(), ccd_quadratic=ccd,
-                       grid_fits={str(p): fit_polynomial(G, FG, p) for p in (2, 3, 4)})
+                       grid_fits={str(p): fit_polynomial(G, FG, p) for p in ((2, 3, 4) if n_grid else (2,))})
             row["grid_quadratic_at_factorial_percent"] = [
                 e for e, f in zip(prediction_errors_percent(row["grid_fits"]["2"], X, FX), fact) if f]
             row["ccd_quadratic_on_grid_percent"] = prediction_errors_percent(ccd, G, FG)
@@ -93,14 +96,16 @@ def markdown(d: dict) -> str:
         L += ["", "| response | fit | points | R² | R²adj | max abs err % | max abs LOO % |", "|---|---|---|---|---|---|---|"]
         for nm in [k for k in ("F_v", "F_p", "F_J") if k in v]:
             r = v[nm]
-            fits = [("CCD quadratic", r["ccd_quadratic"])] + [(f"grid deg {p}", r["grid_fits"][p]) for p in ("2", "3", "4")]
+            fits = [("CCD quadratic", r["ccd_quadratic"])] + [(f"grid deg {p}", r["grid_fits"][p]) for p in ("2", "3", "4")
+                                                               if p in r["grid_fits"] and d["grid_size"]]
             for lab, f in fits:
                 L.append(f"| {nm} | {lab} | {f['n_points']} | {f['r2']:.4f} | {f['r2_adj']:.4f} | "
                          f"{f['max_abs_error_percent']:.2f} | {f['max_abs_loo_error_percent']:.2f} |")
-            L.append(f"| {nm} | grid quadratic at the 4 factorial points | | | | "
-                     f"{max(abs(e) for e in r['grid_quadratic_at_factorial_percent']):.2f} | |")
-            L.append(f"| {nm} | CCD quadratic on the grid | 25 | | | "
-                     f"{max(abs(e) for e in r['ccd_quadratic_on_grid_percent']):.2f} | |")
+            if d["grid_size"]:
+                L.append(f"| {nm} | grid quadratic at the 4 factorial points | | | | "
+                         f"{max(abs(e) for e in r['grid_quadratic_at_factorial_percent']):.2f} | |")
+                L.append(f"| {nm} | CCD quadratic on the grid | {len(d['grid'])} | | | "
+                         f"{max(abs(e) for e in r['ccd_quadratic_on_grid_percent']):.2f} | |")
         n_act = sum(bool(a) for a in v["grid_active_limits"])
         L += ["", f"grid points with an answer at a limit: {n_act} of {len(v['grid_active_limits'])}", ""]
     return "\n".join(L) + "\n"
@@ -114,8 +119,8 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     a = ap.parse_args(argv)
-    if a.workers < 1 or a.grid < 3:
-        ap.error("--workers must be >= 1 and --grid >= 3")
+    if a.workers < 1 or (a.grid and a.grid < 3):
+        ap.error("--workers must be >= 1 and --grid >= 3 (or 0: the nine CCD points only)")
     over = {}
     for s in a.set:
         if "=" not in s:
