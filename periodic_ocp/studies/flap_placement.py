@@ -23,6 +23,9 @@ configuration = the centre of the move limits, ``[control]``, ``[flight]``), ``[
 ``hessian_check``   the true model's finite-difference Hessian at the surfaces' stationary points (true)
 ``speeds``          forward-speed sweep μ for the initial configuration and A, B, C (Fig. 14; [] = off)
 ``workers``         process-pool size (2; the CLI's ``--workers`` overrides it)
+``controllers``     ["tmatrix", "ocp"] (default both: the summary's RSM is the OCP's, the T-matrix's is
+                    ``paper_controller``); ["tmatrix"]: the paper's controller only (``controller``
+                    in the summary says which RSM it is)
 ``direct``          the stations as NLP variables: min J over (x1, x2, flap input) (true)
 ``epsilon_front``   the true model's ε-constraint front, min J s.t. P_t ≤ ε·P_t(initial) (true)
 ``epsilon_points``  its budgets, between F_p(B) and F_p(A) (3: each a free-station OCP; the
@@ -96,7 +99,10 @@ def read_problem(problem: Table) -> dict:
                  direct=st.bool("direct", actuator == "linear"),
                  epsilon_front=st.bool("epsilon_front", actuator == "linear"),
                  epsilon_points=st.int("epsilon_points", 3, ge=2, le=50),
-                 speeds=st.floats("speeds", [], ge=0.0, lt=0.5), workers=st.int("workers", 2, ge=1, le=64))
+                 speeds=st.floats("speeds", [], ge=0.0, lt=0.5), workers=st.int("workers", 2, ge=1, le=64),
+                 controllers=tuple(st.strs("controllers", list(CONTROLLERS), choices=CONTROLLERS)))
+    if not study["controllers"]:
+        raise st.error("controllers", "at least one of 'tmatrix', 'ocp' needed")
     if actuator == "hysteresis":
         if act_table is None:
             raise st.error("actuator", "'hysteresis' needs an [actuator] table (data, perturbation_V), "
@@ -105,6 +111,11 @@ def read_problem(problem: Table) -> dict:
             if study[key]:
                 raise st.error(key, "the free-station NLP takes the deflection input only: set it false "
                                     "with actuator = 'hysteresis'")
+    if "ocp" not in study["controllers"] and study["speeds"]:
+        raise st.error("speeds", "the speed sweep compares the OCP: include 'ocp' in controllers or set speeds = []")
+    if "ocp" not in study["controllers"] and (study["direct"] or study["epsilon_front"]):
+        raise st.error("controllers", "direct and epsilon_front are normalised by the OCP: include 'ocp' "
+                                      "or set both false")
     st.done()
     problem.done()
     return dict(title=title, model=model, flaps=sorted(flaps, key=lambda f: f.station), control=control, mu=mu,
@@ -117,13 +128,14 @@ def round_stations(stations) -> tuple:
     return tuple(round(float(v), STATION_DECIMALS) for v in stations)
 
 
-def placement_cases(stations, mu: float, actuator: str = "linear") -> list[Case]:
-    """The two cases of one placement point: the paper's T-matrix controller, then the OCP (seeded
-    by it); ``actuator`` is part of the case (name and fingerprint)."""
+def placement_cases(stations, mu: float, actuator: str = "linear", controllers=CONTROLLERS) -> list[Case]:
+    """The cases of one placement point: the paper's T-matrix controller, then the OCP (seeded by
+    it), of ``controllers``; ``actuator`` is part of the case (name and fingerprint)."""
     s = round_stations(stations)
     tag = "_".join(f"{v:.6f}" for v in s) + f"_mu{mu:.4f}" + ("" if actuator == "linear" else f"_{actuator}")
     extra = (("stations", s), ("mu", float(mu)), ("actuator", actuator))
-    return [Case(name=f"{m}_{tag}", method=m, inputs=(), limit=None, verify=False, extra=extra) for m in CONTROLLERS[::-1]]
+    return [Case(name=f"{m}_{tag}", method=m, inputs=(), limit=None, verify=False, extra=extra)
+            for m in CONTROLLERS[::-1] if m in controllers]
 
 
 def points_problem(problem):
@@ -223,6 +235,7 @@ class PlacementPoints:
         self.points = points_problem(problem)
         self.mu = problem.config["mu"] if mu is None else mu
         self.actuator = problem.config["study"]["actuator"] if actuator is None else actuator
+        self.controllers = tuple(problem.config["study"]["controllers"])
         self.records: dict = {}   # (stations, mu) -> {method: CaseRecord}
 
     def batch(self, stations_list, mu: float | None = None, errors: str = "raise") -> list[dict]:
@@ -232,12 +245,12 @@ class PlacementPoints:
 
         mu = self.mu if mu is None else mu
         stations_list = [round_stations(s) for s in stations_list]
-        cases = [c for s in stations_list for c in placement_cases(s, mu, self.actuator)]
+        cases = [c for s in stations_list for c in placement_cases(s, mu, self.actuator, self.controllers)]
         uniq = list({c.name: c for c in cases}.values())
         recs = run_cases(self.points, uniq, out=self.out, executor=self.executor, log=self.log, errors=errors)
         out = []
         for s in stations_list:
-            got = {c.method: recs[c.name] for c in placement_cases(s, mu, self.actuator)}
+            got = {c.method: recs[c.name] for c in placement_cases(s, mu, self.actuator, self.controllers)}
             self.records[(s, mu)] = got
             out.append(got)
         return out
@@ -268,11 +281,11 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
     try:
         pts = PlacementPoints(rp, out, pool, log)
         kw = dict(n_centre=pl.centre_points, n_grid=pl.grid, region=pl.region, log=log)
-        linear = st["actuator"] == "linear"
-        free = FreePlacement(cfg, pts, pl.limits, log, out) if linear else None
+        free = FreePlacement(cfg, pts, pl.limits, log, out) if st["direct"] or st["epsilon_front"] else None
         eps = dict(epsilon_solve=free.epsilon_solve, epsilon_summary=free.epsilon_summary,
                    epsilon_verify=free.epsilon_verify, epsilon_points=st["epsilon_points"]) if st["epsilon_front"] else {}
-        summary = run_placement_rsm(_never, pl.limits, map=pts.map_for("ocp"),
+        main = "ocp" if "ocp" in st["controllers"] else "tmatrix"   # the controller of the summary's RSM
+        summary = run_placement_rsm(_never, pl.limits, map=pts.map_for(main),
                                     fd_step=pl.fd_step if st["hessian_check"] else None, **eps, **kw)
         if st["direct"]:
             summary["direct"] = free.direct()
@@ -281,14 +294,17 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
                 summary["pareto_below_direct"] = free.front_below(summary["direct"], st["epsilon_points"], F)
         ccd = pts.batch([c["stations"] for c in summary["ccd"]])
         # J of Eq. 9 with the deflection's β (the voltage's β is in V⁻²: the hysteresis study has no J ratio)
-        summary["ccd_objective"] = [_objective(cfg, g["ocp"]) / free.ref["J"] for g in ccd] if linear else None
-        summary["ccd_actuation"] = [{m: _actuation(g[m]) for m in CONTROLLERS} for g in ccd]
+        summary["ccd_objective"] = [_objective(cfg, g["ocp"]) / free.ref["J"] for g in ccd] if free else None
+        summary["ccd_actuation"] = [{m: _actuation(g[m]) for m in g} for g in ccd]
         # per point: model setup + T-matrix + OCP, as recorded when it was computed (a resumed run's
         # ccd_wall_time_s only counts what it computed itself)
         summary["ccd_point_time_s"] = [sum((r.setup_s or 0.0) + (r.case_wall_time_s or 0.0) for r in g.values())
                                        for g in ccd]
-        paper = run_placement_rsm(_never, pl.limits, map=pts.map_for("tmatrix"), fd_step=None, **kw)
-        summary["paper_controller"] = {k: paper[k] for k in ("ccd", "rsm", "configurations", "front_gap")}
+        summary["controller"] = main
+        summary["paper_controller"] = None
+        if main == "ocp" and "tmatrix" in st["controllers"]:
+            paper = run_placement_rsm(_never, pl.limits, map=pts.map_for("tmatrix"), fd_step=None, **kw)
+            summary["paper_controller"] = {k: paper[k] for k in ("ccd", "rsm", "configurations", "front_gap")}
         summary["speed_sweep"] = speed_sweep(pts, summary, st["speeds"], pl.limits) if st["speeds"] else None
     finally:
         if pool is not None:
@@ -316,7 +332,7 @@ def speed_sweep(pts: PlacementPoints, summary: dict, speeds, limits) -> dict:
             rows[k].append({"mu": float(mu), **{m: (dict(error=g[m].error) if g[m].error else
                                                     dict(Jv=g[m].Jv, Jv_ratio=g[m].Jv / g[m].Jv_baseline,
                                                          P_t=g[m].flap_power, P_t_W=g[m].solver["P_t_W"]))
-                                                 for m in CONTROLLERS}})
+                                                 for m in g}})
     return dict(layouts=layouts, rows=rows, relative_to_initial=speed_trend(rows))
 
 

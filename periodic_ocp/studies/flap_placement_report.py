@@ -50,9 +50,11 @@ def _coef_table(s: dict, paper: dict) -> str:
     rows = []
     for nm in NAMES:
         for k in coefficient_names(2):
-            rows.append([nm, k, _f(s["rsm"][nm][k]), _f(s["paper_controller"]["rsm"][nm][k]),
+            pc = s.get("paper_controller")
+            rows.append([nm, k, _f(s["rsm"][nm][k]), _f(pc["rsm"][nm][k]) if pc else "—",
                          _f(paper["eq17"][nm][k])])
-    return _t(["surface", "coefficient", "ours (OCP)", "ours (T-matrix, the paper's controller)", "Eq. 17"], rows)
+    main = "OCP" if s.get("controller", "ocp") == "ocp" else "T-matrix"
+    return _t(["surface", "coefficient", f"ours ({main})", "ours (T-matrix, the paper's controller)", "Eq. 17"], rows)
 
 
 def _config_table(s: dict, paper: dict, key: str = "configurations") -> str:
@@ -99,36 +101,41 @@ def write_report(s: dict, out: Path) -> Path:
     paper = _paper()
     figures(s, out)
     n_ccd = len(s["ccd"])
+    ctl = "OCP" if s.get("controller", "ocp") == "ocp" else "T-matrix"
+    pc = s.get("paper_controller")
     lines = [f"# {s.get('title', 'Flap placement')}", "",
              f"True model: {s['model']['mode_set']}, {s['model']['n_elements']}×{s['model']['degree']} Legendre "
              f"collocation, μ = {s['mu']}, actuator = {s['actuator']} (`[study] actuator`: \"linear\" = the deflection is "
              "the input; \"hysteresis\" = the voltage through the dynamic Preisach actuator, F_v and F_p from the "
-             "exact re-evaluation).  At every point: the paper's T-matrix controller "
-             "(Eq. 9–13) and the joint OCP seeded by it.  F_v = Jv/Jv(initial), F_p = P_t/P_t(initial) "
+             "exact re-evaluation).  At every point: the paper's T-matrix controller (Eq. 9–13)"
+             + (" and the joint OCP seeded by it" if pc is not None else "") + f"; the surfaces below are the {ctl}'s.  "
+             "F_v = Jv/Jv(initial), F_p = P_t/P_t(initial) "
              "(Eq. 7), each with its own controller's initial-configuration values.", "",
              f"**Timing**: the {n_ccd}-point CCD took {s['ccd_wall_time_s']:.0f} s wall on {s['workers']} worker(s) "
-             f"(both controllers per point; the paper: 9 × 48 min); the whole study {s['wall_time_s']:.0f} s with "
+             f"(the paper: 9 × 48 min); the whole study {s['wall_time_s']:.0f} s with "
              f"{s['evaluations']} placement evaluations"
-             + (f"; per CCD point (setup + T-matrix + OCP, as recorded): {sum(s['ccd_point_time_s']):.0f} s "
+             + (f"; per CCD point (setup + controllers, as recorded): {sum(s['ccd_point_time_s']):.0f} s "
                 f"summed, {max(s['ccd_point_time_s']):.0f} s at most" if s.get("ccd_point_time_s") else "")
              + " (a resumed run counts only what it computed).", "",
-             "## Table 3 layout: F_v (OCP) — ours beside the paper's", "", _ccd_table(s, paper, "F_v", "table3"), "",
-             "## Table 4 layout: F_p (OCP)", "", _ccd_table(s, paper, "F_p", "table4"), "",
-             "## The paper's controller (T-matrix): Table 3–4 layout", "",
-             _ccd_table(s["paper_controller"], paper, "F_v", "table3"), "",
-             _ccd_table(s["paper_controller"], paper, "F_p", "table4"), "",
-             "## Surface coefficients beside Eq. 17", "", _coef_table(s, paper), "",
-             "Fit errors over the nine points (mean / std, %): " + "; ".join(
-                 f"{nm} OCP {s['rsm'][nm]['error_mean_percent']:.2f} / {s['rsm'][nm]['error_std_percent']:.2f}, "
-                 f"T-matrix {s['paper_controller']['rsm'][nm]['error_mean_percent']:.2f} / "
-                 f"{s['paper_controller']['rsm'][nm]['error_std_percent']:.2f}" for nm in NAMES)
-             + f" (paper Sec. VI.A: F_v 0.01 / 2.44, F_p 0.03 / 2.18).", "",
-             "## Stationary points and the true model's Hessian (central differences)", "",
-             _stationary_table(s, paper), "",
-             "## Configurations A, B, C re-evaluated with the true model (OCP)", "", _config_table(s, paper), "",
-             "T-matrix controller's surfaces:", "", _config_table(s["paper_controller"], paper), "",
-             f"Front gap of the OCP surfaces: {s['front_gap']}; of the T-matrix surfaces: "
-             f"{s['paper_controller']['front_gap']}.", ""]
+             f"## Table 3 layout: F_v ({ctl}) — ours beside the paper's", "", _ccd_table(s, paper, "F_v", "table3"), "",
+             f"## Table 4 layout: F_p ({ctl})", "", _ccd_table(s, paper, "F_p", "table4"), ""]
+    if pc is not None:
+        lines += ["## The paper's controller (T-matrix): Table 3–4 layout", "",
+                  _ccd_table(pc, paper, "F_v", "table3"), "", _ccd_table(pc, paper, "F_p", "table4"), ""]
+    lines += ["## Surface coefficients beside Eq. 17", "", _coef_table(s, paper), "",
+              "Fit errors over the nine points (mean / std, %): " + "; ".join(
+                  f"{nm} {ctl} {s['rsm'][nm]['error_mean_percent']:.2f} / {s['rsm'][nm]['error_std_percent']:.2f}"
+                  + ("" if pc is None else f", T-matrix {pc['rsm'][nm]['error_mean_percent']:.2f} / "
+                                           f"{pc['rsm'][nm]['error_std_percent']:.2f}") for nm in NAMES)
+              + " (paper Sec. VI.A: F_v 0.01 / 2.44, F_p 0.03 / 2.18).", "",
+              "## Stationary points and the true model's Hessian (central differences)", "",
+              _stationary_table(s, paper), "",
+              f"## Configurations A, B, C re-evaluated with the true model ({ctl})", "", _config_table(s, paper), ""]
+    if pc is not None:
+        lines += ["T-matrix controller's surfaces:", "", _config_table(pc, paper), "",
+                  f"Front gap of the OCP surfaces: {s['front_gap']}; of the T-matrix surfaces: {pc['front_gap']}.", ""]
+    else:
+        lines += [f"Front gap of the {ctl} surfaces: {s['front_gap']}.", ""]
     if s.get("direct"):
         lines += _direct_lines(s)
     for key, head in (("pareto", "## ε-constraint front on the true model, budgets between the RSM's F_p(B) and "
