@@ -10,6 +10,30 @@ periodic_ocp.studies.placement_diagnosis).  Writes OUT/diagnosis.json and OUT/di
 
     OMP_NUM_THREADS=1 python scripts/placement_rsm_diagnosis.py [--problem P] [--out DIR]
         [--grid 5 | --grid 0 (CCD only)] [--workers 2] [--set control.delta_limit_deg=20]
+
+Measured (problems/flap_placement.toml: 4F/4L/2T, 24x3, linear actuator, mu = 0.30):
+
+* The CCD quadratic misses F_v by up to 24.5 % (std 14.6 %) and F_p by 10.1 % (OCP); 7 of the 9
+  OCP answers (20 of 25 on the 5x5 grid) have a flap at |delta| = 4 deg.
+* The 5x5 grid (step 0.707 = 0.03 R) does not rescue the quadratic: on 25 true points R^2 0.705,
+  max |error| 143 %, max |LOO| 272 % (F_v; F_p: 0.893, 22 %, 29 %); a quartic, R^2 0.983 but LOO
+  273 % (F_v) / R^2 0.995, error 3.1 %, LOO 13 % (F_p).  The grid's quadratic misses the CCD's four
+  factorial points by 69 % (F_v).  F_v spans 0.65-7.83 on the grid (corner x = (+1.414, -1.414)).
+* The smooth free-station model (stations fixed, chained warm starts) along x1 = 0.65 R, x2 =
+  0.77...0.89 R by 0.01 reproduces the FE model at the grid points (0.80: 0.9444 vs 0.9443) and
+  shows the kink: F_v 0.944, 0.946, 1.001, 1.000, 0.866 at 0.80-0.84 R where the outboard flap's
+  |delta| leaves the 4 deg bound (peak 3.998 -> 3.284 deg between 0.82 and 0.83 R): the initial
+  layout sits on an active-set change.  So the surface is piecewise smooth in the model, not noise.
+* Cause, measured: with the deflection bound lifted (--set control.delta_limit_deg=20: no point
+  at a limit, peaks 2.8-6.5 deg) the same nine-point quadratic reproduces F_v within 2.00 % (std
+  1.33 %; paper 2.44 %) and F_p within 5.75 % (std 3.31 %; paper 2.18 %), the T-matrix's F_v within
+  2.05 % — with an even smaller controlled residual (J_v/J_v0 0.0072-0.0083 against 0.0072-0.0206),
+  so the small denominator is not the cause: the active |delta| <= 4 deg bound is (J_v*(x) has
+  kinks where a flap's bound switches).  In J_v0 terms the F_v errors are <= 0.26 % of the
+  uncontrolled vibration (bounded) and <= 0.015 % (unbounded).
+* The paper's controller (T-matrix, Eq. 9-12, scaled into the limits) is rougher, not smoother:
+  up to 352 % (F_v) at the bound, 2.05 % without it.  F_J (Eq. 9 value, the OCP's objective) is
+  smoother than F_v (13.4 %) but still misses: the beta = 1e-6 input penalty is 44-75 % of J_v.
 """
 from __future__ import annotations
 
