@@ -1,6 +1,13 @@
 """F_v, F_p, F_J along x1 = const (argv[1], default 0.65 R), x2 = 0.77...0.89 R by 0.01 on the smooth free-station
 model (stations fixed, chained warm starts): whether the response surface has kinks (scripts/placement_rsm_diagnosis.py)."""
-import json, sys, time, numpy as np
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from periodic_ocp.studies.problem import RotorProblem
 from periodic_ocp.studies.flap_placement import PlacementPoints, FreePlacement
 rp = RotorProblem.load("problems/flap_placement.toml")
