@@ -172,3 +172,19 @@ def test_epsilon_store_resumes_a_chain(tmp_path):
     assert st.verified(k, lambda: 1 / 0) == {"F_v": 0.5}          # read back, not recomputed
     (tmp_path / "epsilon" / f"{k}.pkl").write_bytes(b"trunc")     # an interrupted write: solve again
     assert st.load(k) is None
+
+
+def test_speed_trend_ratios_and_the_papers_a_statement():
+    """A, B, C over the initial layout per μ (hand ratios), A 'as the paper' when it has less
+    vibration for 33–111 % more power (Sec. VI.D), a failed point never a number."""
+    from periodic_ocp.studies.flap_placement import speed_trend
+
+    def row(mu, Jv, P):
+        return {"mu": mu, "ocp": {"Jv": Jv, "P_t": P}}
+
+    rows = {"initial": [row(0.2, 2.0, 1.0), row(0.3, 2.0, 1.0)], "A": [row(0.2, 1.0, 1.5), row(0.3, 1.0, 2.5)],
+            "B": [row(0.2, 2.0, 1.0), {"mu": 0.3, "ocp": {"error": "x"}}]}
+    t = speed_trend(rows)
+    assert t[0]["A"] == {"Jv": 0.5, "P_t": 1.5} and t[0]["A_as_paper"] is True
+    assert t[1]["A_as_paper"] is False                      # +150 % power: outside 33–111 %
+    assert "error" in t[1]["B"] and "Jv" not in t[1]["B"]
