@@ -15,7 +15,7 @@ import pytest
 from periodic_ocp.config import ConfigError
 from periodic_ocp.rotor.fem import shape_matrices
 from periodic_ocp.rotor.flaps import SpanwiseShapes
-from periodic_ocp.studies.flap_placement import placement_cases
+from periodic_ocp.studies.flap_placement import placement_cases, points_problem, round_stations
 from periodic_ocp.studies.problem import RotorProblem
 
 PROBLEM = "problems/flap_placement.toml"
@@ -32,7 +32,7 @@ def test_problem_file_reads_and_rejects_bad_keys(small):
     cfg = small.config
     assert [f.station for f in cfg["flaps"]] == [0.65, 0.83]          # Table 2 initial layout
     assert cfg["placement"].limits.alpha == pytest.approx(2 ** 0.5)
-    with pytest.raises(ConfigError, match="actuator"):
+    with pytest.raises(ConfigError, match="study.actuator"):       # hysteresis needs [actuator]
         small.with_overrides({"study.actuator": "hysteresis"})
     with pytest.raises(ConfigError, match="flaps.inboard.station"):
         small.with_overrides({"flaps.inboard.station": 0.66})
@@ -47,6 +47,34 @@ def test_placement_cases_share_one_rotor_and_fingerprint_by_stations():
     assert [x.method for x in a] == ["tmatrix", "ocp"]
     assert [x.fingerprint for x in a] == [x.fingerprint for x in b]
     assert a[0].fingerprint != c[0].fingerprint
+
+
+def test_hysteresis_problem_reads_and_refuses_the_free_station_nlp():
+    h = RotorProblem.load("problems/flap_placement_hysteresis.toml")
+    assert h.config["study"]["actuator"] == "hysteresis" and h.config["actuator"]["perturbation_V"] == 10.0
+    assert not h.config["study"]["direct"] and not h.config["study"]["epsilon_front"]
+    with pytest.raises(ConfigError, match="study.direct"):
+        h.with_overrides({"study.direct": True})
+    a, b = placement_cases([0.65, 0.83], 0.3), placement_cases([0.65, 0.83], 0.3, "hysteresis")
+    assert a[0].name != b[0].name and a[0].fingerprint != b[0].fingerprint
+
+
+def test_stations_rounded_once_so_a_recomputed_point_keeps_its_fingerprint():
+    # an RSM configuration recomputed on resume differs by < 1e-10; 0.7 + 5e-11 rounds to the same
+    # 10-digit value only by chance, the 7-digit stations always (away from a rounding boundary)
+    x = 0.64999999995
+    assert round_stations([x, 0.83]) == round_stations([x + 9e-11, 0.83]) == (0.65, 0.83)
+    assert placement_cases([x, 0.83], 0.3)[1].fingerprint == placement_cases([x + 9e-11, 0.83], 0.3)[1].fingerprint
+
+
+def test_points_fingerprint_ignores_how_the_study_is_run(small):
+    from periodic_ocp.studies.runner import case_fingerprint
+
+    c = placement_cases([0.65, 0.83], 0.3)[1]
+    other = small.with_overrides({"study.speeds": [0.2, 0.3], "study.hessian_check": False})
+    assert case_fingerprint(points_problem(small), c) == case_fingerprint(points_problem(other), c)
+    physics = small.with_overrides({"flight.mu": 0.25})
+    assert case_fingerprint(points_problem(small), c) != case_fingerprint(points_problem(physics), c)
 
 
 def _free_rotor_parts(cfg):
@@ -114,3 +142,49 @@ def test_direct_optimum_not_above_the_ccd_points(small):
     lo, hi = np.array(BOUNDS).T
     assert np.all(np.array(direct.info["stations"]) >= lo - 1e-6)   # IPOPT relaxes bounds by ~1e-8
     assert np.all(np.array(direct.info["stations"]) <= hi + 1e-6)
+
+
+class _Sol:   # stands in for core.problem.Solution: its problem object holds closures
+    def __init__(self):
+        self.problem, self._w = (lambda: None), np.arange(3.0)
+
+
+def test_epsilon_store_resumes_a_chain(tmp_path):
+    """An ε point written by one run is read back by the next with the same key (same start, same
+    ε), its solution without the unpicklable problem object; another start or ε is a new point."""
+    from types import SimpleNamespace
+
+    from periodic_ocp.studies.flap_placement import EpsilonStore
+
+    logs = []
+    st = EpsilonStore(tmp_path / "epsilon", "fp", logs.append)
+    k = st.key(0.8, "x:0.1,0.2")
+    assert k != st.key(0.8, "x:0.1,0.3") and k != st.key(0.7, "x:0.1,0.2")
+    assert st.load(k) is None
+    r = SimpleNamespace(Jv=1.0, flap_power={"P_t": 2.0}, Z=np.ones(2), inputs=np.zeros(4), info={"stations": [0.6, 0.8]},
+                        rotor=SimpleNamespace(solution=_Sol()))
+    assert st.save(k, r).cache_key == k
+    again = EpsilonStore(tmp_path / "epsilon", "fp", logs.append).load(k)
+    assert again.Jv == 1.0 and again.cache_key == k and again.rotor.solution.problem is None
+    np.testing.assert_array_equal(again.rotor.solution._w, np.arange(3.0))
+    assert EpsilonStore(tmp_path / "epsilon", "other physics").key(0.8, "x:0.1,0.2") != k
+    assert st.verified(k, lambda: {"F_v": 0.5}) == {"F_v": 0.5}
+    assert st.verified(k, lambda: 1 / 0) == {"F_v": 0.5}          # read back, not recomputed
+    (tmp_path / "epsilon" / f"{k}.pkl").write_bytes(b"trunc")     # an interrupted write: solve again
+    assert st.load(k) is None
+
+
+def test_speed_trend_ratios_and_the_papers_a_statement():
+    """A, B, C over the initial layout per μ (hand ratios), A 'as the paper' when it has less
+    vibration for 33–111 % more power (Sec. VI.D), a failed point never a number."""
+    from periodic_ocp.studies.flap_placement import speed_trend
+
+    def row(mu, Jv, P):
+        return {"mu": mu, "ocp": {"Jv": Jv, "P_t": P}}
+
+    rows = {"initial": [row(0.2, 2.0, 1.0), row(0.3, 2.0, 1.0)], "A": [row(0.2, 1.0, 1.5), row(0.3, 1.0, 2.5)],
+            "B": [row(0.2, 2.0, 1.0), {"mu": 0.3, "ocp": {"error": "x"}}]}
+    t = speed_trend(rows)
+    assert t[0]["A"] == {"Jv": 0.5, "P_t": 1.5} and t[0]["A_as_paper"] is True
+    assert t[1]["A_as_paper"] is False                      # +150 % power: outside 33–111 %
+    assert "error" in t[1]["B"] and "Jv" not in t[1]["B"]

@@ -12,11 +12,20 @@ Problem file: the flap_control tables (rotor model, ``[flaps]`` with the two fla
 configuration = the centre of the move limits, ``[control]``, ``[flight]``), ``[placement]``
 (:mod:`.placement_config`) and ``[study]``:
 
-``actuator``        "linear" (the deflection is the input).  The switch for the dynamic hysteresis
-                    actuator of the actuator issue: "hysteresis" is refused until FlapRotor takes it.
+``actuator``        "linear" (the deflection is the input) or "hysteresis": the piezo-stack voltage
+                    through the dynamic Preisach actuator, as ``problems/flap_hysteresis.toml`` runs
+                    it (:class:`~periodic_ocp.rotor.flap_voltage.VoltageStudy`, kind
+                    "preisach_dynamic": the T-matrix through the exact actuator, the OCP through
+                    its smooth surrogate seeded by it, both re-evaluated with the exact actuator);
+                    needs the ``[actuator]`` table of flap_control (``data``, ``perturbation_V``,
+                    ``harmonics``) and, for the surrogate's ~31/rev lag, about 48 elements.  The
+                    free-station NLP (``direct``, ``epsilon_front``) takes the deflection only.
 ``hessian_check``   the true model's finite-difference Hessian at the surfaces' stationary points (true)
 ``speeds``          forward-speed sweep μ for the initial configuration and A, B, C (Fig. 14; [] = off)
 ``workers``         process-pool size (2; the CLI's ``--workers`` overrides it)
+``controllers``     ["tmatrix", "ocp"] (default both: the summary's RSM is the OCP's, the T-matrix's is
+                    ``paper_controller``); ["tmatrix"]: the paper's controller only (``controller``
+                    in the summary says which RSM it is)
 ``direct``          the stations as NLP variables: min J over (x1, x2, flap input) (true)
 ``epsilon_front``   the true model's ε-constraint front, min J s.t. P_t ≤ ε·P_t(initial) (true)
 ``epsilon_points``  its budgets, between F_p(B) and F_p(A) (3: each a free-station OCP; the
@@ -29,8 +38,14 @@ normalised with its own controller's values at the initial configuration (Sec. V
 """
 from __future__ import annotations
 
+import copy
 import dataclasses
+import hashlib
+import json
+import pickle
 import time
+from dataclasses import dataclass
+from types import SimpleNamespace
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -40,6 +55,7 @@ from ..config import Table
 from ..rotor.flap_cases import build_flap_rotor
 from ..rotor.flap_config import read_control, read_flaps
 from .case import Case
+from .flap import _read_actuator
 from .placement_config import read_placement
 from .placement_rsm import run_placement_rsm
 from .record import CaseRecord
@@ -48,8 +64,14 @@ from .rotor import read_rotor_model
 __all__ = ["read_problem", "ADAPTER", "PlacementPoints", "placement_cases", "run", "ACTUATORS"]
 
 KIND = "flap_placement"
-#: actuator switch of ``[study] actuator``; "hysteresis" waits for the dynamic actuator in FlapRotor
+#: actuator switch of ``[study] actuator``: the deflection, or the voltage through the dynamic Preisach model
 ACTUATORS = ("linear", "hysteresis")
+#: the actuators.build_actuator kind of "hysteresis" (the rate-dependent model of the actuator issue)
+HYSTERESIS_KIND = "preisach_dynamic"
+#: decimals of the flap stations (fraction of R) of every placement point: rounded once, where a point
+#: enters the pipeline, so that a recomputed point (e.g. an RSM configuration, < 1e-10 apart between
+#: runs) has the same case fingerprint on resume.  Assumption: 1e-7 R (~0.5 µm) is far below physics.
+STATION_DECIMALS = 7
 CONTROLLERS = ("ocp", "tmatrix")
 
 
@@ -70,27 +92,56 @@ def read_problem(problem: Table) -> dict:
         if abs(f.station - c) > 1e-9:
             raise problem.error(f"flaps.{f.name}.station",
                                 f"must be the centre of its move limits (the initial configuration) {c:.4f}")
+    act_table = _read_actuator(problem, control) if "actuator" in problem.keys() else None
     st = problem.table("study", {})
     actuator = st.str("actuator", "linear", choices=ACTUATORS)
-    if actuator == "hysteresis":
-        raise st.error("actuator", "the dynamic hysteresis actuator is not wired into FlapRotor yet; use 'linear'")
     study = dict(actuator=actuator, hessian_check=st.bool("hessian_check", True),
-                 direct=st.bool("direct", True), epsilon_front=st.bool("epsilon_front", True),
+                 direct=st.bool("direct", actuator == "linear"),
+                 epsilon_front=st.bool("epsilon_front", actuator == "linear"),
                  epsilon_points=st.int("epsilon_points", 3, ge=2, le=50),
-                 speeds=st.floats("speeds", [], ge=0.0, lt=0.5), workers=st.int("workers", 2, ge=1, le=64))
+                 speeds=st.floats("speeds", [], ge=0.0, lt=0.5), workers=st.int("workers", 2, ge=1, le=64),
+                 controllers=tuple(st.strs("controllers", list(CONTROLLERS), choices=CONTROLLERS)))
+    if not study["controllers"]:
+        raise st.error("controllers", "at least one of 'tmatrix', 'ocp' needed")
+    if actuator == "hysteresis":
+        if act_table is None:
+            raise st.error("actuator", "'hysteresis' needs an [actuator] table (data, perturbation_V), "
+                                       "as problems/flap_hysteresis.toml")
+        for key in ("direct", "epsilon_front"):
+            if study[key]:
+                raise st.error(key, "the free-station NLP takes the deflection input only: set it false "
+                                    "with actuator = 'hysteresis'")
+    if "ocp" not in study["controllers"] and study["speeds"]:
+        raise st.error("speeds", "the speed sweep compares the OCP: include 'ocp' in controllers or set speeds = []")
+    if "ocp" not in study["controllers"] and (study["direct"] or study["epsilon_front"]):
+        raise st.error("controllers", "direct and epsilon_front are normalised by the OCP: include 'ocp' "
+                                      "or set both false")
     st.done()
     problem.done()
     return dict(title=title, model=model, flaps=sorted(flaps, key=lambda f: f.station), control=control, mu=mu,
-                placement=pl, study=study, cases=[])
+                placement=pl, study=study, actuator=act_table, cases=[])
 
 
 # -- the model adapter (studies.runner) -----------------------------------------------------------
-def placement_cases(stations, mu: float) -> list[Case]:
-    """The two cases of one placement point: the paper's T-matrix controller, then the OCP (seeded by it)."""
-    s = tuple(round(float(v), 10) for v in stations)
-    tag = "_".join(f"{v:.6f}" for v in s) + f"_mu{mu:.4f}"
-    extra = (("stations", s), ("mu", float(mu)))
-    return [Case(name=f"{m}_{tag}", method=m, inputs=(), limit=None, verify=False, extra=extra) for m in CONTROLLERS[::-1]]
+def round_stations(stations) -> tuple:
+    """The stations of a placement point, rounded once to :data:`STATION_DECIMALS` (see there)."""
+    return tuple(round(float(v), STATION_DECIMALS) for v in stations)
+
+
+def placement_cases(stations, mu: float, actuator: str = "linear", controllers=CONTROLLERS) -> list[Case]:
+    """The cases of one placement point: the paper's T-matrix controller, then the OCP (seeded by
+    it), of ``controllers``; ``actuator`` is part of the case (name and fingerprint)."""
+    s = round_stations(stations)
+    tag = "_".join(f"{v:.6f}" for v in s) + f"_mu{mu:.4f}" + ("" if actuator == "linear" else f"_{actuator}")
+    extra = (("stations", s), ("mu", float(mu)), ("actuator", actuator))
+    return [Case(name=f"{m}_{tag}", method=m, inputs=(), limit=None, verify=False, extra=extra)
+            for m in CONTROLLERS[::-1] if m in controllers]
+
+
+def points_problem(problem):
+    """The problem the placement points are fingerprinted on: without ``[study]`` (how the study is
+    run — speeds, checks, workers — does not change a point; the actuator is in the case)."""
+    return problem.with_overrides({"study": None}) if "study" in problem.data else problem
 
 
 class FlapPlacementAdapter:
@@ -100,17 +151,29 @@ class FlapPlacementAdapter:
 
     @staticmethod
     def group_key(problem, case: Case) -> tuple:
-        return tuple(case.option("stations")), case.option("mu")
+        return tuple(case.option("stations")), case.option("mu"), case.option("actuator", "linear")
 
     @staticmethod
     def build(problem, case: Case):
         cfg = problem.config
         placed = [dataclasses.replace(f, station=float(s)) for f, s in zip(cfg["flaps"], case.option("stations"))]
+        if case.option("actuator", "linear") == "hysteresis":
+            from ..rotor.flap_voltage import VoltageStudy
+
+            if cfg["actuator"] is None:
+                raise ValueError(f"case {case.name!r}: the hysteresis actuator needs an [actuator] table")
+            vcfg = dict(cfg["model"], flaps=placed, control=cfg["control"], mu=case.option("mu"),
+                        actuator=cfg["actuator"])
+            return VoltageStudy(vcfg, HYSTERESIS_KIND)
         fr = build_flap_rotor(cfg["model"], placed, cfg["control"], case.option("mu"))
         fr.baseline()
         return fr
 
     def run(self, fr, problem, case: Case, log) -> CaseRecord:
+        from ..rotor.flap_voltage import VoltageStudy
+
+        if isinstance(fr, VoltageStudy):
+            return self._run_voltage(fr, case)
         t0 = time.perf_counter()
         c = problem.config["control"]
         tm = getattr(fr, "_placement_tmatrix", None)   # one T-matrix answer per rotor, seeding its OCP
@@ -131,6 +194,27 @@ class FlapPlacementAdapter:
             trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
 
     @staticmethod
+    def _run_voltage(vs, case: Case) -> CaseRecord:
+        """The hysteresis point: the answer re-evaluated with the exact actuator (Jv, P_t); the
+        surrogate's claim, the voltage range and the δ peaks beside it."""
+        t0 = time.perf_counter()
+        ans = vs.tmatrix() if case.method == "tmatrix" else vs.ocp()
+        fr, r, acts = vs.plant.rotor, ans["exact"], ans["actuation"]
+        b = fr.baseline()
+        volts = vs.plant.voltage_report(acts, ans["harmonics_V"], [f.name for f in fr.flap_list])
+        return CaseRecord(
+            name=case.name, kind=KIND, method=case.method, Jv=r.Jv, Jv_baseline=b.Jv, Jv_surrogate=ans.get("Jv_surrogate"),
+            flap_power=r.flap_power["P_t"], actuator="hysteresis", voltage=volts,
+            flaps=[dict(name=f.name, station=f.station, delta_peak_deg=float(np.max(np.abs(a["delta_deg"]))),
+                        delta_truncation=a["truncation"]) for f, a in zip(fr.flap_list, acts)],
+            inputs=[float(v) for v in ans["harmonics_V"]], n_blades=fr.N, harmonic=fr.N,
+            solver=dict(status=ans["status"], iterations=ans.get("iterations"), P_t_W=r.flap_power["P_t_W"],
+                        power_unit_W=fr.power_unit_W, scale=ans.get("scale")),
+            wall_time_s=ans["wall_time_s"], case_wall_time_s=time.perf_counter() - t0,
+            response_solves=ans["response_solves"],
+            trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
+
+    @staticmethod
     def progress(rec: CaseRecord) -> str:
         st = [f["station"] for f in rec.flaps]
         return (f"{rec.method} at x = ({st[0]:.4f}, {st[1]:.4f}): Jv/Jv0 = {rec.Jv / rec.Jv_baseline:.4f}, "
@@ -145,22 +229,29 @@ class PlacementPoints:
     """``evaluate``/``map`` pair for :func:`run_placement_rsm`: each batch of stations is one
     :func:`run_cases` call (both controllers per point, resumable in ``out``, on ``executor``)."""
 
-    def __init__(self, problem, out: Path | None, executor=None, log=print, mu: float | None = None):
+    def __init__(self, problem, out: Path | None, executor=None, log=print, mu: float | None = None,
+                 actuator: str | None = None):
         self.problem, self.out, self.executor, self.log = problem, out, executor, log
+        self.points = points_problem(problem)
         self.mu = problem.config["mu"] if mu is None else mu
+        self.actuator = problem.config["study"]["actuator"] if actuator is None else actuator
+        self.controllers = tuple(problem.config["study"]["controllers"])
         self.records: dict = {}   # (stations, mu) -> {method: CaseRecord}
 
-    def batch(self, stations_list, mu: float | None = None) -> list[dict]:
+    def batch(self, stations_list, mu: float | None = None, errors: str = "raise") -> list[dict]:
+        """``{method: CaseRecord}`` per stations; ``errors="record"``: a failed point is a record with
+        its ``error`` (the runner's), not an exception."""
         from .runner import run_cases
 
         mu = self.mu if mu is None else mu
-        cases = [c for s in stations_list for c in placement_cases(s, mu)]
+        stations_list = [round_stations(s) for s in stations_list]
+        cases = [c for s in stations_list for c in placement_cases(s, mu, self.actuator, self.controllers)]
         uniq = list({c.name: c for c in cases}.values())
-        recs = run_cases(self.problem, uniq, out=self.out, executor=self.executor, log=self.log, errors="raise")
+        recs = run_cases(self.points, uniq, out=self.out, executor=self.executor, log=self.log, errors=errors)
         out = []
         for s in stations_list:
-            got = {c.method: recs[c.name] for c in placement_cases(s, mu)}
-            self.records[(tuple(round(float(v), 10) for v in s), mu)] = got
+            got = {c.method: recs[c.name] for c in placement_cases(s, mu, self.actuator, self.controllers)}
+            self.records[(s, mu)] = got
             out.append(got)
         return out
 
@@ -190,10 +281,11 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
     try:
         pts = PlacementPoints(rp, out, pool, log)
         kw = dict(n_centre=pl.centre_points, n_grid=pl.grid, region=pl.region, log=log)
-        free = FreePlacement(cfg, pts, pl.limits, log, out)
+        free = FreePlacement(cfg, pts, pl.limits, log, out) if st["direct"] or st["epsilon_front"] else None
         eps = dict(epsilon_solve=free.epsilon_solve, epsilon_summary=free.epsilon_summary,
                    epsilon_verify=free.epsilon_verify, epsilon_points=st["epsilon_points"]) if st["epsilon_front"] else {}
-        summary = run_placement_rsm(_never, pl.limits, map=pts.map_for("ocp"),
+        main = "ocp" if "ocp" in st["controllers"] else "tmatrix"   # the controller of the summary's RSM
+        summary = run_placement_rsm(_never, pl.limits, map=pts.map_for(main),
                                     fd_step=pl.fd_step if st["hessian_check"] else None, **eps, **kw)
         if st["direct"]:
             summary["direct"] = free.direct()
@@ -201,13 +293,18 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
                 F = np.array([[c["F_v"], c["F_p"]] for c in summary["ccd"]])
                 summary["pareto_below_direct"] = free.front_below(summary["direct"], st["epsilon_points"], F)
         ccd = pts.batch([c["stations"] for c in summary["ccd"]])
-        summary["ccd_objective"] = [_objective(cfg, g["ocp"]) / free.ref["J"] for g in ccd]
+        # J of Eq. 9 with the deflection's β (the voltage's β is in V⁻²: the hysteresis study has no J ratio)
+        summary["ccd_objective"] = [_objective(cfg, g["ocp"]) / free.ref["J"] for g in ccd] if free else None
+        summary["ccd_actuation"] = [{m: _actuation(g[m]) for m in g} for g in ccd]
         # per point: model setup + T-matrix + OCP, as recorded when it was computed (a resumed run's
         # ccd_wall_time_s only counts what it computed itself)
         summary["ccd_point_time_s"] = [sum((r.setup_s or 0.0) + (r.case_wall_time_s or 0.0) for r in g.values())
                                        for g in ccd]
-        paper = run_placement_rsm(_never, pl.limits, map=pts.map_for("tmatrix"), fd_step=None, **kw)
-        summary["paper_controller"] = {k: paper[k] for k in ("ccd", "rsm", "configurations", "front_gap")}
+        summary["controller"] = main
+        summary["paper_controller"] = None
+        if main == "ocp" and "tmatrix" in st["controllers"]:
+            paper = run_placement_rsm(_never, pl.limits, map=pts.map_for("tmatrix"), fd_step=None, **kw)
+            summary["paper_controller"] = {k: paper[k] for k in ("ccd", "rsm", "configurations", "front_gap")}
         summary["speed_sweep"] = speed_sweep(pts, summary, st["speeds"], pl.limits) if st["speeds"] else None
     finally:
         if pool is not None:
@@ -230,12 +327,47 @@ def speed_sweep(pts: PlacementPoints, summary: dict, speeds, limits) -> dict:
     layouts.update({k: c["stations"] for k, c in summary["configurations"].items()})
     rows = {k: [] for k in layouts}
     for mu in speeds:
-        got = pts.batch(list(layouts.values()), mu=float(mu))
+        got = pts.batch(list(layouts.values()), mu=float(mu), errors="record")
         for k, g in zip(layouts, got):
-            rows[k].append({"mu": float(mu), **{m: dict(Jv=g[m].Jv, Jv_ratio=g[m].Jv / g[m].Jv_baseline,
-                                                        P_t=g[m].flap_power, P_t_W=g[m].solver["P_t_W"])
-                                                 for m in CONTROLLERS}})
-    return dict(layouts=layouts, rows=rows)
+            rows[k].append({"mu": float(mu), **{m: (dict(error=g[m].error) if g[m].error else
+                                                    dict(Jv=g[m].Jv, Jv_ratio=g[m].Jv / g[m].Jv_baseline,
+                                                         P_t=g[m].flap_power, P_t_W=g[m].solver["P_t_W"]))
+                                                 for m in g}})
+    return dict(layouts=layouts, rows=rows, relative_to_initial=speed_trend(rows))
+
+
+#: the paper's Fig. 14 trend (Sec. VI.D text; the figure prints no numbers): A lowers the vibration
+#: below the initial layout's at every speed for 33–111 % more flap power
+PAPER_A_POWER_INCREASE = (0.33, 1.11)
+
+
+def speed_trend(rows: dict) -> list[dict]:
+    """Per μ, the OCP's Jv and P_t of A, B, C over the initial layout's (Sec. VI.D's statements:
+    A less vibration for 33–111 % more power, B ≈ initial, C less vibration for little more power),
+    and whether A's beat the initial layout's at that speed."""
+    out = []
+    for i, r0 in enumerate(rows["initial"]):
+        d = {"mu": r0["mu"]}
+        for k in (k for k in rows if k != "initial"):
+            r = rows[k][i]["ocp"]
+            if "error" in r or "error" in r0["ocp"]:
+                d[k] = dict(error="a failed point (see rows)")
+                continue
+            d[k] = dict(Jv=r["Jv"] / r0["ocp"]["Jv"], P_t=r["P_t"] / r0["ocp"]["P_t"])
+        if "A" in d and "error" not in d["A"]:
+            lo, hi = PAPER_A_POWER_INCREASE
+            d["A_as_paper"] = bool(d["A"]["Jv"] < 1.0 and lo <= d["A"]["P_t"] - 1.0 <= hi)
+        out.append(d)
+    return out
+
+
+def _actuation(rec: CaseRecord) -> dict:
+    """Per flap the peak δ [deg] (and the voltage range [V] with the hysteresis actuator): where a
+    point's answer sits against its limits (|δ| ≤ delta_limit_deg, u ∈ [u_min, u_max])."""
+    d = dict(delta_peak_deg=[float(f["delta_peak_deg"]) for f in rec.flaps])
+    if rec.voltage:
+        d["voltage_V"] = [[float(v["min_V"]), float(v["max_V"])] for v in rec.voltage]
+    return d
 
 
 def _objective(cfg: dict, rec: CaseRecord) -> float:
@@ -274,7 +406,7 @@ class FreePlacement:
 
         from .flap_placement_direct import direct_placement, gradient_check
 
-        fp = self.pts.problem.physics_fingerprint()
+        fp = self.pts.points.physics_fingerprint()
         f = None if self.out is None else Path(self.out) / "direct.json"
         if f is not None and f.exists():
             d = json.loads(f.read_text())
@@ -304,8 +436,13 @@ class FreePlacement:
         from ..core.response_surface import dominated_by
 
         fr = self.rotor
-        start = fr.solve_ocp(seed=self.ref["inputs"], stations=direct["stations"])
         eps = [direct["F_p"] * (1.0 - 0.4 * i / n) for i in range(1, n + 1)]
+        start_key = "direct:" + ",".join(f"{v:.8f}" for v in direct["stations"])
+        if self.store.has(self.store.key(eps[0], start_key)):   # resumed: the first point needs no start
+            start = self.store.Start(start_key)
+        else:
+            start = fr.solve_ocp(seed=self.ref["inputs"], stations=direct["stations"])
+            start.cache_key = start_key
         self.log(f"epsilon-constraint front below the direct optimum (F_p = {direct['F_p']:.4f}): {len(eps)} budgets")
         pts = epsilon_constraint_front(self.epsilon_solve, eps, warm_start=start, verify=self.epsilon_verify,
                                        describe=lambda r: ", ".join(f"{k}={v:.4g}" for k, v in
@@ -324,17 +461,37 @@ class FreePlacement:
             rows.append(row)
         return rows
 
+    @property
+    def store(self) -> "EpsilonStore":
+        if getattr(self, "_store", None) is None:
+            self._store = EpsilonStore(None if self.out is None else Path(self.out) / "epsilon",
+                                       self.pts.points.physics_fingerprint(), self.log)
+        return self._store
+
     def epsilon_solve(self, eps: float, warm):
+        """min J s.t. P_t ≤ ε·P_t(initial), stations free, from ``warm``; kept in ``out/epsilon`` under
+        a key chaining the start (an RSM configuration's x or the neighbour's key) and ε, so an
+        interrupted front resumes with the same warm starts."""
+        parent = ("x:" + ",".join(f"{v:.8f}" for v in warm)) if isinstance(warm, np.ndarray) else warm.cache_key
+        key = self.store.key(eps, parent)
+        got = self.store.load(key)
+        if got is not None:
+            return got
         fr = self.rotor
         if isinstance(warm, np.ndarray):   # an RSM configuration's scaled x: start at its stations
             st = np.clip(self.limits.to_physical(warm), fr.station_bounds[:, 0], fr.station_bounds[:, 1])
             init = fr.solve_ocp(seed=self.ref["inputs"], stations=st).rotor.solution
         else:
             init = warm.rotor.solution
+            if isinstance(warm, StoredFrontResult):
+                # the unpickled grid is an equal copy (same physics fingerprint); the warm start's
+                # grid test compares array fields, so hand it the rotor's own grid object
+                init = copy.copy(init)
+                init.grid = fr.ocp.grid
         r = fr.solve_ocp(power_budget=eps * self.ref["P_t"], initial=init)
         if not r.info.get("power_budget_satisfied"):
             raise RuntimeError(f"flap power budget {eps:.4g} x P_t(initial) not met: status {r.info.get('status')}")
-        return r
+        return self.store.save(key, r)
 
     def epsilon_summary(self, r) -> dict:
         return dict(F_v=r.Jv / self.ref["Jv"], F_p=r.flap_power["P_t"] / self.ref["P_t"],
@@ -342,10 +499,82 @@ class FreePlacement:
                     status=r.info.get("status"))
 
     def epsilon_verify(self, eps: float, r) -> dict:
-        """The FE model's fixed-placement OCP at the point's stations under the same budget."""
+        """The FE model's fixed-placement OCP at the point's stations under the same budget (kept
+        beside the point in ``out/epsilon``)."""
+        return self.store.verified(r.cache_key, lambda: self._verify(eps, r))
+
+    def _verify(self, eps: float, r) -> dict:
         placed = [dataclasses.replace(f, station=float(s)) for f, s in zip(self.cfg["flaps"], r.info["stations"])]
         fe = build_flap_rotor(self.cfg["model"], placed, self.cfg["control"], self.cfg["mu"])
         rv = fe.solve_ocp(seed=r.inputs, power_budget=eps * self.ref["P_t"])
         return dict(F_v=rv.Jv / self.ref["Jv"], F_p=rv.flap_power["P_t"] / self.ref["P_t"],
                     F_J=fe.J(rv.Z, rv.inputs) / self.ref["J"], status=rv.info.get("status"),
                     budget_satisfied=rv.info.get("power_budget_satisfied"))
+
+
+@dataclass
+class StoredFrontResult:
+    """A finished ε-constraint point read back from disk: what the summaries and the next warm start
+    use (``rotor.solution`` is the NLP solution without its problem object)."""
+
+    Jv: float
+    flap_power: dict
+    Z: np.ndarray
+    inputs: np.ndarray
+    info: dict
+    rotor: SimpleNamespace
+    cache_key: str = ""
+
+
+class EpsilonStore:
+    """The ε-constraint points of a study on disk (``dir``/*.pkl, the verifications *.json): one file
+    per point, named by the SHA-1 of the points' physics fingerprint, the chain's start and ε — the
+    ε-front's side of the runner's fingerprinted case records.  ``dir=None`` keeps nothing."""
+
+    @dataclass
+    class Start:
+        cache_key: str
+
+    def __init__(self, dir: Path | None, fingerprint: str, log=print):
+        self.dir, self.fp, self.log = dir, fingerprint, log
+        if dir is not None:
+            dir.mkdir(parents=True, exist_ok=True)
+
+    def key(self, eps: float, parent: str) -> str:
+        return hashlib.sha1(f"{self.fp}:{parent}:{float(eps):.12g}".encode()).hexdigest()
+
+    def has(self, key: str) -> bool:
+        return self.dir is not None and (self.dir / f"{key}.pkl").exists()
+
+    def load(self, key: str):
+        if not self.has(key):
+            return None
+        try:
+            r = pickle.loads((self.dir / f"{key}.pkl").read_bytes())
+        except Exception:   # a truncated file of an interrupted write: solve again
+            return None
+        self.log(f"    epsilon point resumed from {self.dir / key}.pkl")
+        return r
+
+    def save(self, key: str, r):
+        sol = copy.copy(r.rotor.solution)
+        sol.problem = None   # holds the compiled NLP (closures): not picklable, not needed to warm start
+        stored = StoredFrontResult(Jv=float(r.Jv), flap_power=dict(r.flap_power), Z=np.asarray(r.Z), inputs=np.asarray(r.inputs),
+                                   info=dict(r.info), rotor=SimpleNamespace(solution=sol), cache_key=key)
+        if self.dir is not None:
+            tmp = self.dir / f"{key}.pkl.tmp"
+            tmp.write_bytes(pickle.dumps(stored))
+            tmp.replace(self.dir / f"{key}.pkl")
+        r.cache_key = key
+        return r
+
+    def verified(self, key: str, compute) -> dict:
+        f = None if self.dir is None else self.dir / f"{key}.verify.json"
+        if f is not None and f.exists():
+            return json.loads(f.read_text())
+        v = compute()
+        if f is not None:
+            from .output import json_default
+
+            f.write_text(json.dumps(v, default=json_default))
+        return v

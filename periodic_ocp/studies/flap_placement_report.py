@@ -50,9 +50,11 @@ def _coef_table(s: dict, paper: dict) -> str:
     rows = []
     for nm in NAMES:
         for k in coefficient_names(2):
-            rows.append([nm, k, _f(s["rsm"][nm][k]), _f(s["paper_controller"]["rsm"][nm][k]),
+            pc = s.get("paper_controller")
+            rows.append([nm, k, _f(s["rsm"][nm][k]), _f(pc["rsm"][nm][k]) if pc else "—",
                          _f(paper["eq17"][nm][k])])
-    return _t(["surface", "coefficient", "ours (OCP)", "ours (T-matrix, the paper's controller)", "Eq. 17"], rows)
+    main = "OCP" if s.get("controller", "ocp") == "ocp" else "T-matrix"
+    return _t(["surface", "coefficient", f"ours ({main})", "ours (T-matrix, the paper's controller)", "Eq. 17"], rows)
 
 
 def _config_table(s: dict, paper: dict, key: str = "configurations") -> str:
@@ -63,9 +65,20 @@ def _config_table(s: dict, paper: dict, key: str = "configurations") -> str:
                      f"{c.get('F_v_error_percent', float('nan')):.2f}", _f(c["F_p_rsm"]), _f(c.get("F_p")),
                      f"{c.get('F_p_error_percent', float('nan')):.2f}",
                      f"({pc['stations'][0]:.3f}, {pc['stations'][1]:.3f})" if pc else "—",
-                     _f(pc.get("F_v"), 3), _f(pc.get("F_p"), 3)])
+                     _f(pc.get("F_v"), 3), _f(pc.get("F_p"), 3), _rule(c.get("rule", ""))])
     return _t(["config", "stations /R", "F_v RSM", "F_v analysis", "err %", "F_p RSM", "F_p analysis", "err %",
-               "paper stations", "paper F_v", "paper F_p"], rows)
+               "paper stations", "paper F_v", "paper F_p", "rule"], rows)
+
+
+def _pair(r: dict) -> str:
+    """``OCP (T-matrix)`` Jv/Jv0 of a speed-sweep row, or which failed (never a number)."""
+    o, t = r["ocp"], r["tmatrix"]
+    return ("failed" if "error" in o else f"{o['Jv_ratio']:.4f}") + " (" + ("failed" if "error" in t else f"{t['Jv_ratio']:.4f}") + ")"
+
+
+def _rule(rule: str) -> str:
+    """The summary's ``rule`` in a word: the paper's gap rule, our knee fallback or a minimum."""
+    return "knee (no gap)" if rule.startswith("knee") else ("gap" if "gap" in rule else "minimum")
 
 
 def _stationary_table(s: dict, paper: dict) -> str:
@@ -88,35 +101,41 @@ def write_report(s: dict, out: Path) -> Path:
     paper = _paper()
     figures(s, out)
     n_ccd = len(s["ccd"])
+    ctl = "OCP" if s.get("controller", "ocp") == "ocp" else "T-matrix"
+    pc = s.get("paper_controller")
     lines = [f"# {s.get('title', 'Flap placement')}", "",
              f"True model: {s['model']['mode_set']}, {s['model']['n_elements']}×{s['model']['degree']} Legendre "
-             f"collocation, μ = {s['mu']}, actuator = {s['actuator']} (deflection = input; the dynamic hysteresis "
-             "actuator is the `[study] actuator` switch).  At every point: the paper's T-matrix controller "
-             "(Eq. 9–13) and the joint OCP seeded by it.  F_v = Jv/Jv(initial), F_p = P_t/P_t(initial) "
+             f"collocation, μ = {s['mu']}, actuator = {s['actuator']} (`[study] actuator`: \"linear\" = the deflection is "
+             "the input; \"hysteresis\" = the voltage through the dynamic Preisach actuator, F_v and F_p from the "
+             "exact re-evaluation).  At every point: the paper's T-matrix controller (Eq. 9–13)"
+             + (" and the joint OCP seeded by it" if pc is not None else "") + f"; the surfaces below are the {ctl}'s.  "
+             "F_v = Jv/Jv(initial), F_p = P_t/P_t(initial) "
              "(Eq. 7), each with its own controller's initial-configuration values.", "",
              f"**Timing**: the {n_ccd}-point CCD took {s['ccd_wall_time_s']:.0f} s wall on {s['workers']} worker(s) "
-             f"(both controllers per point; the paper: 9 × 48 min); the whole study {s['wall_time_s']:.0f} s with "
+             f"(the paper: 9 × 48 min); the whole study {s['wall_time_s']:.0f} s with "
              f"{s['evaluations']} placement evaluations"
-             + (f"; per CCD point (setup + T-matrix + OCP, as recorded): {sum(s['ccd_point_time_s']):.0f} s "
+             + (f"; per CCD point (setup + controllers, as recorded): {sum(s['ccd_point_time_s']):.0f} s "
                 f"summed, {max(s['ccd_point_time_s']):.0f} s at most" if s.get("ccd_point_time_s") else "")
              + " (a resumed run counts only what it computed).", "",
-             "## Table 3 layout: F_v (OCP) — ours beside the paper's", "", _ccd_table(s, paper, "F_v", "table3"), "",
-             "## Table 4 layout: F_p (OCP)", "", _ccd_table(s, paper, "F_p", "table4"), "",
-             "## The paper's controller (T-matrix): Table 3–4 layout", "",
-             _ccd_table(s["paper_controller"], paper, "F_v", "table3"), "",
-             _ccd_table(s["paper_controller"], paper, "F_p", "table4"), "",
-             "## Surface coefficients beside Eq. 17", "", _coef_table(s, paper), "",
-             "Fit errors over the nine points (mean / std, %): " + "; ".join(
-                 f"{nm} OCP {s['rsm'][nm]['error_mean_percent']:.2f} / {s['rsm'][nm]['error_std_percent']:.2f}, "
-                 f"T-matrix {s['paper_controller']['rsm'][nm]['error_mean_percent']:.2f} / "
-                 f"{s['paper_controller']['rsm'][nm]['error_std_percent']:.2f}" for nm in NAMES)
-             + f" (paper Sec. VI.A: F_v 0.01 / 2.44, F_p 0.03 / 2.18).", "",
-             "## Stationary points and the true model's Hessian (central differences)", "",
-             _stationary_table(s, paper), "",
-             "## Configurations A, B, C re-evaluated with the true model (OCP)", "", _config_table(s, paper), "",
-             "T-matrix controller's surfaces:", "", _config_table(s["paper_controller"], paper), "",
-             f"Front gap of the OCP surfaces: {s['front_gap']}; of the T-matrix surfaces: "
-             f"{s['paper_controller']['front_gap']}.", ""]
+             f"## Table 3 layout: F_v ({ctl}) — ours beside the paper's", "", _ccd_table(s, paper, "F_v", "table3"), "",
+             f"## Table 4 layout: F_p ({ctl})", "", _ccd_table(s, paper, "F_p", "table4"), ""]
+    if pc is not None:
+        lines += ["## The paper's controller (T-matrix): Table 3–4 layout", "",
+                  _ccd_table(pc, paper, "F_v", "table3"), "", _ccd_table(pc, paper, "F_p", "table4"), ""]
+    lines += ["## Surface coefficients beside Eq. 17", "", _coef_table(s, paper), "",
+              "Fit errors over the nine points (mean / std, %): " + "; ".join(
+                  f"{nm} {ctl} {s['rsm'][nm]['error_mean_percent']:.2f} / {s['rsm'][nm]['error_std_percent']:.2f}"
+                  + ("" if pc is None else f", T-matrix {pc['rsm'][nm]['error_mean_percent']:.2f} / "
+                                           f"{pc['rsm'][nm]['error_std_percent']:.2f}") for nm in NAMES)
+              + " (paper Sec. VI.A: F_v 0.01 / 2.44, F_p 0.03 / 2.18).", "",
+              "## Stationary points and the true model's Hessian (central differences)", "",
+              _stationary_table(s, paper), "",
+              f"## Configurations A, B, C re-evaluated with the true model ({ctl})", "", _config_table(s, paper), ""]
+    if pc is not None:
+        lines += ["T-matrix controller's surfaces:", "", _config_table(pc, paper), "",
+                  f"Front gap of the OCP surfaces: {s['front_gap']}; of the T-matrix surfaces: {pc['front_gap']}.", ""]
+    else:
+        lines += [f"Front gap of the {ctl} surfaces: {s['front_gap']}.", ""]
     if s.get("direct"):
         lines += _direct_lines(s)
     for key, head in (("pareto", "## ε-constraint front on the true model, budgets between the RSM's F_p(B) and "
@@ -144,8 +163,18 @@ def write_report(s: dict, out: Path) -> Path:
         mus = [r["mu"] for r in next(iter(sw["rows"].values()))]
         lines += ["## Forward-speed sweep (Fig. 14): Jv/Jv0 of the OCP (T-matrix)", "",
                   _t(["layout", "stations"] + [f"μ = {m:.2f}" for m in mus],
-                     [[k, sw["layouts"][k]] + [f"{r['ocp']['Jv_ratio']:.4f} ({r['tmatrix']['Jv_ratio']:.4f})"
-                                              for r in rows] for k, rows in sw["rows"].items()]), ""]
+                     [[k, "(" + ", ".join(f"{v:.4f}" for v in sw["layouts"][k]) + ")"]
+                      + [_pair(r) for r in rows] for k, rows in sw["rows"].items()]), ""]
+        rel = sw.get("relative_to_initial") or []
+        labs = [k for k in sw["rows"] if k != "initial"]
+        if rel:
+            lines += ["OCP of A, B, C over the initial layout's, Jv / P_t, beside the paper's Fig. 14 trend "
+                      "(Sec. VI.D: A less vibration at every speed for 33–111 % more flap power; B almost "
+                      "identical to the initial layout; C less vibration for a very low power penalty):", "",
+                      _t(["μ"] + [f"{k}: Jv / P_t" for k in labs] + ["A as the paper?"],
+                         [[f"{d['mu']:.2f}"] + [("failed" if "error" in d[k] else f"{d[k]['Jv']:.3f} / {d[k]['P_t']:.3f}")
+                                                for k in labs]
+                          + [d.get("A_as_paper")] for d in rel]), ""]
     lines += ["Figures: fig6_Fv.png, fig7_Fp.png (surfaces, cf. paper Figs. 6–7), fig9_pareto.png (fronts, "
               "cf. Figs. 8–9)" + (", fig14_speed.png" if s.get("speed_sweep") else "") + "."]
     path = out / "report.md"
@@ -235,13 +264,17 @@ def figures(s: dict, out: Path) -> None:
     plt.close(fig)
     if s.get("speed_sweep"):
         sw = s["speed_sweep"]
-        fig, ax = plt.subplots(figsize=(6, 4.5))
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4.2))
         for k, rows in sw["rows"].items():
-            ax.plot([r["mu"] for r in rows], [r["ocp"]["Jv"] for r in rows], "o-", label=f"{k} (OCP)")
+            ok = [r for r in rows if "error" not in r["ocp"]]
+            ax.plot([r["mu"] for r in ok], [100 * (1 - r["ocp"]["Jv_ratio"]) for r in ok], "o-", label=f"{k} (OCP)")
+            bx.plot([r["mu"] for r in ok], [r["ocp"]["P_t_W"] for r in ok], "o-", label=f"{k} (OCP)")
         ax.set_xlabel("μ")
-        ax.set_ylabel("Jv (m0Ω²R² / m0Ω²R³ units)")
-        ax.set_yscale("log")
-        ax.set_title("Forward-speed sweep, cf. paper Fig. 14")
+        ax.set_ylabel("vibration reduction 100 (1 − Jv/Jv0) [%]")
+        ax.set_title("cf. paper Fig. 14 (vibration)")
+        bx.set_xlabel("μ")
+        bx.set_ylabel("flap power P_t [W]")
+        bx.set_title("cf. paper Fig. 14 (flap power)")
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(out / "fig14_speed.png", dpi=110)
