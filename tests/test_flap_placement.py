@@ -38,6 +38,8 @@ def test_problem_file_reads_and_rejects_bad_keys(small):
         small.with_overrides({"flaps.inboard.station": 0.66})
     with pytest.raises(ConfigError, match="study.workers"):
         small.with_overrides({"study.workers": 0})
+    with pytest.raises(ConfigError, match="model.inflow"):         # no stale wake per placement
+        small.with_overrides({"model.inflow": "free_wake"})
 
 
 def test_placement_cases_share_one_rotor_and_fingerprint_by_stations():

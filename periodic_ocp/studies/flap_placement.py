@@ -79,6 +79,11 @@ def read_problem(problem: Table) -> dict:
     problem.str("kind", choices=(KIND,))
     title = problem.str("title", "flap placement")
     model = read_rotor_model(problem)
+    if model["model"]["inflow"].name == "free_wake":
+        # Each placement would need its own converged wake; the study's points, free-station NLP and
+        # epsilon front are built on a fixed inflow model. Refused rather than run on a stale wake.
+        raise problem.error("model.inflow", "the placement study runs with Drees inflow; the free wake is "
+                                            "available for single flap layouts (kind = \"flap_control\")")
     flaps = read_flaps(problem.table("flaps"))
     control = read_control(problem.table("control", {}), len(flaps))
     fl = problem.table("flight", {})
