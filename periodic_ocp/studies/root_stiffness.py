@@ -271,6 +271,8 @@ def mapped_solution(sol, cr, T: np.ndarray):
     B = np.eye(nx)
     B[:2 * T.shape[0], :2 * T.shape[0]] = np.kron(np.eye(2), T)  # states beyond [q; q̇] as they are
     for blk in ("X0", "Xc", "XD"):
+        if blk not in b.wsl:   # XD is a block only with lifted state derivatives (PeriodicOCP.lift_derivatives)
+            continue
         sl = b.wsl[blk]
         X = w[sl].reshape(nx, -1, order="F")
         w[sl] = (B @ X).ravel(order="F")
