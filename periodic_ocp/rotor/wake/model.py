@@ -363,10 +363,15 @@ class FreeWake:
         starts = [self._blade_point(x, self.psi) for x in x_rel]
         nw = self._near_wake(gamma, V0)
         shape = (len(starts), s.n_psi, s.n_age + 1, 3)
+        rigid = np.array([self._transport(np.broadcast_to(V0, shape[1:]), st, V0) for st in starts])
         if initial is not None and initial.chains is not None and initial.chains.shape == shape:
-            chains = initial.chains.copy()
+            # warm start of the free tip vortex only: the rigid chains (root vortex) belong to this Γ
+            # and V0 (kept from the first start, a stale root vortex moved the μ = 0.35 4/rev hub
+            # loads 11–13 % against the cold start at the same Γ — measured, scripts/wake_convergence.py)
+            chains = rigid.copy()
+            chains[0] = initial.chains[0]
         else:  # rigid helix/cycloid at the momentum inflow
-            chains = np.array([self._transport(np.broadcast_to(V0, shape[1:]), st, V0) for st in starts])
+            chains = rigid
         lam_old = None
         hist = []
         converged = False
