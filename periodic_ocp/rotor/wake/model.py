@@ -79,6 +79,11 @@ class WakeSettings:
         barely sees — the issue's step-halving check)
     smoothing_age_revs : wake age (revolutions) from which ``far_smoothing`` acts, blended in
         linearly over the following revolution
+    tail_revs : a rigid far-wake tail: every vortex continued beyond ``length_revs`` for this many
+        revolutions of age, each marker moving from the last free one with one uniform velocity, the
+        mean over the last free revolution of the free tip vortex's velocities (assumption: 0 = off,
+        the wake ends at ``length_revs``; a truncated wake induces too little — in hover the end of a
+        4-revolution wake is ~1.2 R below the disk — and its free end rolls up)
     root_vortex : roll the trailed vorticity inboard of the peak into a free root vortex of strength
         −Γ_v at its centroid (assumption beyond App. C.2, whose far wake is the tip vortex alone: without
         it the far wake does not conserve circulation, and the mean inflow of a blade with Γ ∝ x at
@@ -104,8 +109,11 @@ class WakeSettings:
     root_vortex: bool = True
     far_smoothing: int = 0
     smoothing_age_revs: float = 1.0
+    tail_revs: float = 0.0
 
     def __post_init__(self):
+        if not self.tail_revs >= 0:
+            raise WakeError("tail_revs", f"must be >= 0, got {self.tail_revs}")
         if not 0 <= self.far_smoothing <= 20:
             raise WakeError("far_smoothing", f"must be in 0..20 passes, got {self.far_smoothing}")
         if not self.smoothing_age_revs >= 0:
@@ -141,7 +149,12 @@ class WakeSettings:
 
     @property
     def n_age(self) -> int:
-        """Tip-vortex segments per blade (markers: n_age + 1)."""
+        """Tip-vortex segments per blade, free and rigid tail (markers: n_age + 1)."""
+        return self.n_free + int(round(self.tail_revs * self.n_psi))
+
+    @property
+    def n_free(self) -> int:
+        """Free tip-vortex segments per blade (the markers beyond n_free + 1 are the rigid tail)."""
         return int(round(self.length_revs * self.n_psi))
 
     @property
@@ -297,6 +310,7 @@ class FreeWake:
         (n_psi, n_panels, 3)."""
         a, b, g, r = self._segments(chains, strengths, nw)
         lifting_line = self._blade_point(self.stations[None, :], self.psi[:, None])
+        chains = chains[:, :, :self.s.n_free + 1]                       # the rigid tail needs none
         C, npsi, nm = chains.shape[0], chains.shape[1], chains.shape[2]
         pts = np.concatenate([chains.transpose(1, 0, 2, 3).reshape(npsi, C * nm, 3), lifting_line], axis=1)
         v = segment_velocity(pts, a, b, g, r)
@@ -307,14 +321,19 @@ class FreeWake:
         """New markers from the trapezoidal rule along the characteristics ψ − ζ = const.
 
         A marker released at ψ_c sits on the blade at x_v(ψ_c); up to the near-wake age ζ_nw it moves
-        with the rigid near wake (velocity ``V0``), then freely with the velocities ``V``."""
-        npsi, nm = V.shape[0], V.shape[1]
-        nn = self.s.n_near
+        with the rigid near wake (velocity ``V0``), then freely with the velocities ``V`` (at the
+        n_free + 1 free markers), and beyond them (the rigid tail, ``tail_revs``) with the mean of
+        ``V`` over the last free revolution of age."""
+        npsi, nf = V.shape[0], V.shape[1]
+        nn, nm = self.s.n_near, self.s.n_age + 1
         j = np.arange(nm)
+        jf = j[:nf]
         c = np.arange(npsi)[:, None]
-        W = V[(c + j[None, :]) % npsi, j[None, :]]                    # W[c, j]: release c, age j
-        inc = 0.5 * self.dpsi * (W[:, 1:] + W[:, :-1])
+        W = V[(c + jf[None, :]) % npsi, jf[None, :]]                  # W[c, j]: release c, age j
+        inc = np.empty((npsi, nm - 1, 3))
+        inc[:, :nf - 1] = 0.5 * self.dpsi * (W[:, 1:] + W[:, :-1])
         inc[:, :nn] = self.dpsi * V0                                   # ages 0 … ζ_nw: rigid
+        inc[:, nf - 1:] = self.dpsi * V[:, max(nf - 1 - npsi, 0):].mean(axis=(0, 1))   # the tail
         Rc = start[:, None, :] + np.concatenate([np.zeros((npsi, 1, 3)), np.cumsum(inc, axis=1)], axis=1)
         i = np.arange(npsi)[:, None]
         return Rc[(i - j[None, :]) % npsi, j[None, :]]
