@@ -21,6 +21,7 @@ import numpy as np
 import scipy.optimize
 
 import periodic_ocp as po
+from periodic_ocp.core.solver import SolveError
 from periodic_ocp.rotor.hub_loads import HUB_COMPONENTS
 from periodic_ocp.rotor.wake.coupling import couple_free_wake
 from periodic_ocp.studies.rotor import build_rotor
@@ -91,10 +92,17 @@ def main(argv=None):
         else:                             # same field: the wake settings change, the NLP does not
             crv = cr
             crv.inflow.settings = cfg_v["model"]["inflow"].settings
-        _, r = coupled(crv, initial=base.result if crv is cr else None)
+        try:
+            _, r = coupled(crv, initial=base.result if crv is cr else None)
+        except SolveError as exc:        # a non-converged variant is a row with its error, not a number
+            rows[key] = dict(label=label, error=str(exc), outer_iterations=exc.stats.iterations,
+                             wall_s=float("nan"), cpu_s=float("nan"))
+            print(label, "FAILED:", exc, flush=True)
+            continue
+        finally:
+            crv.inflow.settings = s0 if crv is cr else crv.inflow.settings
         r["change"] = hub_change(rows["shipped"]["hub_np"], r["hub_np"])
         rows[key] = dict(label=label, **r)
-        crv.inflow.settings = s0
         print(label, {k: round(100 * v, 2) for k, v in r["change"].items()}, f"{r['wall_s']:.0f} s", flush=True)
     md = [f"# Free-wake discretisation convergence, {a.problem}, μ = {mu}", "",
           "4/rev hub-load phasor change against the shipped setting (target < 5 % for the step halved and the "
@@ -104,8 +112,10 @@ def main(argv=None):
     for key, r in rows.items():
         ch = r.get("change")
         cells = [f"{100 * ch[k]:.2f} %" for k in (*HUB_COMPONENTS, "forces", "moments")] if ch else ["—"] * 8
+        if r.get("error"):
+            cells = [f"not converged: {r['error']}"] + [""] * 7
         md.append(f"| {r['label']} | {r['outer_iterations']} | {r['wall_s']:.0f} | {r['cpu_s']:.0f} | " + " | ".join(cells) + " |")
-    if "coarse" in rows and "step" in rows:
+    if all(k in rows and "change" in rows[k] for k in ("coarse", "step")):
         h = [1.5 * s0.step_deg, s0.step_deg, s0.step_deg / 2]
         p = observed_order(h, [rows["coarse"]["hub_np"], rows["shipped"]["hub_np"], rows["step"]["hub_np"]])
         rows["observed_order"] = p

@@ -141,7 +141,7 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
         wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=bool(full),
                         max_iter=None if full else wake_steps)
         old = field_samples(inflow.data)
-        z_new = inflow.coefficients(wake.inflow)
+        z_new = inflow.coefficients(wake.field_samples())   # oversampled in ψ when inflow_substeps > 1
         scale = max(float(np.mean(np.abs(wake.inflow))), 1e-8)
         dlam = float(np.max(np.abs(field_samples(z_new) - old)) / scale)
         r = z_new - inflow.data

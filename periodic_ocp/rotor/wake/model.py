@@ -79,6 +79,16 @@ class WakeSettings:
         barely sees — the issue's step-halving check)
     smoothing_age_revs : wake age (revolutions) from which ``far_smoothing`` acts, blended in
         linearly over the following revolution
+    near_wake_step_deg : age step of the near-wake lattice, deg (must divide ``step_deg``; default
+        = ``step_deg``).  The lifting line's own shed vorticity induces ~ ΔΓ/(2π x Δζ) per filament, a
+        sum that grows like log(ζ_nw/Δζ) until the filament spacing x Δζ falls below the near-wake
+        core: a near wake at the far wake's 10° (0.17 R apart at the tip, core 0.08 R) is not
+        resolved, so the step-halving check moved the loads through it.  Its circulation at the
+        intermediate ages is the trigonometric interpolant of the samples at the wake azimuths
+    inflow_substeps : lifting-line inflow samples per wake step (default 1): the inflow at blade
+        azimuths ψ_i + qΔψ/m, with the near wakes of all blades at that azimuth and the far-wake
+        markers and strengths interpolated linearly between the adjacent wake times — the blade–vortex
+        passages alias into the inflow's low harmonics when sampled at the wake step alone
     tail_revs : a rigid far-wake tail: every vortex continued beyond ``length_revs`` for this many
         revolutions of age, each marker moving from the last free one with one uniform velocity, the
         mean over the last free revolution of the free tip vortex's velocities (assumption: 0 = off,
@@ -110,8 +120,17 @@ class WakeSettings:
     far_smoothing: int = 0
     smoothing_age_revs: float = 1.0
     tail_revs: float = 0.0
+    near_wake_step_deg: float | None = None
+    inflow_substeps: int = 1
 
     def __post_init__(self):
+        if self.near_wake_step_deg is not None:
+            m = self.step_deg / self.near_wake_step_deg if self.near_wake_step_deg > 0 else 0.5
+            if not (m >= 1 and abs(m - round(m)) < 1e-9):
+                raise WakeError("near_wake_step_deg", f"must divide step_deg = {self.step_deg}, "
+                                                      f"got {self.near_wake_step_deg}")
+        if not 1 <= self.inflow_substeps <= 16:
+            raise WakeError("inflow_substeps", f"must be in 1..16, got {self.inflow_substeps}")
         if not self.tail_revs >= 0:
             raise WakeError("tail_revs", f"must be >= 0, got {self.tail_revs}")
         if not 0 <= self.far_smoothing <= 20:
@@ -161,6 +180,11 @@ class WakeSettings:
     def n_near(self) -> int:
         return int(round(self.near_wake_deg / self.step_deg))
 
+    @property
+    def near_substeps(self) -> int:
+        """Near-wake age steps per wake step."""
+        return 1 if self.near_wake_step_deg is None else int(round(self.step_deg / self.near_wake_step_deg))
+
     def edges(self) -> np.ndarray:
         """Panel edges: sine spacing, finer toward the tip (where Γ falls to zero)."""
         s = np.linspace(0.0, 1.0, self.n_panels + 1)
@@ -191,6 +215,11 @@ class WakeSolution:
     root: np.ndarray | None = None  # (n_psi, n_age + 1, 3) root-vortex markers (strength −Γ_v)
     x_root: np.ndarray | None = None
     chains: np.ndarray | None = None  # (C, n_psi, n_age + 1, 3) all free-vortex markers
+    inflow_fine: np.ndarray | None = None  # (n_panels, n_psi · inflow_substeps) at ψ_i + qΔψ/m
+
+    def field_samples(self) -> np.ndarray:
+        """The lifting-line inflow on the finest uniform azimuth grid there is (what a field is fitted to)."""
+        return self.inflow if self.inflow_fine is None else self.inflow_fine
 
 
 def _peak_and_centroid(gamma: np.ndarray, edges: np.ndarray):
@@ -206,6 +235,18 @@ def _peak_and_centroid(gamma: np.ndarray, edges: np.ndarray):
     wsum = w.sum(axis=0)
     xv = np.where(wsum > 0, (w * edges[1:, None]).sum(axis=0) / np.where(wsum > 0, wsum, 1.0), edges[-1])
     return gmax, xv
+
+
+def periodic_interpolant(samples: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    """Trigonometric interpolant of uniform samples (…, n) over one period 2π, at the azimuths
+    ``psi`` (any shape): shape (…,) + psi.shape; exact at the sample azimuths."""
+    n = samples.shape[-1]
+    C = np.fft.rfft(samples, axis=-1) / n
+    k = np.arange(C.shape[-1])
+    w = np.where((k == 0) | ((n % 2 == 0) & (k == n // 2)), 1.0, 2.0)
+    E = np.exp(1j * k[:, None] * np.ravel(psi)[None, :])              # (K, P)
+    out = np.real((C * w) @ E)
+    return out.reshape(samples.shape[:-1] + np.shape(psi))
 
 
 def _root_centroid(gamma: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -251,18 +292,26 @@ class FreeWake:
         x, psi = np.broadcast_arrays(np.asarray(x, float), np.asarray(psi, float))
         return np.stack([x * np.cos(psi), x * np.sin(psi), np.zeros_like(x)], axis=-1)
 
-    def _near_wake(self, gamma, V0):
-        """Near-wake segments of blade 0 at every time ψ_i: (n_psi, S, 3) ends, (n_psi, S) Γ."""
+    def _near_wake(self, gamma, V0, offset: float = 0.0):
+        """Near-wake segments of blade 0 at every time ψ_i + ``offset``: (n_psi, S, 3) ends, (n_psi, S) Γ.
+
+        Ages ζ_j = j Δψ/m (m = ``near_substeps``); ring (k, j) carries Γ_k(ψ − ζ_j), interpolated
+        (:func:`periodic_interpolant`) unless ψ − ζ_j is a wake azimuth."""
         s = self.s
-        nn, npan, npsi = s.n_near, s.n_panels, s.n_psi
+        npan, npsi, m = s.n_panels, s.n_psi, s.near_substeps
+        nn = s.n_near * m
         j = np.arange(nn + 1)
-        zeta = self.dpsi * j
+        zeta = self.dpsi / m * j
+        t = self.psi + offset
         # points P[i, k, j] at edge k, age ζ_j: blade point at azimuth ψ_i − ζ_j, convected by V0 ζ_j
-        P = self._blade_point(self.edges[None, :, None], self.psi[:, None, None] - zeta[None, None, :])
+        P = self._blade_point(self.edges[None, :, None], t[:, None, None] - zeta[None, None, :])
         P = P + zeta[None, None, :, None] * V0[None, None, None, :]
-        # ring (k, j) strength: Γ_k at release index i − j (rows j = 0 … nn−1)
-        rel = (np.arange(npsi)[:, None] - j[None, :nn]) % npsi          # (npsi, nn)
-        G = gamma[:, rel].transpose(1, 0, 2)                              # (npsi, npan, nn)
+        # ring (k, j) strength: Γ_k at the release time ψ_i − ζ_j (rows j = 0 … nn−1)
+        if m == 1 and offset == 0.0:
+            rel = (np.arange(npsi)[:, None] - j[None, :nn]) % npsi          # (npsi, nn)
+            G = gamma[:, rel].transpose(1, 0, 2)                              # (npsi, npan, nn)
+        else:
+            G = periodic_interpolant(gamma, t[:, None] - zeta[None, :nn]).transpose(1, 0, 2)
         a, b, g = [], [], []
         # spanwise filaments at age ζ_j (j = 0 … nn−1): Γ(k, j) − Γ(k, j−1) (the j = 0 row is bound);
         # the last row's trailing edge is released into the far wake (not modelled as a filament)
@@ -316,6 +365,31 @@ class FreeWake:
         v = segment_velocity(pts, a, b, g, r)
         Vm = v[:, :C * nm].reshape(npsi, C, nm, 3).transpose(1, 0, 2, 3)
         return Vm, v[:, C * nm:]
+
+    def _fine_inflow(self, chains, strengths, gamma, V0) -> np.ndarray:
+        """Induced inflow λ_i at blade 0's stations at the azimuths ψ_i + qΔψ/m, q = 0 … m−1
+        (m = ``inflow_substeps``): (n_panels, n_psi·m), column i·m + q."""
+        m = self.s.inflow_substeps
+        npsi = self.s.n_psi
+        nw0 = self._near_wake(gamma, V0)
+        a, b, g, r = self._segments(chains, strengths, nw0)
+        n_far = a.shape[1] - self.N * nw0[2].shape[1]
+        out = np.empty((self.s.n_panels, npsi, m))
+        for q in range(m):
+            t = q / m
+            nw = self._near_wake(gamma, V0, offset=t * self.dpsi)
+            na, nb, ng = (self._all_blades(x) for x in nw)
+            nr = np.full(ng.shape, self.s.near_wake_core)
+            # far wake: markers and strengths blended between the wake times ψ_i and ψ_i+1
+            fa, fb, fg, fr = (x[:, -n_far:] if n_far else x[:, :0] for x in (a, b, g, r))
+            blend = lambda x: (1 - t) * x + t * np.roll(x, -1, axis=0)    # noqa: E731
+            A = np.concatenate([na, blend(fa)], axis=1)
+            B = np.concatenate([nb, blend(fb)], axis=1)
+            G = np.concatenate([ng, blend(fg)], axis=1)
+            R = np.concatenate([nr, fr], axis=1)
+            pts = self._blade_point(self.stations[None, :], self.psi[:, None] + t * self.dpsi)
+            out[:, :, q] = -segment_velocity(pts, A, B, G, R)[..., 2].T
+        return out.reshape(self.s.n_panels, npsi * m)
 
     def _transport(self, V, start, V0):
         """New markers from the trapezoidal rule along the characteristics ψ − ζ = const.
@@ -413,11 +487,12 @@ class FreeWake:
                 break
         Vm, Vl = self._velocities(chains, strengths, nw)
         lam = -Vl[..., 2].T
+        fine = self._fine_inflow(chains, strengths, gamma, V0) if s.inflow_substeps > 1 else None
         sol = WakeSolution(settings=s, psi=self.psi, stations=self.stations, inflow=lam, tip=chains[0],
                            gamma_v=gamma_v, x_v=x_v, iterations=it, converged=converged, history=hist,
                            C_T=C_T, mean_inflow=self.mean_over_disk(lam),
                            root=chains[1] if s.root_vortex else None,
-                           x_root=x_rel[1] if s.root_vortex else None, chains=chains)
+                           x_root=x_rel[1] if s.root_vortex else None, chains=chains, inflow_fine=fine)
         if not converged and raise_on_failure:
             raise WakeNotConverged(sol)
         return sol
