@@ -336,8 +336,9 @@ class FreeWake:
         """Every vortex segment at each time: (n_psi, S, 3) a, b; (n_psi, S) Γ, r_c.
 
         ``chains`` (C, n_psi, n_age+1, 3) free-vortex markers of blade 0, ``strengths`` (C, n_psi) by
-        release azimuth; segment j → j+1 of a chain carries the strength released at ψ_i − ζ_j and
-        is active from the near-wake age on."""
+        release azimuth; segment j → j+1 of a chain carries the strength released at ψ_i − ζ_j (a
+        half-step phase lag; the mid-point value ψ_i − ζ_j − Δψ/2 was measured to move the μ = 0.35
+        step-halving change the wrong way, 7.3 → 8.6 %) and is active from the near-wake age on."""
         s = self.s
         npsi, na, nn = s.n_psi, s.n_age, s.n_near
         j = np.arange(na)
