@@ -50,3 +50,30 @@ def test_rigid_tail_continues_each_element_straight_at_one_velocity():
 def test_bad_tail_names_its_key():
     with pytest.raises(WakeError, match="tail_revs"):
         WakeSettings(tail_revs=-1.0)
+
+
+def test_periodic_interpolant_is_exact_for_a_band_limited_signal():
+    from periodic_ocp.rotor.wake.model import periodic_interpolant
+
+    p = 2 * np.pi * np.arange(12) / 12
+    f = lambda t: 1 + np.cos(t) - 0.3 * np.sin(2 * t) + 0.1 * np.cos(5 * t)   # noqa: E731
+    q = np.array([0.1, 2.3, 5.9])
+    np.testing.assert_allclose(periodic_interpolant(f(p)[None], q)[0], f(q), atol=1e-13)
+
+
+def test_oversampled_inflow_holds_the_wake_azimuths_and_smooth_interpolation_between():
+    s = WakeSettings(step_deg=15.0, length_revs=1.0, inflow_substeps=3, near_wake_step_deg=5.0)
+    fw = FreeWake(N, s)
+    sol = fw.relax(_gamma(fw, 0.005, "linear", 0.3), 0.3, 0.05)
+    assert sol.inflow_fine.shape == (s.n_panels, 3 * s.n_psi)
+    np.testing.assert_allclose(sol.inflow_fine[:, ::3], sol.inflow, atol=1e-12)   # q = 0: the same wake
+    # between the wake azimuths the samples stay within the range of their neighbours' order
+    assert np.abs(sol.inflow_fine).max() < 3 * np.abs(sol.inflow).max()
+    assert sol.field_samples() is sol.inflow_fine
+
+
+@pytest.mark.parametrize("kw,key", [(dict(step_deg=10.0, near_wake_step_deg=4.0), "near_wake_step_deg"),
+                                    (dict(inflow_substeps=0), "inflow_substeps")])
+def test_bad_resolution_settings_name_their_key(kw, key):
+    with pytest.raises(WakeError, match=key):
+        WakeSettings(**kw)

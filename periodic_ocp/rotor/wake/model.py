@@ -124,13 +124,6 @@ class WakeSettings:
     inflow_substeps: int = 1
 
     def __post_init__(self):
-        if self.near_wake_step_deg is not None:
-            m = self.step_deg / self.near_wake_step_deg if self.near_wake_step_deg > 0 else 0.5
-            if not (m >= 1 and abs(m - round(m)) < 1e-9):
-                raise WakeError("near_wake_step_deg", f"must divide step_deg = {self.step_deg}, "
-                                                      f"got {self.near_wake_step_deg}")
-        if not 1 <= self.inflow_substeps <= 16:
-            raise WakeError("inflow_substeps", f"must be in 1..16, got {self.inflow_substeps}")
         if not self.tail_revs >= 0:
             raise WakeError("tail_revs", f"must be >= 0, got {self.tail_revs}")
         if not 0 <= self.far_smoothing <= 20:
@@ -145,6 +138,13 @@ class WakeSettings:
             raise WakeError("length_revs", f"the wake must be at least 1 revolution long, got {self.length_revs}")
         if not (self.step_deg > 0 and abs(360.0 / self.step_deg - round(360.0 / self.step_deg)) < 1e-9):
             raise WakeError("step_deg", f"the azimuthal step must divide 360 deg, got {self.step_deg}")
+        if self.near_wake_step_deg is not None:
+            m = self.step_deg / self.near_wake_step_deg if self.near_wake_step_deg > 0 else 0.5
+            if not (m >= 1 and abs(m - round(m)) < 1e-9):
+                raise WakeError("near_wake_step_deg", f"must divide step_deg = {self.step_deg}, "
+                                                      f"got {self.near_wake_step_deg}")
+        if not 1 <= self.inflow_substeps <= 16:
+            raise WakeError("inflow_substeps", f"must be in 1..16, got {self.inflow_substeps}")
         nw = self.near_wake_deg / self.step_deg
         if not (self.near_wake_deg >= self.step_deg and abs(nw - round(nw)) < 1e-9):
             raise WakeError("near_wake_deg", f"must be a positive multiple of step_deg = {self.step_deg}, "
