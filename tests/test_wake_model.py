@@ -43,8 +43,11 @@ def test_hover_contraction_vs_landgrebe(hover):
     assert np.max(np.abs(r[first] / r_landgrebe[first] - 1)) < 0.10
 
 
-@pytest.mark.xfail(strict=True, reason="measured: the free tip vortex descends at k2 = 0.047/rad after the "
-                   "first blade passage, 0.67 of Landgrebe's 1.41√(C_T/2) = 0.0705 (k1: 0.005 vs 0.0125)")
+@pytest.mark.xfail(strict=True, reason="measured: k2 = 0.047/rad over 90°–360° of age, 0.67 of Landgrebe's "
+                   "1.41√(C_T/2) = 0.0705 (k1 0.005 vs 0.25 C_T/σ = 0.0125); the developed rate (1–3 rev) is "
+                   "0.053 (0.75), about half the far-wake slipstream velocity of momentum theory with this "
+                   "contraction; unchanged by a 12-rev rigid tail (0.69), cores 0.02 R (0.68), 7.5° steps (0.68); "
+                   "worse without the root vortex (0.56) or with a 90°/180° near wake (0.60/0.54)")
 def test_hover_descent_vs_landgrebe(hover):
     fw, gam, sol = hover
     zeta, z = fw.age, sol.tip[0, :, 2]
@@ -54,7 +57,10 @@ def test_hover_descent_vs_landgrebe(hover):
 
 
 @pytest.mark.xfail(strict=True, reason="measured: κ = 0.975 and mean λ_i 0.91 of momentum theory in hover with "
-                   "the rigid root vortex (1.08 and 1.18 without it, when forward flight fails instead)")
+                   "the rigid root vortex (1.08 and 1.18 without it, when forward flight fails instead); κ rises "
+                   "with a smaller near-wake core (0.08 R: 0.975, 0.02 R: 1.047, 0.02 R with a 0.02 R tip core: "
+                   "1.081) — the core desingularises the trailed sheet at the lifting line — and by 0.02 with a "
+                   "12-rev rigid tail")
 def test_hover_induced_power_factor(hover):
     fw, gam, sol = hover
     dx = np.diff(fw.edges)[:, None]
