@@ -37,7 +37,7 @@ def blades(arr, N):
     return [arr[(m * n // N) % n] for m in range(N)]
 
 
-SWEEP_PROBLEMS = {"drees": "problems/ch8_baseline.toml", "free_wake": "problems/ch8_baseline_fw.toml"}
+SWEEP_PROBLEMS = {"drees": "problems/ch8_baseline.toml", "free_wake": "problems/ch8_baseline_fw_sweep.toml"}
 
 
 def sweep_point(point: dict) -> dict:
@@ -54,7 +54,24 @@ def sweep_point(point: dict) -> dict:
     cr = build_rotor(cfg, float(point["mu"]))
     out = {}
     if cr.inflow.name == "free_wake":
-        c = couple_free_wake(cr, log=lambda m: print("   ", m.strip()), **cr.inflow.coupling)
+        import json
+
+        from periodic_ocp.core.solver import SolveError
+
+        hist = ROOT / "results" / "wake" / "mu_sweep_history"
+        hist.mkdir(parents=True, exist_ok=True)
+        try:
+            c = couple_free_wake(cr, log=lambda m: print("   ", m.strip()), **cr.inflow.coupling)
+        except SolveError as exc:   # the residual histories of a failed point, beside its error row
+            rec = dict(error=str(exc))
+            if getattr(exc, "coupling", None) is not None:
+                rec["outer"] = exc.coupling.history
+                rec["wake_geometry_change"] = [h[0] for h in exc.coupling.wake.history]
+            if getattr(exc, "solution", None) is not None:
+                rec["wake_geometry_change"] = [h[0] for h in exc.solution.history]
+            (hist / f"mu{point['mu']:.2f}.json").write_text(json.dumps(rec, indent=1, default=float))
+            raise
+        (hist / f"mu{point['mu']:.2f}.json").write_text(json.dumps(dict(outer=c.history), indent=1, default=float))
         res = c.result
         out["outer_iterations"] = c.outer_iterations
     else:
