@@ -9,6 +9,9 @@ far_smoothing=2 12.3 % / 12.7 %; delta=10000 15.3 % / 14.4 %; core_radius=0.1 28
 gets below 5 %: the step sensitivity is not the far wake's raggedness (smoothing it leaves the 10°
 loads unchanged to 0.1 %) — the next suspect is the lifting-line sampling of blade–vortex passages at
 the wake's azimuths (36 samples fitted by 6 harmonics at 10°).
+These numbers predate the fix of the warm-started root vortex (it kept the first start's geometry, and
+each step-halved run started cold: 11–13 % of every change above was that, not the step); the
+decomposition after the fix is in scripts/wake_convergence.py.
 """
 from __future__ import annotations
 
