@@ -9,6 +9,26 @@ the relaxation's path.  Target (issue 11): halving the step and doubling the len
 Usage: python scripts/wake_convergence.py [--problem problems/ch8_baseline_fw.toml] [--mu 0.35]
        [--variants step length coarse harmonics] [--out results]
 Writes results/wake/convergence_mu<μ>.md and .json.
+
+Measured (μ = 0.35; "fixed Γ": the wake relaxed for the circulation of the coupled solution and one
+frozen-wake trim solve, the loads' force / moment vector change):
+
+* relaxation converged? yes: 600 more relaxations of the shipped wake move the loads 0.016 / 0.009 %
+  (first revolution of age 2e-4 R, second 6e-3 R).
+* length (2 vs 4 rev from one start): the tip vortices differ 1e-4–4.5e-3 R over the first revolution
+  of age, 0.01–0.08 R over the second, the loads 0.04 %; but both differed 10.7 / 13.5 % from the
+  coupled wake — the warm-started relaxation kept the rigid root vortex of its first start (fixed in
+  FreeWake.relax; after it, cold vs coupled 0.06 / 0.03 %).  The old 10.6 % length change was that.
+* sampling: the 5° wake's inflow taken at 36 instead of 72 azimuths: 3.0 / 2.1 % of the 7.3 / 5.6 %
+  fixed-Γ step change; 12 field harmonics did not converge the outer iteration in 15 (inflow change
+  1.2).  Both runs use the problem's collocation grid.
+* decomposition of the fixed-Γ step change: the 5° geometry induced with the 10° discretisation is
+  0.6 % from the 10° wake — the geometry is converged, the induction is not.  Without the near wake's
+  shed filaments it falls to 5.8 / 3.2 % (their sum grows like log(1/Δψ) until x Δψ < the core);
+  near_wake_step_deg = 2.5: 7.0 / 4.1 %; with inflow_substeps = 4 too: 6.0 / 3.6 %; a 0.1 R tip core
+  alone 6.7 / 5.9 %; a 60° near wake 11 / 6.5 %; far-wake strengths at the segment mid-release 8.6 / 6.1.
+* coupled, before (core 0.05, no near-wake step or substeps): 15°: 14.4 / 8.2 %, 5°: 10.8 / 6.8 %,
+  length 4 rev 0.11 / 0.07 %; after (the shipped file): see results/wake/convergence_mu0.35.md.
 """
 from __future__ import annotations
 
