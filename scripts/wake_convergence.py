@@ -87,7 +87,7 @@ def main(argv=None):
     ap.add_argument("--problem", default="problems/ch8_baseline_fw.toml")
     ap.add_argument("--mu", type=float, default=None, help="advance ratio (default: the problem's)")
     ap.add_argument("--variants", nargs="+", default=["step", "length", "coarse", "harmonics"],
-                    choices=["step", "length", "coarse", "harmonics"])
+                    choices=["step", "step_all", "near", "sampling", "length", "coarse", "harmonics"])
     ap.add_argument("--out", type=Path, default=ROOT / "results")
     a = ap.parse_args(argv)
     prob = po.load(ROOT / a.problem)
@@ -100,9 +100,21 @@ def main(argv=None):
     base, rec = coupled(cr)
     rows = {"shipped": dict(label=f"shipped ({s0.step_deg:g}°, {s0.length_revs:g} rev, H = {H0})", **rec)}
     print(rows["shipped"])
-    variants = {"step": (f"step {s0.step_deg / 2:g}°", {KEY + "step_deg": s0.step_deg / 2}),
+    # the step halved with the near-wake and lifting-line sampling steps held (their own halvings:
+    # "near", "sampling"); "step_all" halves all three
+    m0 = s0.inflow_substeps
+    hold = {KEY + "inflow_substeps": m0 // 2} if m0 % 2 == 0 else {}
+    variants = {"step": (f"step {s0.step_deg / 2:g}°" + (f", inflow_substeps {m0 // 2}" if hold else ""),
+                         {KEY + "step_deg": s0.step_deg / 2, **hold}),
+                "step_all": (f"step {s0.step_deg / 2:g}°, near wake and sampling halved too",
+                             {KEY + "step_deg": s0.step_deg / 2,
+                              **({KEY + "near_wake_step_deg": s0.near_wake_step_deg / 2} if s0.near_wake_step_deg else {})}),
+                "near": (f"near-wake step {(s0.near_wake_step_deg or s0.step_deg) / 2:g}°",
+                         {KEY + "near_wake_step_deg": (s0.near_wake_step_deg or s0.step_deg) / 2}),
+                "sampling": (f"inflow_substeps {2 * m0}", {KEY + "inflow_substeps": 2 * m0}),
                 "length": (f"length {2 * s0.length_revs:g} rev", {KEY + "length_revs": 2 * s0.length_revs}),
-                "coarse": (f"step {1.5 * s0.step_deg:g}°", {KEY + "step_deg": 1.5 * s0.step_deg}),
+                "coarse": (f"step {1.5 * s0.step_deg:g}°" + (f", inflow_substeps {3 * m0 // 2}" if m0 % 2 == 0 else ""),
+                           {KEY + "step_deg": 1.5 * s0.step_deg, **({KEY + "inflow_substeps": 3 * m0 // 2} if m0 % 2 == 0 else {})}),
                 "harmonics": (f"H = {2 * H0}", {KEY + "n_harmonics": 2 * H0})}
     for key in a.variants:
         label, ch = variants[key]
