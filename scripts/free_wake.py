@@ -9,11 +9,18 @@ Usage: python scripts/free_wake.py [--results results]
 (the analogue of the seed's Figs. 7.10 / 8.16) on the Ch. 8 baseline rotor (problems/ch8_baseline.toml
 and ch8_baseline_fw.toml), one trimmed (Drees) or wake-coupled (free wake) solve per point, resumable:
 each point is one row of results/wake/mu_sweep.csv (:func:`periodic_ocp.studies.sweep.run_sweep`), a
-re-run computes only the missing ones; then results/wake/mu_sweep.png.  Measured: Drees converges at
-every μ (≈ 7 s a point); the free wake of ch8_baseline_fw.toml converges at μ = 0.35 only (8 outer
-iterations, 94 s) — at μ = 0.10 the outer iteration stalls (15 iterations, inflow change 0.33), at
-0.15–0.30 the final wake relaxation misses tol_geometry in 300 iterations (7.9e-3 … 6.9e-4 R); these
-rows are errors, never numbers.  A point's error row is kept on resume: delete it to recompute.
+re-run computes only the missing ones; then results/wake/mu_sweep.png; the outer and wake residual
+histories of every free-wake point go to results/wake/mu_sweep_history/mu<μ>.json.
+
+Measured (problems/ch8_baseline_fw_sweep.toml: tip core 0.075 R, near wake and inflow sampling at
+2.5°): Drees converges at every μ (10–17 s a point under load); the free wake converges at μ = 0.35,
+0.30, 0.25 (11, 14, 12 outer iterations) and shows the seed's low-speed rise (4/rev Mx 39.8 → 45.7 →
+57.5 % Mz0, My 35.9 → 43.1 → 53.2 % as μ falls, where Drees falls 8.5 → 6.8 → 4.9 %).  At μ = 0.20,
+0.15, 0.10 the wake relaxations converge but the outer iteration settles into a 3-cycle (inflow change
+0.52 / 0.20 / 0.13 repeating, Aitken ω at its 0.2 clip, 4/rev hub-load change 1–3 %) for 30 outer
+iterations — also with 100 wake relaxations per update at μ = 0.20 — so those rows are errors, never
+numbers.  (Before: core 0.05 R, only μ = 0.35 converged, the μ ≤ 0.30 relaxations stagnating at
+~1e-2 R per iteration.)  A point's error row is kept on resume: delete it to recompute.
 """
 from __future__ import annotations
 
