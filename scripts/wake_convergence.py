@@ -88,9 +88,15 @@ def main(argv=None):
     ap.add_argument("--mu", type=float, default=None, help="advance ratio (default: the problem's)")
     ap.add_argument("--variants", nargs="+", default=["step", "length", "coarse", "harmonics"],
                     choices=["step", "step_all", "near", "sampling", "length", "coarse", "harmonics"])
+    ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="[inflow.free_wake] overrides of the base case, e.g. step_deg=7.5 inflow_substeps=6")
     ap.add_argument("--out", type=Path, default=ROOT / "results")
     a = ap.parse_args(argv)
-    prob = po.load(ROOT / a.problem)
+    sets = {}
+    for item in a.set:
+        k, _, v = item.partition("=")
+        sets[KEY + k] = int(v) if v.isdigit() else float(v)
+    prob = po.load(ROOT / a.problem, sets or None)
     cfg = prob.config
     mu = float(a.mu if a.mu is not None else next(iter(cfg["cases"].values()))["mu"])
     cr = build_rotor(cfg, mu)
@@ -136,7 +142,7 @@ def main(argv=None):
         r["change"] = hub_change(rows["shipped"]["hub_np"], r["hub_np"])
         rows[key] = dict(label=label, **r)
         print(label, {k: round(100 * v, 2) for k, v in r["change"].items()}, f"{r['wall_s']:.0f} s", flush=True)
-    md = [f"# Free-wake discretisation convergence, {a.problem}, μ = {mu}", "",
+    md = [f"# Free-wake discretisation convergence, {a.problem}" + (f" with {a.set}" if a.set else "") + f", μ = {mu}", "",
           "4/rev hub-load phasor change against the shipped setting (target < 5 % for the step halved and the "
           "length doubled); every variant's wake relaxed from the rigid start.", "",
           "| variant | outer it. | wall s | CPU s | " + " | ".join(HUB_COMPONENTS) + " | forces | moments |",
@@ -157,7 +163,7 @@ def main(argv=None):
                    f"{p['moments'] if p['moments'] is None else round(p['moments'], 2)}."]
     out = a.out / "wake"
     out.mkdir(parents=True, exist_ok=True)
-    tag = f"convergence_mu{mu:.2f}"
+    tag = f"convergence_mu{mu:.2f}" + "".join(f"_{k[len(KEY):]}{v:g}" for k, v in sets.items())
     (out / f"{tag}.md").write_text("\n".join(md) + "\n")
     (out / f"{tag}.json").write_text(json.dumps(rows, indent=1))
     print("\n".join(md))
