@@ -7,7 +7,8 @@
      and our Drees baseline (problems/ch8_baseline.toml), ratio per entry;
   3. convergence (--convergence): the same case with the azimuthal step halved and the wake length
      doubled, warm started from (2): change of the 4/rev hub loads (target < 5 %).
-Writes results/bench/wake.md, results/wake/ch8_table82_fw.json and results/wake/ch8_fw_wake.npz (for
+(scripts/wake_convergence.py is the fuller study: step, length, near-wake and sampling steps, three-level
+order, every variant's wake from the rigid start.)  Writes results/bench/wake.md, results/wake/ch8_table82_fw.json and results/wake/ch8_fw_wake.npz (for
 scripts/free_wake.py).  Usage: python scripts/bench_wake.py [--convergence step|length|both] [--out results]
 """
 from __future__ import annotations

@@ -28,7 +28,11 @@ frozen-wake trim solve, the loads' force / moment vector change):
   near_wake_step_deg = 2.5: 7.0 / 4.1 %; with inflow_substeps = 4 too: 6.0 / 3.6 %; a 0.1 R tip core
   alone 6.7 / 5.9 %; a 60° near wake 11 / 6.5 %; far-wake strengths at the segment mid-release 8.6 / 6.1.
 * coupled, before (core 0.05, no near-wake step or substeps): 15°: 14.4 / 8.2 %, 5°: 10.8 / 6.8 %,
-  length 4 rev 0.11 / 0.07 %; after (the shipped file): see results/wake/convergence_mu0.35.md.
+  length 4 rev 0.11 / 0.07 %.  After (the shipped file: core 0.075 R, near wake and inflow sampling at
+  2.5°; 11 outer iterations, 36 s CPU): length 4 rev 0.05 / 0.06 %; step 5° (near wake and sampling
+  held) 6.18 / 3.18 %; near-wake step 1.25° 0.74 / 0.62 %; inflow sampling 1.25° 0.15 / 0.08 %;
+  step 15° 11.6 / 5.9 %: change ratio 1.88 / 1.86, observed order 2.25 / 2.22 (second order, as the
+  trapezoidal transport and straight segments are).  Forces still miss 5 % at 10°.
 """
 from __future__ import annotations
 
