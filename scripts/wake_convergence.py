@@ -32,7 +32,9 @@ frozen-wake trim solve, the loads' force / moment vector change):
   2.5°; 11 outer iterations, 36 s CPU): length 4 rev 0.05 / 0.06 %; step 5° (near wake and sampling
   held) 6.18 / 3.18 %; near-wake step 1.25° 0.74 / 0.62 %; inflow sampling 1.25° 0.15 / 0.08 %;
   step 15° 11.6 / 5.9 %: change ratio 1.88 / 1.86, observed order 2.25 / 2.22 (second order, as the
-  trapezoidal transport and straight segments are).  Forces still miss 5 % at 10°.
+  trapezoidal transport and straight segments are).  Forces still miss 5 % at 10°; with order 2.25 a
+  7.5° step should pass, and does: 7.5° with the near wake and sampling at 1.25° (72 s CPU) → 3.75°:
+  3.95 / 1.95 % (Fx 4.57, Fy 3.76, Fz 3.95, Mx 2.41, My 1.14, Mz 4.40 %) — the shipped setting now.
 """
 from __future__ import annotations
 
