@@ -12,7 +12,7 @@ each point is one row of results/wake/mu_sweep.csv (:func:`periodic_ocp.studies.
 re-run computes only the missing ones; then results/wake/mu_sweep.png; the outer and wake residual
 histories of every free-wake point go to results/wake/mu_sweep_history/mu<μ>.json.
 
-Measured (problems/ch8_baseline_fw_sweep.toml: tip core 0.075 R, near wake and inflow sampling at
+Measured (problems/ch8_baseline_fw_sweep.toml: 10° step, tip core 0.075 R, near wake and inflow sampling at
 2.5°): Drees converges at every μ (10–17 s a point under load); the free wake converges at μ = 0.35,
 0.30, 0.25 (11, 14, 12 outer iterations) and shows the seed's low-speed rise (4/rev Mx 39.8 → 45.7 →
 57.5 % Mz0, My 35.9 → 43.1 → 53.2 % as μ falls, where Drees falls 8.5 → 6.8 → 4.9 %).  At μ = 0.20,
