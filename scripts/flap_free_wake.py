@@ -9,9 +9,11 @@ the baseline's frozen wake beside its own wake.  Case records resume from ``OUT/
 the flaps' lift left out of the wake's bound circulation (the coupling hook switched off).
 Usage: python scripts/flap_free_wake.py [--out results/flap_free_wake] [--problem FILE] [--flap-lift-check] [--tmatrix-own-wake]
 
-Measured (problems/flap_control_fw.toml: 2F/2L/2T, 16 elements, 10° / 2-revolution wake), Drees | free wake:
-baseline Jv0 7.38e-7 | 2.19e-4 (4/rev Fz 0.6 | 16 % of thrust; 8 outer iterations); T-matrix Jv/Jv0
-0.051 | 0.724 (own wake, 4 outer; 0.779 on the baseline's frozen wake); OCP 0.011 | 0.454 (5 outer).
+Measured (problems/flap_control_fw.toml: 2F/2L/2T, 16 elements, the 7.5° / 2-revolution wake of
+ch8_baseline_fw.toml), Drees | free wake: baseline Jv0 7.38e-7 | 8.96e-5 (13 outer iterations); T-matrix
+Jv/Jv0 0.051 | 0.804 (own wake, 7 outer; 0.723 on the baseline's frozen wake); OCP 0.011 | 0.255 (13 outer).
+With the earlier 10° / core 0.05 R wake (before the warm-start root-vortex fix), the numbers below:
+baseline 2.19e-4 (4/rev Fz 0.6 | 16 % of thrust), T-matrix 0.724, OCP 0.454.
 Flap lift left out of the wake: T-matrix inputs 0.673, OCP inputs 0.339 (instead of 0.724, 0.454).
 ``--tmatrix-own-wake``: the T-matrix with every plant call on its own converged wake gives 0.765 (scale
 0.042 to the 4° limit; 20 plant calls, 74 outer iterations, 194 s) against 0.724 for the default

@@ -158,12 +158,12 @@ def test_flap_problem_selects_the_free_wake():
 
     cfg = read_problem(load_problem(FW_PROBLEM))
     inflow = cfg["model"]["inflow"]
-    assert inflow.name == "free_wake" and inflow.settings.step_deg == 10.0 and inflow.coupling["tol"] == 5e-3
+    assert inflow.name == "free_wake" and inflow.settings.step_deg == 7.5 and inflow.coupling["tol"] == 5e-3
 
 
 @pytest.mark.parametrize("old, new, key", [
-    ("step_deg = 10.0", "step_deg = 7.0", "inflow.free_wake.step_deg"),          # does not divide 360/N
-    ("core_radius = 0.05", "core_radius = 0.0", "inflow.free_wake.core_radius"),  # non-positive core
+    ("step_deg = 7.5", "step_deg = 7.0", "inflow.free_wake.step_deg"),          # does not divide 360/N
+    ("core_radius = 0.075", "core_radius = 0.0", "inflow.free_wake.core_radius"),  # non-positive core
     ('[cases.tmatrix]', '[actuator]\ndata = "data/actuator_apa.toml"\n[cases.tmatrix]', "actuator: the voltage actuator runs with Drees"),
 ])
 def test_bad_free_wake_flap_input_exits_2_naming_the_key(tmp_path, capsys, old, new, key):
