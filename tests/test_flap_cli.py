@@ -6,16 +6,13 @@ import pytest
 
 from periodic_ocp.cli import main
 
+from flap_helpers import problem_variant
+
 PROBLEM = Path(__file__).resolve().parents[1] / "problems" / "flap_control.toml"
 
 
 def _variant(tmp_path, old, new):
-    text = PROBLEM.read_text()
-    assert old in text
-    text = text.replace(old, new).replace('include = ["data/', f'include = ["{PROBLEM.parent}/data/')
-    p = tmp_path / "bad.toml"
-    p.write_text(text)
-    return p
+    return problem_variant(PROBLEM, tmp_path, old, new)
 
 
 @pytest.mark.parametrize("old, new, key", [

@@ -9,9 +9,7 @@
 * bad flap data fail with one message naming the key.
 """
 import math
-from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 import pytest
 
@@ -23,6 +21,8 @@ from periodic_ocp.rotor.flap_rotor import FlapRotor
 from periodic_ocp.rotor.flaps import Flap, FlapError, FlapSection
 from periodic_ocp.rotor.rotor_config import section_aero
 from periodic_ocp.studies.rotor import read_rotor_model
+
+from flap_helpers import ConstantDeflection
 
 MU = 0.3
 
@@ -60,27 +60,6 @@ def test_massless_liftless_flaps_are_the_flapless_rotor(cfg):
     assert np.allclose(got.hub_np, ref.hub_np, rtol=1e-6, atol=1e-6 * np.abs(ref.hub_np).max())
     assert np.allclose(got.hub_steady, ref.hub_steady, rtol=1e-7, atol=1e-9)
     assert np.allclose(got.solution.params["trim"], ref.solution.params["trim"], atol=1e-8)
-
-
-@dataclass(frozen=True)
-class ConstantDeflection:
-    """A one-parameter actuator δ(ψ) = δ0 (the interface of rotor.flap_actuation)."""
-
-    harmonics: tuple = (0,)
-    n_states = 0
-    n_params = 1
-
-    def deflection(self, psi, coef, x=None, xd=None):
-        return coef[0], 0, 0, ca.SX(0, 1)
-
-    def delta_samples(self, coef, psi):
-        return np.full(np.shape(psi), float(coef[0]))
-
-    def limit_constraint(self, grid, lower, upper):
-        return np.ones((1, 1)), np.array([lower]), np.array([upper])
-
-    def input_bounds(self):
-        return np.array([-0.5]), np.array([0.5])
 
 
 def test_constant_flap_changes_collective_as_rigid_blade_estimate():

@@ -8,11 +8,10 @@ see its exact panel average ∫ ½ (x + μ sin ψ) c C_lδ δ0 dx / Δx over the
 and nothing else changes (the other flap at δ = 0, the blade sections, the panels off the flap).
 """
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
-import casadi as ca
 import numpy as np
 import pytest
 
@@ -24,28 +23,9 @@ from periodic_ocp.rotor.wake.coupling import _panel_circulation, free_wake_inflo
 from periodic_ocp.rotor.wake.model import FreeWake, WakeSettings
 from periodic_ocp.studies.rotor import read_rotor_model
 
+from flap_helpers import ConstantDeflection, problem_variant
+
 MU = 0.3
-
-
-@dataclass(frozen=True)
-class SteadyDeflection:
-    """δ(ψ) = δ0 (the actuator interface of rotor.flap_actuation, one parameter)."""
-
-    harmonics: tuple = (0,)
-    n_states = 0
-    n_params = 1
-
-    def deflection(self, psi, coef, x=None, xd=None):
-        return coef[0], 0, 0, ca.SX(0, 1)
-
-    def delta_samples(self, coef, psi):
-        return np.full(np.shape(psi), float(coef[0]))
-
-    def input_bounds(self):
-        return np.array([-0.5]), np.array([0.5])
-
-    def limit_constraint(self, grid, lower, upper):
-        return np.ones((1, 1)), np.array([lower]), np.array([upper])
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +38,7 @@ def rotor():
     sec = FlapSection(unsteady=False)
     flaps = [Flap("in", 0.65, sec), Flap("out", 0.83, sec)]
     fr = FlapRotor(cfg["blade"].fem, [], cfg["rotor"], aero, free_wake_inflow(settings, 2), MU, flaps=flaps,
-                   actuator=SteadyDeflection(), mode_set="2F/1L/1T", grid=CollocationGrid(6, 3))
+                   actuator=ConstantDeflection(), mode_set="2F/1L/1T", grid=CollocationGrid(6, 3))
     return fr, FreeWake(fr.N, settings)
 
 
@@ -145,12 +125,7 @@ FW_PROBLEM = Path(__file__).resolve().parents[1] / "problems" / "flap_control_fw
 
 
 def _fw_variant(tmp_path, old, new):
-    text = FW_PROBLEM.read_text()
-    assert old in text
-    text = text.replace(old, new).replace('include = ["data/', f'include = ["{FW_PROBLEM.parent}/data/')
-    p = tmp_path / "bad.toml"
-    p.write_text(text)
-    return p
+    return problem_variant(FW_PROBLEM, tmp_path, old, new)
 
 
 def test_flap_problem_selects_the_free_wake():

@@ -1,0 +1,40 @@
+"""Shared pieces of the flap tests: a one-parameter actuator and problem-file variants."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ConstantDeflection:
+    """A one-parameter actuator δ(ψ) = δ0 (the interface of rotor.flap_actuation)."""
+
+    harmonics: tuple = (0,)
+    n_states = 0
+    n_params = 1
+
+    def deflection(self, psi, coef, x=None, xd=None):
+        return coef[0], 0, 0, ca.SX(0, 1)
+
+    def delta_samples(self, coef, psi):
+        return np.full(np.shape(psi), float(coef[0]))
+
+    def limit_constraint(self, grid, lower, upper):
+        return np.ones((1, 1)), np.array([lower]), np.array([upper])
+
+    def input_bounds(self):
+        return np.array([-0.5]), np.array([0.5])
+
+
+def problem_variant(problem: Path, tmp_path: Path, old: str, new: str) -> Path:
+    """``problem`` with ``old`` replaced by ``new`` (which must occur), written to ``tmp_path/bad.toml``
+    with its includes made absolute."""
+    text = problem.read_text()
+    assert old in text
+    text = text.replace(old, new).replace('include = ["data/', f'include = ["{problem.parent}/data/')
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    return p
