@@ -28,6 +28,19 @@ def test_modal_projection_is_the_identity_on_its_own_basis_and_near_it_for_a_nei
     assert rs.modal_projection(b.cr, flipped)[0, 0] == pytest.approx(-T[0, 0])
 
 
+def test_neighbour_baseline_maps_into_the_new_nlp_and_starts_it_at_the_same_trim():
+    # second path: the 0.8 rotor's baseline from the 0.9 rotor's mapped baseline vs from the rigid trim
+    a = rs.optimal_control_rotor(CH5, 8, SPEC, 1.0, "flap", 0.9, 0.30, one_off=True)
+    b = rs.optimal_control_rotor(CH5, 8, SPEC, 1.0, "flap", 0.8, 0.30, one_off=True)
+    T = rs.modal_projection(b.cr, a.cr.basis.modes.shapes)
+    start = rs.mapped_solution(a.baseline().solution, b.cr, T)
+    assert start._w.size == sum(s.stop - s.start for s in b.cr.ocp._built.wsl.values())
+    warm = b.baseline(start)
+    cold = rs.optimal_control_rotor(CH5, 8, SPEC, 1.0, "flap", 0.8, 0.30, one_off=True).baseline()
+    np.testing.assert_allclose(warm.solution.params["trim"], cold.solution.params["trim"], atol=1e-8)
+    np.testing.assert_allclose(warm.hub_np, cold.hub_np, rtol=1e-6, atol=1e-9)
+
+
 @pytest.mark.slow
 def test_warm_started_point_equals_the_cold_one():
     # second path to the same point: from the neighbour (×0.9) instead of the rigid-blade trim
