@@ -66,7 +66,7 @@ def table_lines(fw_rec, dr_rec):
     ref = fw_rec["reference"]
     out = ["| entry | seed (free wake) | ours, free wake | ratio | ours, Drees | ratio |", "|---|---|---|---|---|---|"]
     for k in HUB_COMPONENTS:
-        s, f, d = ref["hub_4p_percent"][k]["seed"], fw_rec["hub_4p_percent"][k], dr_rec["hub_4p_percent"][k]
+        s, f, d = ref["hub_4p_percent"][k]["seed"], fw_rec["hub_Np_percent"][k], dr_rec["hub_Np_percent"][k]
         out.append(f"| 4/rev {k} % | {s:.4f} | {f:.4f} | {f / s:.3f} | {d:.4f} | {d / s:.3f} |")
     for k, v in ref["root_load_harmonics"].items():
         for n in range(5):

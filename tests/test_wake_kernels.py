@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import scipy.optimize
 
+from periodic_ocp.rotor.wake import biot_savart
 from periodic_ocp.rotor.wake.biot_savart import OSEEN_ALPHA, core_radius, segment_velocity
 
 
@@ -85,3 +86,20 @@ def test_compiled_and_numpy_kernels_agree():
     v1 = segment_velocity(P, A, B, g, rc, compiled=True)
     v2 = segment_velocity(P, A, B, g, rc, compiled=False)
     assert np.allclose(v1, v2, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.skipif(not biot_savart.HAVE_NUMBA, reason="numba not installed")
+def test_compiled_sum_from_another_thread_equals_the_main_thread_and_numpy():
+    # the main thread runs the loop on numba's threads, other threads run it serially; both must give
+    # the NumPy blocks' sum (an independent implementation)
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(3)
+    pts, a, b = rng.normal(size=(6, 40, 3)), rng.normal(size=(6, 30, 3)), rng.normal(size=(6, 30, 3))
+    gam, rc = rng.normal(size=(6, 30)), np.full((6, 30), 0.05)
+    main = biot_savart.segment_velocity(pts, a, b, gam, rc, compiled=True)
+    with ThreadPoolExecutor(1) as ex:
+        other = ex.submit(biot_savart.segment_velocity, pts, a, b, gam, rc, compiled=True).result()
+    ref = biot_savart.segment_velocity(pts, a, b, gam, rc, compiled=False)
+    np.testing.assert_array_equal(main, other)
+    np.testing.assert_allclose(main, ref, rtol=1e-12, atol=1e-14)

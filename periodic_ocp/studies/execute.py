@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import os
 import signal
+import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, as_completed, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -32,6 +33,11 @@ _POLL_S = 0.2
 def _worker_init() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)    # the main process handles Ctrl-C for the pool
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    # one compiled-loop thread per worker: the pool already uses the cores (the wake's Biot-Savart)
+    if "numba" in sys.modules:
+        sys.modules["numba"].set_num_threads(1)
+    else:
+        os.environ["NUMBA_NUM_THREADS"] = "1"
 
 
 def _error(exc: BaseException) -> str:

@@ -18,6 +18,8 @@ rad, lengths /R:
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 __all__ = ["OSEEN_ALPHA", "vatistas_swirl", "core_radius", "segment_velocity", "HAVE_NUMBA"]
@@ -46,10 +48,16 @@ def core_radius(age, rc0: float, delta: float, nu_hat: float):
 try:  # optional: the compiled loop is ~10x the NumPy blocks (measured in scripts/bench_wake.py)
     import numba
 
-    @numba.njit(cache=True, parallel=False)
-    def _kernel_numba(points, a, b, gamma, rc, out):  # pragma: no cover - compiled
+    # numba's own thread pool, not GNU OpenMP: a process pool forked after an OpenMP parallel region
+    # is killed by libgomp ("fork() called from a process already using GNU OpenMP"; measured)
+    if numba.config.THREADING_LAYER == "default":
+        numba.config.THREADING_LAYER = "workqueue"
+
+    def _kernel(points, a, b, gamma, rc, out):  # pragma: no cover - compiled
+        # the batches (one per rotor azimuth) on numba's threads: each writes only out[t], and the
+        # sums inside a batch keep their order, so the result does not depend on the thread count
         nb, P, S = points.shape[0], points.shape[1], a.shape[1]
-        for t in range(nb):
+        for t in numba.prange(nb):
             for s in range(S):
                 g = gamma[t, s]
                 if g == 0.0:
@@ -75,6 +83,15 @@ try:  # optional: the compiled loop is ~10x the NumPy blocks (measured in script
                     out[t, p, 0] += cx * f
                     out[t, p, 1] += cy * f
                     out[t, p, 2] += cz * f
+
+    _kernel_parallel = numba.njit(cache=True, parallel=True)(_kernel)
+    _kernel_serial = numba.njit(cache=False)(_kernel)   # prange is range here; for threads other than main
+
+    def _kernel_numba(points, a, b, gamma, rc, out):
+        """The compiled sum: on numba's thread pool from the main thread (the workqueue layer takes one
+        caller at a time), serial from any other thread (e.g. a thread-based executor)."""
+        main = threading.current_thread() is threading.main_thread()
+        (_kernel_parallel if main else _kernel_serial)(points, a, b, gamma, rc, out)
 
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover
