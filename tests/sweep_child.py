@@ -1,5 +1,7 @@
-"""A small isolator sweep run as a child process by ``test_interrupts.py`` (each point one ~0.7 s
-OCP of problems/ch9_isolator.toml: the stiffness device, free u(t), total-force objective).
+"""A small isolator sweep run as a child process by ``test_interrupts.py`` (each point the same OCP of
+problems/ch9_isolator.toml solved REPEATS times — the stiffness device, free u(t), total-force
+objective — so a point lasts ~0.5–1 s: one OCP became ~0.15 s, shorter than the tests' wait
+before their signal).
 
 ``python tests/sweep_child.py CSV WORKERS LOG [KILL_AT]``: every point appends ``start <limit> <pid>``
 and ``finish <limit> <pid>`` to LOG; a point whose limit equals KILL_AT SIGKILLs its own worker
@@ -19,6 +21,7 @@ from periodic_ocp.studies.sweep import run_sweep  # noqa: E402
 
 PROBLEM = str(ROOT / "problems" / "ch9_isolator.toml")
 LIMITS = (0.4, 0.45, 0.5, 0.55, 0.6, 0.65)
+REPEATS = 5
 
 
 @lru_cache(maxsize=1)
@@ -44,7 +47,8 @@ def evaluate(point: dict) -> dict:
         threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGKILL)).start()
     case = dict(name="x", device="stiffness", method="ocp_free", objective="total_force",
                 limit=point["limit"], free_degree=1, zero_mean=False)
-    r = run_ocp(case, p, cfg["grid"], cfg["solver"], 256)
+    for _ in range(REPEATS):   # deterministic: the same answer each time
+        r = run_ocp(case, p, cfg["grid"], cfg["solver"], 256)
     _note(point["log"], "finish", point["limit"])
     return dict(support_rms=r["support_rms"], objective=r["objective_value"], iterations=r["solver"]["iterations"])
 
