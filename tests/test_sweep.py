@@ -37,3 +37,17 @@ def test_new_result_keys_widen_the_file(tmp_path):
     run_sweep([{"x": 1.0}], lambda p: {"y": 1.0}, f, log=lambda m: None)
     rows = run_sweep([{"x": 1.0}, {"x": 2.0}], lambda p: {"y": 2.0, "z": 5.0}, f, log=lambda m: None)
     assert rows[1]["z"] == 5.0 and rows[0]["y"] == 1.0
+
+
+def _half_fails(p):
+    if p["x"] == 2:
+        raise RuntimeError("no periodic orbit")
+    return {"y": 2.0 * p["x"]}
+
+
+def test_a_failed_point_is_an_error_row_and_counted_in_the_last_line(tmp_path):
+    lines = []
+    rows = run_sweep([{"x": 1}, {"x": 2}, {"x": 3}], _half_fails, tmp_path / "s.csv", workers=1, log=lines.append)
+    assert [r["error"] != "" for r in rows] == [False, True, False]
+    assert "no periodic orbit" in rows[1]["error"] and float(rows[2]["y"]) == 6.0
+    assert lines[-1].endswith("1 of 3 points FAILED (their rows carry the error)")

@@ -189,9 +189,12 @@ def run_sweep(points: Iterable[dict], evaluate: Callable[[dict], dict], csv_path
         log(f"interrupted: {len(unique) - len(todo) + len(new_rows)} of {len(unique)} points finished "
             f"({len(new_rows)} in this run); their rows are in {csv_path}")
         raise
-    log(f"sweep {csv_path.name}: done in {time.perf_counter() - t0:.0f} s")
     rows = {_key(r, fields): r for r in read_rows(csv_path) if all(f in r for f in fields)}
-    return [rows.get(_key(p, fields), {**p, "error": "missing"}) for p in points]
+    out = [rows.get(_key(p, fields), {**p, "error": "missing"}) for p in points]
+    n_err = sum(1 for r in out if r.get("error"))
+    log(f"sweep {csv_path.name}: done in {time.perf_counter() - t0:.0f} s"
+        + (f"; {n_err} of {len(out)} points FAILED (their rows carry the error)" if n_err else ""))
+    return out
 
 
 def _fmt(d: dict) -> str:
