@@ -247,9 +247,7 @@ def sweep_figures(rows, out: Path):
                      f"{'varied' if fam == 'mu' else '0.30'}\n" + textwrap.fill("seed " + statement, 95), fontsize=7)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
-        fig_.tight_layout()
-        fig_.savefig(out / f"{fig}.png", dpi=110)
-        plt.close(fig_)
+        save_figure(fig_, out / f"{fig}.png", dpi=110)
 
 
 # -- OCP multistart -------------------------------------------------------------------------------

@@ -22,6 +22,7 @@ sys.path.insert(0, str(ROOT))
 from periodic_ocp.config import load_problem  # noqa: E402
 from periodic_ocp.rotor.hub_loads import HUB_COMPONENTS  # noqa: E402
 from periodic_ocp.studies.output import json_default  # noqa: E402
+from periodic_ocp.studies.report import save_figure  # noqa: E402
 
 
 def figures(summary: dict, out: Path) -> list[str]:
@@ -49,10 +50,8 @@ def figures(summary: dict, out: Path) -> list[str]:
         ax.set_ylabel("δ harmonic [deg]")
         ax.axhline(0, color="k", lw=0.5)
     axes[0, 0].legend(fontsize=8)
-    fig.tight_layout()
     p = out / "fig11_inputs.png"
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
+    save_figure(fig, p, dpi=120)
     files.append(p.name)
     # Fig. 12: flap motion over one revolution
     psi = np.linspace(0, 2 * np.pi, 721)
@@ -69,10 +68,8 @@ def figures(summary: dict, out: Path) -> list[str]:
         ax.set_ylabel("δ [deg]")
         ax.set_title(f"flap {cases[names[0]]['flaps'][j]['name']}")
     axes[0, 0].legend(fontsize=8)
-    fig.tight_layout()
     p = out / "fig12_flap_motion.png"
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
+    save_figure(fig, p, dpi=120)
     files.append(p.name)
     # Fig. 13: 4/rev hub loads per component vs baseline
     fig, ax = plt.subplots(figsize=(7, 3.6))
@@ -84,10 +81,8 @@ def figures(summary: dict, out: Path) -> list[str]:
     ax.set_yscale("log")
     ax.set_ylabel("4/rev amplitude [m0Ω²R², m0Ω²R³]")
     ax.legend(fontsize=8)
-    fig.tight_layout()
     p = out / "fig13_hub_loads.png"
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
+    save_figure(fig, p, dpi=120)
     files.append(p.name)
     return files
 

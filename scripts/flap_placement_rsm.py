@@ -35,6 +35,7 @@ from periodic_ocp.core.response_surface import (  # noqa: E402
     MoveLimits, QuadraticSurface, analyse_placement, central_composite, coefficient_names, fit_quadratic,
     rotatable_alpha)
 from periodic_ocp.core.interrupt import run_main  # noqa: E402
+from periodic_ocp.studies.report import save_figure  # noqa: E402
 from periodic_ocp.core.epsilon_front import (  # noqa: E402
     epsilon_constraint_front, surface_epsilon_solver, swept_front)
 
@@ -225,9 +226,7 @@ def figures(rsm, lim: MoveLimits, X: np.ndarray, out: Path, eps: dict | None = N
         ax.contour(R[..., 0], R[..., 1], rsm.surfaces[nm](P), levels=20, colors="w", linewidths=0.3)
         fig.colorbar(cs, ax=ax, label=nm)
         _decorate(ax, rsm, lim, X, f"{nm} response surface (Eq. 17), cf. paper Fig. {fig_no}")
-        fig.tight_layout()
-        fig.savefig(out / fname, dpi=130)
-        plt.close(fig)
+        save_figure(fig, out / fname, dpi=130)
     V = rsm.grid_values
     F = V[rsm.front]
     fig, ax = plt.subplots(figsize=(6, 5))
@@ -239,9 +238,7 @@ def figures(rsm, lim: MoveLimits, X: np.ndarray, out: Path, eps: dict | None = N
     ax.set_ylabel("F_p")
     ax.set_title("Criterion space, cf. paper Fig. 8")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "fig8_criterion_space.png", dpi=130)
-    plt.close(fig)
+    save_figure(fig, out / "fig8_criterion_space.png", dpi=130)
     fig, ax = plt.subplots(figsize=(6, 5))
     gap = rsm.gap
     ax.plot(F[: gap.after, 0], F[: gap.after, 1], "r.", ms=2, label="Pareto front, A branch")
@@ -262,9 +259,7 @@ def figures(rsm, lim: MoveLimits, X: np.ndarray, out: Path, eps: dict | None = N
     ax.set_ylabel("F_p")
     ax.set_title("Pareto front of the surfaces (discontinuous), cf. paper Fig. 9")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "fig9_pareto.png", dpi=130)
-    plt.close(fig)
+    save_figure(fig, out / "fig9_pareto.png", dpi=130)
 
 
 def figure5(refits: dict, out: Path) -> None:
@@ -278,9 +273,7 @@ def figure5(refits: dict, out: Path) -> None:
     ax.set_ylabel("error, % ((RSM − analysis)/analysis)")
     ax.set_title("Error vs RSM prediction, cf. paper Fig. 5")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(out / "fig5_errors.png", dpi=130)
-    plt.close(fig)
+    save_figure(fig, out / "fig5_errors.png", dpi=130)
 
 
 def dominance_text(paper: dict) -> str:

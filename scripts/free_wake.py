@@ -34,6 +34,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from periodic_ocp.rotor.inflow import DreesInflow  # noqa: E402
+from periodic_ocp.studies.report import save_figure  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -106,9 +107,7 @@ def sweep(results: Path, mus) -> None:
             a_.plot([float(r["mu"]) for r in rr], [float(r[f"{c}_pct"]) for r in rr], style, label=inflow)
         a_.set(title=f"4/rev {c}", xlabel="μ", ylabel="% Fz0" if c.startswith("F") else "% Mz0")
     ax[0, 0].legend()
-    fig.tight_layout()
-    fig.savefig(out / "mu_sweep.png", dpi=130)
-    plt.close(fig)
+    save_figure(fig, out / "mu_sweep.png", dpi=130)
     print(f"wrote {out / 'mu_sweep.csv'} and {out / 'mu_sweep.png'}")
 
 
@@ -141,9 +140,7 @@ def main(argv=None):
     ax[0].legend(fontsize=7, loc="upper left")
     ax[1].plot([-1, 1], [0, 0], "k-", lw=2)
     ax[1].set(xlabel="x/R (aft)", ylabel="z/R (up the shaft)", title="Side view (root vortices dashed)")
-    fig.tight_layout()
-    fig.savefig(out / "ch8_fw_geometry.png", dpi=130)
-    plt.close(fig)
+    save_figure(fig, out / "ch8_fw_geometry.png", dpi=130)
     # inflow maps over the disk
     x, psi, lam = d["stations"], d["psi"], d["inflow"]
     P = np.append(psi, 2 * np.pi)
@@ -156,8 +153,7 @@ def main(argv=None):
         axi.set_title(title)
         axi.set_theta_zero_location("S")   # ψ = 0 over the tail (aft, drawn down), counter-clockwise
     fig.colorbar(m, ax=ax, shrink=0.8, label="induced inflow λ_i (positive down)")
-    fig.savefig(out / "ch8_fw_inflow_map.png", dpi=130)
-    plt.close(fig)
+    save_figure(fig, out / "ch8_fw_inflow_map.png", dpi=130, tight=False)
     print(f"wrote {out / 'ch8_fw_geometry.png'} and {out / 'ch8_fw_inflow_map.png'}")
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.response_surface import QuadraticSurface, coefficient_names
+from .report import save_figure
 
 __all__ = ["write_report", "PAPER_FILE"]
 
@@ -238,9 +239,7 @@ def figures(s: dict, out: Path) -> None:
             ax.set_title(f"{nm}: {lab}")
             ax.set_xlabel("inboard r/R")
             ax.set_ylabel("outboard r/R")
-        fig.tight_layout()
-        fig.savefig(out / fname, dpi=110)
-        plt.close(fig)
+        save_figure(fig, out / fname, dpi=110)
     fig, ax = plt.subplots(figsize=(6, 5))
     fr = s["front"]
     ax.plot([p["F_v"] for p in fr], [p["F_p"] for p in fr], "r.", ms=2, label="RSM Pareto front (OCP surfaces)")
@@ -259,9 +258,7 @@ def figures(s: dict, out: Path) -> None:
     ax.set_ylabel("F_p")
     ax.set_title("Criterion space and fronts, cf. paper Figs. 8–9")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "fig9_pareto.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "fig9_pareto.png", dpi=110)
     if s.get("speed_sweep"):
         sw = s["speed_sweep"]
         fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4.2))
@@ -276,6 +273,4 @@ def figures(s: dict, out: Path) -> None:
         bx.set_ylabel("flap power P_t [W]")
         bx.set_title("cf. paper Fig. 14 (flap power)")
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(out / "fig14_speed.png", dpi=110)
-        plt.close(fig)
+        save_figure(fig, out / "fig14_speed.png", dpi=110)
