@@ -117,8 +117,7 @@ def newton_square(g_fn, jac_fn, w0, p, free, eq, rhs, lbx, ubx, cache: dict, *, 
             lu = factor(x)
             if lu is None:
                 return None, info
-            steps = []
-            f = F(x)
+            steps = []   # f is still F(x): the rejected step did not move x
             continue
         x, f, r = x_new, f_new, r_new
         steps.append(z)

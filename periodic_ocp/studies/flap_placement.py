@@ -487,12 +487,7 @@ class FreePlacement:
             st = np.clip(self.limits.to_physical(warm), fr.station_bounds[:, 0], fr.station_bounds[:, 1])
             init = fr.solve_ocp(seed=self.ref["inputs"], stations=st).rotor.solution
         else:
-            init = warm.rotor.solution
-            if isinstance(warm, StoredFrontResult):
-                # the unpickled grid is an equal copy (same physics fingerprint); the warm start's
-                # grid test compares array fields, so hand it the rotor's own grid object
-                init = copy.copy(init)
-                init.grid = fr.ocp.grid
+            init = warm.rotor.solution   # a stored (unpickled) point's grid is an equal copy: it compares equal
         r = fr.solve_ocp(power_budget=eps * self.ref["P_t"], initial=init)
         if not r.info.get("power_budget_satisfied"):
             raise RuntimeError(f"flap power budget {eps:.4g} x P_t(initial) not met: status {r.info.get('status')}")

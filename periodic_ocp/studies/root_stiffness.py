@@ -276,8 +276,7 @@ def mapped_solution(sol, cr, T: np.ndarray):
         sl = b.wsl[blk]
         X = w[sl].reshape(nx, -1, order="F")
         w[sl] = (B @ X).ravel(order="F")
-    # the grid object of cr's NLP: the same-grid test of a warm start compares grids (equal values)
-    return replace(sol, grid=cr.ocp.grid, _w=w, _lam_x=None, _lam_g=None)
+    return replace(sol, _w=w, _lam_x=None, _lam_g=None)
 
 
 def _warm(solve, cold):
