@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from periodic_ocp.rotor.inflow import drees_coefficients, momentum_inflow
+from periodic_ocp.rotor.wake.hover_references import cylinder_descent, landgrebe_tip
 from periodic_ocp.rotor.wake.model import FreeWake, WakeError, WakeNotConverged, WakeSettings
 
 N, CT, SIGMA = 4, 0.005, 0.1   # Table H.1 rotor: N = 4, σ = 0.1; C_T = C_W of the baseline ≈ 0.005
@@ -43,11 +44,12 @@ def test_hover_contraction_vs_landgrebe(hover):
     assert np.max(np.abs(r[first] / r_landgrebe[first] - 1)) < 0.10
 
 
-@pytest.mark.xfail(strict=True, reason="measured: k2 = 0.047/rad over 90°–360° of age, 0.67 of Landgrebe's "
-                   "1.41√(C_T/2) = 0.0705 (k1 0.005 vs 0.25 C_T/σ = 0.0125); the developed rate (1–3 rev) is "
-                   "0.053 (0.75), about half the far-wake slipstream velocity of momentum theory with this "
-                   "contraction; unchanged by a 12-rev rigid tail (0.69), cores 0.02 R (0.68), 7.5° steps (0.68); "
-                   "worse without the root vortex (0.56) or with a 90°/180° near wake (0.60/0.54)")
+@pytest.mark.xfail(strict=True, reason="k2 = 0.047/rad over 90°–360° of age, 0.67 of Landgrebe's 1.41√(C_T/2) = 0.0705 "
+                   "(k1 0.005 vs 0.25 C_T/σ = 0.0125), out of reach for an inviscid wake with this Γ: a vortex on a "
+                   "vortex cylinder descends at k = √(NΓ F/2π) with F ≤ 1/2 (rotor.wake.hover_references), so k ≤ "
+                   "√(NΓ/4π) = 0.87 of Landgrebe's for Γ ∝ x (0.72 uniform); Landgrebe's own geometry induces 0.5 of its "
+                   "k2 at its tip vortex (test below); no inboard-sheet model reaches it (4/8 inboard trailers rigid "
+                   "0.59/0.59, free 0.65/0.61, free root vortex 0.70: scripts/wake_hover_checks.py)")
 def test_hover_descent_vs_landgrebe(hover):
     fw, gam, sol = hover
     zeta, z = fw.age, sol.tip[0, :, 2]
@@ -56,17 +58,57 @@ def test_hover_descent_vs_landgrebe(hover):
     assert k2 == pytest.approx(-1.41 * np.sqrt(CT / 2), rel=0.10)
 
 
-@pytest.mark.xfail(strict=True, reason="measured: κ = 0.975 and mean λ_i 0.91 of momentum theory in hover with "
-                   "the rigid root vortex (1.08 and 1.18 without it, when forward flight fails instead); κ rises "
-                   "with a smaller near-wake core (0.08 R: 0.975, 0.02 R: 1.047, 0.02 R with a 0.02 R tip core: "
-                   "1.081) — the core desingularises the trailed sheet at the lifting line — and by 0.02 with a "
-                   "12-rev rigid tail")
+def test_landgrebe_geometry_is_not_self_induced_with_this_circulation(hover):
+    # Landgrebe's tip vortex (root vortex contracted with it, descending at λ_h), the same Γ and near
+    # wake: Biot–Savart gives its markers (90°–360°) about half its k2.  The induced velocity scales as
+    # 1/pitch, so the self-consistent rate is k2_L √(w/k2_L) — the free wake's k2 (0.67 k2_L) to 10 %
+    fw, gam, sol = hover
+    zeta = fw.age
+    r_l, z_l = landgrebe_tip(zeta, CT, SIGMA, N)
+    ph = fw.psi[:, None] - zeta[None, :]
+    chains = np.array([np.stack([x * r_l * np.cos(ph), x * r_l * np.sin(ph), np.broadcast_to(z, ph.shape)], -1)
+                       for x, z in ((sol.x_v[0], z_l), (sol.x_root[0], -np.sqrt(CT / 2) * zeta))])
+    Vm, lam = fw.prescribed_velocities(gam, chains)
+    k2_L = 1.41 * np.sqrt(CT / 2)
+    m = (zeta > 2 * np.pi / N + 1e-9) & (zeta <= 2 * np.pi + 1e-9)
+    ratio = np.mean(-Vm[0, 0, m, 2]) / k2_L
+    assert ratio < 0.6
+    k2_free = -np.polyfit(zeta[m], sol.tip[0, m, 2], 1)[0] / k2_L
+    assert np.sqrt(ratio) == pytest.approx(k2_free, rel=0.10)
+
+
+def test_hover_developed_descent_vs_vortex_cylinder():
+    # revolutions 3–5 of an 8-revolution wake: the descent against a vortex cylinder of the local
+    # radius and the wake's extent above and below (the free end rolls up, which the cylinder lacks:
+    # tolerance 6 %, measured +4.1 %)
+    fw, gam, sol = _rotor(0.0, 0.0, "linear", step_deg=15.0, length_revs=8.0)
+    zeta, tip, n = fw.age, sol.tip[0], fw.s.n_psi
+    z, r = tip[:, 2], np.hypot(tip[:, 0], tip[:, 1])
+    k = -(z[5 * n] - z[3 * n]) / (zeta[5 * n] - zeta[3 * n])
+    kc = cylinder_descent(N * sol.gamma_v[0], -z[4 * n], z[4 * n] - z[fw.s.n_free], r[3 * n:5 * n + 1].mean())
+    assert k == pytest.approx(kc, rel=0.06)
+
+
+@pytest.mark.xfail(strict=True, reason="κ = 0.975 (mean λ_i 0.91 of momentum theory) against BEMT's 1.059 for this Γ "
+                   "without tip loss (rotor.wake.hover_references.bemt_kappa): the 4-rev wake's truncation (8 rev 0.992, "
+                   "12-rev rigid tail 0.998) and the 0.08 R near-wake core, which removes the tip loss (0.02 R: 1.047, "
+                   "1.069 with the tail) but which the μ = 0.3 Glauert check needs (0.02 R: +37 % uniform, +30 % Γ ∝ x; "
+                   "0.04 R: +22/+11 %) — both loadings carry Γ ≠ 0 to the tip, 0.005 R from the tip station")
 def test_hover_induced_power_factor(hover):
     fw, gam, sol = hover
     dx = np.diff(fw.edges)[:, None]
     C_Pi = N / np.pi * np.mean(np.sum(sol.inflow * gam * fw.stations[:, None] * dx, axis=0))
     kappa = C_Pi / (CT**1.5 / np.sqrt(2))                    # momentum: C_Pi = κ C_T^{3/2}/√2
     assert 1.05 <= kappa <= 1.25
+
+
+def test_inboard_trailers_relax():
+    # four rigid inboard trailers of −Γ_v/4 each instead of the root vortex: a converged wake, its
+    # trailers released in order between the root cut-out and the root vortex's band edges
+    fw, gam, sol = _rotor(0.0, 0.0, "linear", step_deg=15.0, length_revs=2.0, inboard_trailers=4)
+    assert sol.converged and sol.chains.shape[0] == 5
+    x = sol.chains[1:, 0, 0, 0]
+    assert np.all(np.diff(x) > 0) and fw.edges[0] <= x[0] and x[-1] < fw.edges[-1]
 
 
 @pytest.fixture(scope="module")
@@ -103,7 +145,8 @@ def test_forward_flight_longitudinal_gradient_vs_drees(cruise):
 
 @pytest.mark.parametrize("key,kw", [("core_radius", dict(core_radius=0.0)), ("length_revs", dict(length_revs=0.5)),
                                     ("step_deg", dict(step_deg=7.0)), ("relaxation", dict(relaxation=0.0)),
-                                    ("near_wake_deg", dict(near_wake_deg=25.0))])
+                                    ("near_wake_deg", dict(near_wake_deg=25.0)),
+                                    ("inboard_trailers", dict(inboard_trailers=0))])
 def test_bad_settings_name_the_key(key, kw):
     with pytest.raises(WakeError, match=key):
         WakeSettings(**kw)

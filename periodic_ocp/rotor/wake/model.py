@@ -101,6 +101,14 @@ class WakeSettings:
         the whole trailed sheet kept for a revolution).  Its geometry is rigid (convected like the near
         wake): left free, the inboard vortex is cut by the following blades and the relaxation of the
         trimmed Ch. 8 rotor (μ = 0.35) did not converge in 200 iterations (measured)
+    inboard_trailers : the inboard trailed vorticity as this many trailers of equal strength −Γ_v/n,
+        each at the centroid of its band of the inboard circulation (a discretised far-wake sheet, the
+        multiple-trailer wake of comprehensive codes; default 1 = the root vortex).  Measured in hover
+        (Γ ∝ x, 15°, 4 rev; scripts/wake_hover_checks.py): it does not bring the tip-vortex descent
+        to Landgrebe's — k2 0.67 (n = 1), 0.59 (4), 0.59 (8) of it, κ 0.975 / 0.954 / 0.964 — rigid
+        outer trailers do not contract with the tip vortex and end up outside it
+    inboard_free : convect the inboard trailers freely like the tip vortex (default False, see
+        ``root_vortex``); in hover k2 0.70 (n = 1), 0.65 (4), 0.61 (8) of Landgrebe's, κ 0.90–0.99
     """
 
     step_deg: float = 10.0
@@ -117,6 +125,8 @@ class WakeSettings:
     tol_inflow: float = 1e-3
     max_iter: int = 200
     root_vortex: bool = True
+    inboard_trailers: int = 1
+    inboard_free: bool = False
     far_smoothing: int = 0
     smoothing_age_revs: float = 1.0
     tail_revs: float = 0.0
@@ -143,6 +153,8 @@ class WakeSettings:
             if not (m >= 1 and abs(m - round(m)) < 1e-9):
                 raise WakeError("near_wake_step_deg", f"must divide step_deg = {self.step_deg}, "
                                                       f"got {self.near_wake_step_deg}")
+        if not 1 <= self.inboard_trailers <= 20:
+            raise WakeError("inboard_trailers", f"must be in 1..20, got {self.inboard_trailers}")
         if not 1 <= self.inflow_substeps <= 16:
             raise WakeError("inflow_substeps", f"must be in 1..16, got {self.inflow_substeps}")
         nw = self.near_wake_deg / self.step_deg
@@ -251,13 +263,30 @@ def periodic_interpolant(samples: np.ndarray, psi: np.ndarray) -> np.ndarray:
 
 def _root_centroid(gamma: np.ndarray, edges: np.ndarray) -> np.ndarray:
     """Centroid of the (negative) trailed circulation inboard of the peak, per azimuth."""
+    return _inboard_centroids(gamma, edges, 1)[0]
+
+
+def _inboard_centroids(gamma: np.ndarray, edges: np.ndarray, n: int) -> np.ndarray:
+    """Release radii (n, n_psi) of ``n`` inboard trailers: the (negative) trailed circulation inboard
+    of the peak split into n bands of equal circulation, from the root out, each at its centroid.
+
+    The trailed strength at edge k (Γ_k − Γ_k−1 > 0 inboard of the peak) is a point mass at the edge;
+    band g takes the part of the cumulative mass between the quantiles g/n and (g+1)/n, so the radii
+    move continuously with Γ (no jump when the mass crosses an edge)."""
     kmax = np.argmax(gamma, axis=0)
     g_ext = np.vstack([np.zeros((1, gamma.shape[1])), gamma])
     dG = g_ext[1:] - g_ext[:-1]                        # shed inboard of panel k at edge k: Γ_k − Γ_k−1
     k = np.arange(gamma.shape[0])[:, None]
-    w = np.where(k <= kmax[None, :], np.maximum(dG, 0.0), 0.0)
+    w = np.where(k <= kmax[None, :], np.maximum(dG, 0.0), 0.0)       # (n_panels, n_psi)
     wsum = w.sum(axis=0)
-    return np.where(wsum > 0, (w * edges[:-1, None]).sum(axis=0) / np.where(wsum > 0, wsum, 1.0), edges[0])
+    safe = np.where(wsum > 0, wsum, 1.0)
+    hi = np.cumsum(w, axis=0) / safe                   # cumulative fraction at the end of edge k's mass
+    lo = hi - w / safe
+    q = np.arange(n + 1) / n                           # band limits
+    # fraction of edge k's mass inside band g: overlap of [lo, hi] with [q_g, q_g+1]
+    ov = np.clip(np.minimum(hi[None], q[1:, None, None]) - np.maximum(lo[None], q[:-1, None, None]), 0.0, None)
+    x = n * np.sum(ov * edges[None, :-1, None], axis=1)
+    return np.where(wsum[None] > 0, x, edges[0])
 
 
 class FreeWake:
@@ -432,13 +461,9 @@ class FreeWake:
         return chain + w * (sm - chain)
 
     # -- the relaxation ----------------------------------------------------------------------
-    def relax(self, gamma, mu: float, alpha_s: float = 0.0, *, initial: WakeSolution | None = None,
-              raise_on_failure: bool = True, max_iter: int | None = None) -> WakeSolution:
-        """Relax the wake for the bound circulation ``gamma`` (n_panels, n_psi) — Γ/(ΩR²) on blade 0's
-        panels at the azimuths ``self.psi`` — at advance ratio ``mu`` and forward shaft tilt ``alpha_s``.
-
-        Raises :class:`WakeNotConverged` (with the iteration record) when the tolerances are not met
-        within ``max_iter`` (default the settings') iterations (unless ``raise_on_failure`` is false)."""
+    def _setup(self, gamma, mu: float, alpha_s: float):
+        """Free stream, C_T, rigid-wake velocity V0 (free stream + momentum inflow) and the far-wake
+        release radii (C, n_psi) and strengths (C, n_psi): the tip vortex, then the inboard trailers."""
         s = self.s
         gamma = np.asarray(gamma, float)
         if gamma.shape != (s.n_panels, s.n_psi):
@@ -451,9 +476,34 @@ class FreeWake:
         gamma_v, x_v = _peak_and_centroid(gamma, self.edges)
         x_rel, strengths = [x_v], [gamma_v]
         if s.root_vortex:
-            x_rel.append(_root_centroid(gamma, self.edges))
-            strengths.append(-gamma_v)
-        strengths = np.array(strengths)
+            n_in = s.inboard_trailers
+            x_rel.extend(_inboard_centroids(gamma, self.edges, n_in))
+            strengths.extend([-gamma_v / n_in] * n_in)
+        return gamma, Vinf, C_T, V0, gamma_v, x_v, x_rel, np.array(strengths)
+
+    def prescribed_velocities(self, gamma, chains, mu: float = 0.0, alpha_s: float = 0.0):
+        """Induced velocities of a PRESCRIBED far-wake geometry (e.g. Landgrebe's hover wake) with the
+        near wake and strengths that :meth:`relax` would use for ``gamma``: ``chains`` (C, n_psi,
+        n_age + 1, 3) — the tip vortex, then the settings' inboard trailers.  Returns the velocity at
+        the free markers (C, n_psi, n_free + 1, 3) and the inflow λ_i (n_panels, n_psi)."""
+        gamma, Vinf, C_T, V0, gamma_v, x_v, x_rel, strengths = self._setup(gamma, mu, alpha_s)
+        chains = np.asarray(chains, float)
+        shape = (len(x_rel), self.s.n_psi, self.s.n_age + 1, 3)
+        if chains.shape != shape:
+            raise ValueError(f"chains must have shape {shape}, got {chains.shape}")
+        Vm, Vl = self._velocities(chains, strengths, self._near_wake(gamma, V0))
+        return Vm, -Vl[..., 2].T
+
+    def relax(self, gamma, mu: float, alpha_s: float = 0.0, *, initial: WakeSolution | None = None,
+              raise_on_failure: bool = True, max_iter: int | None = None) -> WakeSolution:
+        """Relax the wake for the bound circulation ``gamma`` (n_panels, n_psi) — Γ/(ΩR²) on blade 0's
+        panels at the azimuths ``self.psi`` — at advance ratio ``mu`` and forward shaft tilt ``alpha_s``.
+
+        Raises :class:`WakeNotConverged` (with the iteration record) when the tolerances are not met
+        within ``max_iter`` (default the settings') iterations (unless ``raise_on_failure`` is false)."""
+        s = self.s
+        gamma, Vinf, C_T, V0, gamma_v, x_v, x_rel, strengths = self._setup(gamma, mu, alpha_s)
+        free = list(range(len(x_rel))) if (s.root_vortex and s.inboard_free) else [0]
         starts = [self._blade_point(x, self.psi) for x in x_rel]
         nw = self._near_wake(gamma, V0)
         shape = (len(starts), s.n_psi, s.n_age + 1, 3)
@@ -463,7 +513,7 @@ class FreeWake:
             # and V0 (kept from the first start, a stale root vortex moved the μ = 0.35 4/rev hub
             # loads 11–13 % against the cold start at the same Γ — measured, scripts/wake_convergence.py)
             chains = rigid.copy()
-            chains[0] = initial.chains[0]
+            chains[free] = initial.chains[free]
         else:  # rigid helix/cycloid at the momentum inflow
             chains = rigid
         lam_old = None
@@ -474,7 +524,8 @@ class FreeWake:
             Vm, Vl = self._velocities(chains, strengths, nw)
             lam = -Vl[..., 2].T                                          # (n_panels, n_psi)
             new = chains.copy()
-            new[0] = self._smooth_far(self._transport(Vm[0] + Vinf, starts[0], V0))  # the root vortex stays rigid
+            for c in free:                                               # rigid inboard trailers stay
+                new[c] = self._smooth_far(self._transport(Vm[c] + Vinf, starts[c], V0))
             # geometry change over the first revolution of wake age: the far end of a free wake keeps
             # creeping downstream (measured ~1e-2 R/it on the trimmed rotors) with no effect on the disk
             dgeo = float(np.sqrt(np.mean(np.sum((new - chains)[:, :, :s.n_psi + 1] ** 2, axis=-1))))

@@ -1,0 +1,62 @@
+"""Closed-form hover references for the free wake (issue 11): Landgrebe's prescribed tip-vortex
+geometry, the self-induced descent of a vortex cylinder, and blade-element momentum theory's
+induced-power factor.  Lengths /R, velocities /ΩR, wake age ζ in rad.
+
+* Landgrebe (1972), as quoted by Leishman, *Principles of Helicopter Aerodynamics* §10: contraction
+  r = A + (1 − A) e^{−Λζ}, A = 0.78, Λ = 0.145 + 27 C_T; descent z = −k1 ζ up to the first blade
+  passage ζ_b = 2π/N, then −k1 ζ_b − k2 (ζ − ζ_b), k1 = 0.25 (C_T/σ + 0.001 θ_tw),
+  k2 = (1.41 + 0.0141 θ_tw) √(C_T/2) (θ_tw in degrees; 0 for an untwisted blade).
+* Vortex cylinder: N helical tip vortices of strength Γ and axial pitch k per radian of age form a
+  sheet of strength γ = NΓ/(2πk).  On the sheet, d1 below the start of a cylinder of radius a and d2
+  above its end, the axial velocity is γ F with F the integral over the sheet of the ring's on-surface
+  axial velocity (Lamb, *Hydrodynamics* §161: a ring of unit strength at axial distance s induces
+  (K(m) − E(m))/(2π √(4a² + s²)) on its own cylinder, m = 4a²/(4a² + s²)); F = 1/2 for an infinite
+  cylinder, the mean of the inside and outside velocities.  A vortex moving with it at the pitch it
+  lays down has k² = NΓ F/(2π), so k ≤ √(NΓ/4π) for any length.  Coaxial inner cylinders (the
+  inboard vorticity) induce no axial velocity outside them when infinite.
+* BEMT without tip loss: dC_T = 4λ² x dx = (N/π) Γ x dx, so λ(x) = √(NΓ(x)/4π) and
+  κ = ∫ λ dC_T / (C_T^{3/2}/√2).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import quad
+from scipy.special import ellipe, ellipk
+
+__all__ = ["landgrebe_tip", "cylinder_sheet_factor", "cylinder_descent", "bemt_kappa"]
+
+
+def landgrebe_tip(zeta, C_T: float, sigma: float, n_blades: int, twist_deg: float = 0.0):
+    """Landgrebe's tip-vortex radius and height (r, z) at the wake ages ``zeta`` (z < 0 below the disk)."""
+    zeta = np.asarray(zeta, float)
+    lam = 0.145 + 27.0 * C_T
+    r = 0.78 + 0.22 * np.exp(-lam * zeta)
+    k1 = 0.25 * (C_T / sigma + 0.001 * twist_deg)
+    k2 = (1.41 + 0.0141 * twist_deg) * np.sqrt(C_T / 2.0)
+    zb = 2.0 * np.pi / n_blades
+    z = -np.where(zeta <= zb, k1 * zeta, k1 * zb + k2 * (zeta - zb))
+    return r, z
+
+
+def cylinder_sheet_factor(d1: float, d2: float, a: float) -> float:
+    """F: the axial velocity / γ on a vortex cylinder of radius ``a``, ``d1`` below its start and
+    ``d2`` above its end (quadrature of the ring's elliptic-integral velocity, log-singular at s = 0)."""
+    def ring(s):
+        m = 4 * a * a / (4 * a * a + s * s)
+        return (ellipk(m) - ellipe(m)) / (2 * np.pi * np.sqrt(4 * a * a + s * s))
+    return float(quad(ring, 0.0, d1, limit=200)[0] + quad(ring, 0.0, d2, limit=200)[0])
+
+
+def cylinder_descent(n_gamma: float, d1: float, d2: float, a: float) -> float:
+    """Self-consistent descent rate k (per radian of age) of the tip vortices of N Γ = ``n_gamma``
+    on a vortex cylinder of radius ``a``, at d1 below its start and d2 above its end: k² = NΓ F/(2π)."""
+    return float(np.sqrt(n_gamma * cylinder_sheet_factor(d1, d2, a) / (2 * np.pi)))
+
+
+def bemt_kappa(gamma_shape, x0: float, n_blades: int, C_T: float) -> float:
+    """Induced-power factor of blade-element momentum theory (no tip loss) for a blade loaded with
+    Γ(x) ∝ ``gamma_shape(x)`` on x0 … 1, scaled to the thrust coefficient ``C_T``."""
+    scale = C_T / (n_blades / np.pi * quad(lambda x: gamma_shape(x) * x, x0, 1.0)[0])
+    lam = lambda x: np.sqrt(n_blades * scale * gamma_shape(x) / (4.0 * np.pi))       # noqa: E731
+    C_Pi = quad(lambda x: 4.0 * lam(x) ** 3 * x, x0, 1.0)[0]
+    return C_Pi / (C_T**1.5 / np.sqrt(2.0))

@@ -1,0 +1,163 @@
+"""Hover checks of the free wake with a PRESCRIBED bound circulation (issue 11): the tip-vortex descent
+k1, k2 and contraction against Landgrebe's correlation, the developed descent against the vortex
+cylinder, the induced-power factor κ against momentum theory and BEMT — for the far-wake variants
+(inboard trailers rigid / free, near-wake core, wake length) — and the velocity that Landgrebe's own
+geometry induces at its tip vortex (is it self-consistent for this Γ?).
+
+Rotor: N = 4, σ = 0.1, C_T = 0.005 (Table H.1's rotor at its baseline C_W), Γ ∝ x (an untwisted
+blade's loading, as in tests/test_wake_model.py) or uniform; 15° steps, 4 revolutions unless stated.
+
+Usage: python scripts/wake_hover_checks.py [--quick] [--out results]
+Writes results/wake/hover_checks.md and .json.
+
+Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) = 0.0707):
+
+* shipped far wake (tip vortex + rigid root vortex): k2 0.67, k1 0.005 (Landgrebe 0.0125), κ 0.975.
+  The inboard-sheet hypothesis does not hold: 4 / 8 rigid inboard trailers k2 0.59 / 0.59, free
+  0.65 / 0.61, one free root vortex 0.70; κ 0.90–0.99 for all.
+* the developed descent (revolutions 3–5 of an 8-revolution wake) is the vortex cylinder's to 0.1–0.5 %
+  (Γ ∝ x and uniform): the free wake is a consistent inviscid wake.
+* Landgrebe's geometry is not: the velocity that Biot–Savart gives at its tip vortex (same Γ, same
+  near wake, 8 revolutions) over 90°–360° of age is 0.46 of its k2 (uniform Γ: 0.32); since the
+  induced velocity scales as 1/pitch, the self-consistent rate is √0.46 = 0.68 of Landgrebe's —
+  the free wake's 0.67.  The infinite vortex cylinder bounds any such wake at k ≤ √(NΓ/4π): 0.87 of
+  Landgrebe's for Γ ∝ x, 0.72 for uniform Γ (inner coaxial vorticity adds nothing outside it): the
+  10 % acceptance is out of reach for a tip vortex of strength Γ_max with these loadings.
+* κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
+  0.992 at 8 rev, 0.998 with a 12-rev rigid tail — the truncated wake's deficit — and 1.047 / 1.069
+  (with the tail) with a 0.02 R near-wake core, which the μ = 0.3 check cannot take (Glauert +37 %
+  uniform, +30 % Γ ∝ x; 0.04 R: +22 / +11 %): both loadings carry Γ ≠ 0 to the tip, so the tip
+  station lies 0.005 R from a full-strength trailer, and the 0.08 R core that keeps forward flight
+  within 10 % also removes the hover tip loss.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from periodic_ocp.rotor.wake.hover_references import bemt_kappa, cylinder_descent, landgrebe_tip
+from periodic_ocp.rotor.wake.model import FreeWake, WakeSettings, _inboard_centroids, _peak_and_centroid
+
+ROOT = Path(__file__).resolve().parents[1]
+N, CT, SIGMA = 4, 0.005, 0.1
+K2_L = 1.41 * np.sqrt(CT / 2)
+SHAPES = {"linear": lambda x: x, "uniform": lambda x: np.ones_like(x)}
+
+
+def hover_rotor(shape: str = "linear", **kw):
+    kw.setdefault("step_deg", 15.0)
+    kw.setdefault("length_revs", 4.0)
+    s = WakeSettings(**kw)
+    fw = FreeWake(N, s)
+    gam = np.tile(SHAPES[shape](fw.stations)[:, None], (1, s.n_psi))
+    return fw, gam * CT / fw.thrust_coefficient(gam, 0.0)
+
+
+def kappa(fw, gam, inflow) -> float:
+    dx = np.diff(fw.edges)[:, None]
+    return float(N / np.pi * np.mean(np.sum(inflow * gam * fw.stations[:, None] * dx, axis=0)) / (CT**1.5 / np.sqrt(2)))
+
+
+def metrics(fw, gam, sol) -> dict:
+    zeta, tip, n = fw.age, sol.tip[0], fw.s.n_psi
+    z, r = tip[:, 2], np.hypot(tip[:, 0], tip[:, 1])
+    zb = 2 * np.pi / N
+    m1, m2 = zeta <= zb + 1e-9, (zeta > zb + 1e-9) & (zeta <= 2 * np.pi + 1e-9)
+    r_l, _ = landgrebe_tip(zeta, CT, SIGMA, N)
+    first = zeta <= 2 * np.pi + 1e-9
+    out = dict(converged=sol.converged, iterations=sol.iterations,
+               k1=float(-np.polyfit(zeta[m1], z[m1], 1)[0]), k2_ratio=float(-np.polyfit(zeta[m2], z[m2], 1)[0] / K2_L),
+               contraction_error=float(np.max(np.abs(r[first] / r_l[first] - 1))),
+               kappa=kappa(fw, gam, sol.inflow), inflow_vs_momentum=float(sol.mean_inflow / np.sqrt(CT / 2)))
+    revs = int(fw.s.length_revs)
+    if revs >= 6:   # developed descent in the middle of the wake against the vortex cylinder
+        lo, hi = (revs // 2 - 1) * n, (revs // 2 + 1) * n
+        k = -(z[hi] - z[lo]) / (zeta[hi] - zeta[lo])
+        mid = (lo + hi) // 2
+        kc = cylinder_descent(N * sol.gamma_v[0], -z[mid], z[mid] - z[fw.s.n_free], r[lo:hi + 1].mean())
+        out.update(developed_ratio=float(k / K2_L), developed_vs_cylinder=float(k / kc))
+    return out
+
+
+def landgrebe_geometry(fw, gam, length_revs: float):
+    """Velocity ratio w/k2 over 90°–360° and κ of Landgrebe's prescribed tip vortex (inboard
+    trailers, if any, contracted with it and descending at momentum theory's λ_h)."""
+    s = fw.s
+    zeta = fw.age
+    r_l, z_l = landgrebe_tip(zeta, CT, SIGMA, N)
+    _, xv = _peak_and_centroid(gam, fw.edges)
+    xs = [xv[0]] + (list(_inboard_centroids(gam, fw.edges, s.inboard_trailers)[:, 0]) if s.root_vortex else [])
+    chains = np.empty((len(xs), s.n_psi, s.n_age + 1, 3))
+    for c, x in enumerate(xs):
+        z = z_l if c == 0 else -np.sqrt(CT / 2) * zeta
+        ph = fw.psi[:, None] - zeta[None, :]
+        chains[c] = np.stack([x * r_l * np.cos(ph), x * r_l * np.sin(ph), np.broadcast_to(z, ph.shape)], -1)
+    Vm, lam = fw.prescribed_velocities(gam, chains)
+    m = (zeta > 2 * np.pi / N + 1e-9) & (zeta <= 2 * np.pi + 1e-9)
+    w = float(np.mean(-Vm[0, 0, m, 2]) / K2_L)
+    return dict(length_revs=length_revs, w_over_k2=w, fixed_point_k2_ratio=float(np.sqrt(w)), kappa=kappa(fw, gam, lam))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="only the shipped wake, the references and Landgrebe's geometry")
+    ap.add_argument("--out", type=Path, default=ROOT / "results")
+    a = ap.parse_args(argv)
+    variants = [("shipped (tip + rigid root vortex)", "linear", {}),
+                ("uniform Γ", "uniform", {}),
+                ("8 revolutions", "linear", dict(length_revs=8.0)),
+                ("8 revolutions, uniform Γ", "uniform", dict(length_revs=8.0))]
+    if not a.quick:
+        variants += [("root vortex free", "linear", dict(inboard_free=True)),
+                     ("no root vortex", "linear", dict(root_vortex=False)),
+                     ("4 inboard trailers, rigid", "linear", dict(inboard_trailers=4)),
+                     ("4 inboard trailers, free", "linear", dict(inboard_trailers=4, inboard_free=True)),
+                     ("8 inboard trailers, rigid", "linear", dict(inboard_trailers=8)),
+                     ("8 inboard trailers, free", "linear", dict(inboard_trailers=8, inboard_free=True)),
+                     ("near-wake core 0.02 R", "linear", dict(near_wake_core=0.02)),
+                     ("near-wake core 0.02 R, 12-rev rigid tail", "linear", dict(near_wake_core=0.02, tail_revs=12.0)),
+                     ("12-rev rigid tail", "linear", dict(tail_revs=12.0))]
+    rows = []
+    for label, shape, kw in variants:
+        fw, gam = hover_rotor(shape, **kw)
+        t0, c0 = time.perf_counter(), time.process_time()
+        sol = fw.relax(gam, 0.0, 0.0, raise_on_failure=False)
+        row = dict(variant=label, shape=shape, settings=kw, **metrics(fw, gam, sol),
+                   wall_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
+        rows.append(row)
+        print({k: (round(v, 4) if isinstance(v, float) else v) for k, v in row.items()}, flush=True)
+    refs = {}
+    for shape in SHAPES:
+        fw, gam = hover_rotor(shape, length_revs=8.0)
+        refs[shape] = dict(bemt_kappa=bemt_kappa(SHAPES[shape], fw.edges[0], N, CT),
+                           cylinder_bound_k2_ratio=float(np.sqrt(N * gam.max() / (4 * np.pi)) / K2_L),
+                           landgrebe_geometry=landgrebe_geometry(fw, gam, 8.0))
+        print(shape, refs[shape], flush=True)
+    out = a.out / "wake"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "hover_checks.json").write_text(json.dumps(dict(rows=rows, references=refs), indent=1))
+    lines = ["# Free wake in hover, prescribed Γ (N = 4, C_T = 0.005, σ = 0.1, 15° steps)", "",
+             f"k2, developed: ratio to Landgrebe's 1.41 √(C_T/2) = {K2_L:.4f}; k1: Landgrebe 0.25 C_T/σ = {0.25 * CT / SIGMA:.4f}", "",
+             "| variant | Γ | conv (it) | k1 | k2 / Landgrebe | developed / Landgrebe | developed / cylinder | contraction err | κ | λ̄ / λ_h | CPU s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        f = lambda k: f"{r[k]:.3f}" if k in r else "–"   # noqa: E731
+        lines.append(f"| {r['variant']} | {r['shape']} | {r['converged']} ({r['iterations']}) | {r['k1']:.4f} | {f('k2_ratio')} | "
+                     f"{f('developed_ratio')} | {f('developed_vs_cylinder')} | {f('contraction_error')} | {f('kappa')} | "
+                     f"{f('inflow_vs_momentum')} | {r['cpu_s']:.1f} |")
+    lines += ["", "| Γ | BEMT κ (no tip loss) | cylinder bound k / Landgrebe | Landgrebe geometry: w / k2 | its fixed point | its κ |",
+              "|---|---|---|---|---|---|"]
+    for shape, v in refs.items():
+        g = v["landgrebe_geometry"]
+        lines.append(f"| {shape} | {v['bemt_kappa']:.3f} | {v['cylinder_bound_k2_ratio']:.3f} | {g['w_over_k2']:.3f} | "
+                     f"{g['fixed_point_k2_ratio']:.3f} | {g['kappa']:.3f} |")
+    (out / "hover_checks.md").write_text("\n".join(lines) + "\n")
+    print("wrote", out / "hover_checks.md")
+
+
+if __name__ == "__main__":
+    main()
