@@ -280,6 +280,8 @@ def _inboard_centroids(gamma: np.ndarray, edges: np.ndarray, n: int) -> np.ndarr
     w = np.where(k <= kmax[None, :], np.maximum(dG, 0.0), 0.0)       # (n_panels, n_psi)
     wsum = w.sum(axis=0)
     safe = np.where(wsum > 0, wsum, 1.0)
+    if n == 1:   # the root vortex: the plain centroid (the shipped default, bit for bit)
+        return np.where(wsum > 0, (w * edges[:-1, None]).sum(axis=0) / safe, edges[0])[None]
     hi = np.cumsum(w, axis=0) / safe                   # cumulative fraction at the end of edge k's mass
     lo = hi - w / safe
     q = np.arange(n + 1) / n                           # band limits
