@@ -10,21 +10,25 @@ blade's loading, as in tests/test_wake_model.py) or uniform; 15° steps, 4 revol
 Usage: python scripts/wake_hover_checks.py [--quick] [--out results]
 Writes results/wake/hover_checks.md and .json.
 
-Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) = 0.0707):
+Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) = 0.0705; CPU s beside):
 
-* shipped far wake (tip vortex + rigid root vortex): k2 0.67, k1 0.005 (Landgrebe 0.0125), κ 0.975.
-  The inboard-sheet hypothesis does not hold: 4 / 8 rigid inboard trailers k2 0.59 / 0.59, free
-  0.65 / 0.61, one free root vortex 0.70; κ 0.90–0.99 for all.
-* the developed descent (revolutions 3–5 of an 8-revolution wake) is the vortex cylinder's to 0.1–0.5 %
-  (Γ ∝ x and uniform): the free wake is a consistent inviscid wake.
-* Landgrebe's geometry is not: the velocity that Biot–Savart gives at its tip vortex (same Γ, same
-  near wake, 8 revolutions) over 90°–360° of age is 0.46 of its k2 (uniform Γ: 0.32); since the
-  induced velocity scales as 1/pitch, the self-consistent rate is √0.46 = 0.68 of Landgrebe's —
-  the free wake's 0.67.  The infinite vortex cylinder bounds any such wake at k ≤ √(NΓ/4π): 0.87 of
-  Landgrebe's for Γ ∝ x, 0.72 for uniform Γ (inner coaxial vorticity adds nothing outside it): the
-  10 % acceptance is out of reach for a tip vortex of strength Γ_max with these loadings.
+* shipped far wake (tip vortex + rigid root vortex, Γ ∝ x): k2 0.67, k1 0.005 (Landgrebe 0.0125),
+  contraction within 5 %, κ 0.975, mean λ_i 0.91 of momentum theory (0.9 s).
+* the inboard-sheet hypothesis does not hold: 4 / 8 rigid inboard trailers k2 0.59 / 0.59 (rigid
+  outer trailers do not contract and end up outside the tip vortex), free 0.65 / 0.61 (15 / 44 s),
+  one free root vortex 0.70, no root vortex 0.56; κ 0.90–0.97 for all of them (1.07 without the
+  root vortex, whose absence breaks forward flight: tests/test_wake_model.py).
+* the developed descent (revolutions 3–5 of an 8-revolution wake) is the vortex cylinder's
+  (hover_references.cylinder_descent, elliptic-integral sheet velocity) +4.1 % (Γ ∝ x), +4.8 %
+  (uniform): the free wake is a consistent inviscid wake; the rest is its rolled-up free end.
+* Landgrebe's geometry is not, for this Γ: Biot–Savart at its own tip vortex (same Γ, near wake and
+  root vortex) over 90°–360° gives 0.49 (4 rev) / 0.51 (8 rev) of its k2 (uniform Γ 0.29 / 0.32);
+  the induced velocity scales as 1/pitch, so the self-consistent rate is √0.49 = 0.70 of Landgrebe's
+  against the free wake's 0.67.  The infinite vortex cylinder bounds any such wake: k ≤ √(NΓ/4π) =
+  0.87 of Landgrebe's for Γ ∝ x, 0.72 for uniform Γ (coaxial inner vorticity adds nothing outside
+  it) — the 10 % acceptance is out of reach for a tip vortex of strength Γ_max with these loadings.
 * κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
-  0.992 at 8 rev, 0.998 with a 12-rev rigid tail — the truncated wake's deficit — and 1.047 / 1.069
+  0.992 at 8 rev, 0.998 with a 12-rev rigid tail — the truncated wake's deficit — and 1.047 / 1.072
   (with the tail) with a 0.02 R near-wake core, which the μ = 0.3 check cannot take (Glauert +37 %
   uniform, +30 % Γ ∝ x; 0.04 R: +22 / +11 %): both loadings carry Γ ≠ 0 to the tip, so the tip
   station lies 0.005 R from a full-strength trailer, and the 0.08 R core that keeps forward flight

@@ -48,7 +48,7 @@ def test_hover_contraction_vs_landgrebe(hover):
                    "(k1 0.005 vs 0.25 C_T/σ = 0.0125), out of reach for an inviscid wake with this Γ: a vortex on a "
                    "vortex cylinder descends at k = √(NΓ F/2π) with F ≤ 1/2 (rotor.wake.hover_references), so k ≤ "
                    "√(NΓ/4π) = 0.87 of Landgrebe's for Γ ∝ x (0.72 uniform); Landgrebe's own geometry induces 0.5 of its "
-                   "k2 at its tip vortex (test below); no inboard-sheet model reaches it (4/8 inboard trailers rigid "
+                   "k2 at its tip vortex (0.49, test below); no inboard-sheet model reaches it (4/8 inboard trailers rigid "
                    "0.59/0.59, free 0.65/0.61, free root vortex 0.70: scripts/wake_hover_checks.py)")
 def test_hover_descent_vs_landgrebe(hover):
     fw, gam, sol = hover
