@@ -106,9 +106,11 @@ class WakeSettings:
         multiple-trailer wake of comprehensive codes; default 1 = the root vortex).  Measured in hover
         (Γ ∝ x, 15°, 4 rev; scripts/wake_hover_checks.py): it does not bring the tip-vortex descent
         to Landgrebe's — k2 0.67 (n = 1), 0.59 (4), 0.59 (8) of it, κ 0.975 / 0.954 / 0.964 — rigid
-        outer trailers do not contract with the tip vortex and end up outside it
+        outer trailers do not contract with the tip vortex and end up outside it.  The μ = 0.3
+        Glauert check (15°, 2 rev) holds: mean inflow 1.07 (uniform Γ) / 1.065 (Γ ∝ x) with n = 4
     inboard_free : convect the inboard trailers freely like the tip vortex (default False, see
-        ``root_vortex``); in hover k2 0.70 (n = 1), 0.65 (4), 0.61 (8) of Landgrebe's, κ 0.90–0.99
+        ``root_vortex``); in hover k2 0.70 (n = 1), 0.65 (4), 0.61 (8) of Landgrebe's, κ 0.90–0.96;
+        at μ = 0.3 (prescribed Γ) 1.07 / 0.98 (n = 1), 1.07 / 1.07 (n = 4) of Glauert
     """
 
     step_deg: float = 10.0
