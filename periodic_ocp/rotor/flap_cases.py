@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .flap_actuation import LinearFlapActuator
+from .flap_config import delta_limit_of
 from .flap_rotor import FlapRotor
 
 __all__ = ["build_flap_rotor", "expand_inputs", "compare_aero_models"]
@@ -30,7 +31,7 @@ def build_flap_rotor(model: dict, flaps, control: dict, mu: float, harmonics=Non
         inflow = copy.deepcopy(inflow)
     return FlapRotor(model["blade"].fem, model["devices"], model["rotor"], model["aero"], inflow, mu,
                      flaps=flaps, actuator=act,
-                     delta_limit_deg=control["delta_limit_deg"], beta=beta[0] if len(beta) == 1 else beta,
+                     delta_limit_deg=delta_limit_of(control), beta=beta[0] if len(beta) == 1 else beta,
                      mode_set=m["mode_set"], grid=model["grid"], nonlinear=m["nonlinear"], n_gauss=m["n_gauss"],
                      options=model["solver"])
 

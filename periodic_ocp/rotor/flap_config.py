@@ -7,6 +7,9 @@
                        their baseline, far beyond issue 8's 5 %) | "quasi_steady"), ``n_gauss`` (4)
 ``[flaps.NAME]``       ``station`` (centre x /R; inside the aerodynamic span, no overlap)
 ``[control]``          ``harmonics`` (2–5, Eq. 8; each ≥ 1: zero mean), ``delta_limit_deg`` (4),
+                       ``delta_bound`` (true: |δ| ≤ delta_limit_deg is a constraint of the OCP and
+                       the T-matrix scaling; false: the paper's unconstrained Eq. 9 controller,
+                       delta_limit_deg then only the authority the answers are checked against),
                        ``beta`` (one per flap or one for all; 1e-6, see FlapRotor), ``perturbation_deg``
                        (0.5: T₀ step), ``iterations`` (3: Eq. 12 steps), ``power_budget_W`` (optional
                        OCP constraint on P_t), ``free_harmonics`` (8: ocp_free uses 1…8/rev)
@@ -25,7 +28,7 @@ import math
 from ..config import Table
 from .flaps import Flap, FlapError, FlapSection
 
-__all__ = ["read_flaps", "read_control", "read_flap_cases", "METHODS"]
+__all__ = ["read_flaps", "read_control", "read_flap_cases", "delta_limit_of", "METHODS"]
 
 METHODS = ("tmatrix", "ocp", "ocp_free")
 #: the voltage actuators of a problem with an ``[actuator]`` table (issue 9); without it the flap
@@ -70,9 +73,16 @@ def read_control(t: Table, n_flaps: int) -> dict:
                perturbation=math.radians(t.float("perturbation_deg", 0.5, gt=0.0, le=5.0)),
                iterations=t.int("iterations", 3, ge=1, le=20),
                power_budget_W=t.float("power_budget_W", None, gt=0.0),
-               free_harmonics=t.int("free_harmonics", 8, ge=2, le=20))
+               free_harmonics=t.int("free_harmonics", 8, ge=2, le=20),
+               delta_bound=t.bool("delta_bound", True))
     t.done()
     return out
+
+
+def delta_limit_of(control: dict) -> float | None:
+    """The FlapRotor ``delta_limit_deg`` of a read ``[control]``: the bound, or None when
+    ``delta_bound = false`` (unconstrained Eq. 9)."""
+    return control["delta_limit_deg"] if control.get("delta_bound", True) else None
 
 
 def read_flap_cases(problem: Table) -> dict:

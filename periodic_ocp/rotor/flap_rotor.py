@@ -78,7 +78,9 @@ class FlapRotor(CoupledRotor):
     ----------
     flaps : list of :class:`~.flaps.Flap`
     actuator : the flap-input model (:mod:`.flap_actuation`), the same for every flap
-    delta_limit_deg : |δ_j(ψ)| limit of the OCP and of the T-matrix scaling (default 4°, issue 8)
+    delta_limit_deg : |δ_j(ψ)| limit of the OCP and of the T-matrix scaling (default 4°, issue 8);
+        None: no deflection bound — the paper's unconstrained controller of Eq. 9 (the flap motion is
+        held back by β alone; the peaks are a reported check, :attr:`FlapResult.delta_peak_deg`)
     beta : β_j of Eq. 9 per flap (Σβ < 1).  The paper gives none (Sec. IV); with δ in rad and Z in
         m0Ω²R²/m0Ω²R³ we choose 1e-6 (assumption): the 16 inputs outnumber the 12 outputs, so some
         β > 0 is needed for Eq. 13 to have a unique answer, and 1e-6 costs about 1 % of the baseline
@@ -89,7 +91,8 @@ class FlapRotor(CoupledRotor):
         most N_b·N_f·ε/2, and :meth:`solve_ocp` re-checks the budget with the exact Eq. 7)
     """
 
-    def __init__(self, fem, devices, rotor, aero, inflow, mu, *, flaps, actuator=None, delta_limit_deg: float = 4.0,
+    def __init__(self, fem, devices, rotor, aero, inflow, mu, *, flaps, actuator=None,
+                 delta_limit_deg: float | None = 4.0,
                  beta=1e-6, power_smoothing: float = 1e-9, station_bounds=None, **kw):
         if kw.get("controls"):
             raise ValueError("FlapRotor: the flap inputs are its controls; no other controls")
@@ -97,9 +100,10 @@ class FlapRotor(CoupledRotor):
         self.actuator = actuator or LinearFlapActuator()
         if not self.flap_list:
             raise ValueError("flaps: at least one flap is needed")
-        if not 0.0 < delta_limit_deg <= 30.0:
-            raise ValueError(f"delta_limit_deg must be in (0, 30], got {delta_limit_deg}")
-        self.delta_limit = math.radians(delta_limit_deg)
+        if delta_limit_deg is not None and not 0.0 < delta_limit_deg <= 30.0:
+            raise ValueError(f"delta_limit_deg must be in (0, 30] or None, got {delta_limit_deg}")
+        #: |δ| bound [rad] of the OCP and the T-matrix scaling; None: unbounded (Eq. 9 as the paper)
+        self.delta_limit = None if delta_limit_deg is None else math.radians(delta_limit_deg)
         b = np.asarray(beta, float).ravel()
         self.beta = np.full(len(self.flap_list), b.item()) if b.size == 1 else b
         if self.beta.size != len(self.flap_list) or np.any(self.beta < 0) or self.beta.sum() >= 1.0:
@@ -205,7 +209,7 @@ class FlapRotor(CoupledRotor):
         ocp = self.ocp
         nf, npar = self.n_flaps, self.actuator.n_params
         ocp.add_harmonics("flap_power", [0], outputs=self._output_rows("power") + self._output_rows("power_pos"))
-        pc = self.actuator.limit_constraint(self.grid, -self.delta_limit, self.delta_limit)
+        pc = self._limit_constraint()   # None with delta_limit None: no flap_limits group at all
         if pc is not None:
             G, lb, ub = pc
 
@@ -214,7 +218,7 @@ class FlapRotor(CoupledRotor):
                 return ca.vertcat(*[ca.mtimes(ca.DM(G), u[j * npar:(j + 1) * npar]) for j in range(nf)])
 
             ocp.add_constraint("flap_limits", lim, np.tile(lb, nf), np.tile(ub, nf))
-        else:  # an actuator with states: δ bounded at the collocation points
+        elif self.delta_limit is not None:  # an actuator with states: δ bounded at the collocation points
             idx = [self.ocp.output_names.index(n) for n in self._output_rows("delta")]
             Y = self.outputs
             t, x, xd = ca.SX.sym("t"), ca.SX.sym("x", self.ocp.nx), ca.SX.sym("xd", self.ocp.nx)
@@ -286,8 +290,14 @@ class FlapRotor(CoupledRotor):
 
     def _limit_groups(self) -> tuple:
         return ("flap_power_budget",) + (("flap_delta_mean",) if getattr(self.actuator, "zero_mean_delta", False)
-                                         else ()) + (("flap_limits",) if self.actuator.limit_constraint(
-            self.grid, -self.delta_limit, self.delta_limit) is not None else ())
+                                         else ()) + (("flap_limits",) if self.delta_limit is not None and
+                                                     self._limit_constraint() is not None else ())
+
+    def _limit_constraint(self):
+        """The actuator's linear |δ| ≤ δ_max constraint (G, lb, ub), or None (no bound, or a stateful actuator)."""
+        if self.delta_limit is None:
+            return None
+        return self.actuator.limit_constraint(self.grid, -self.delta_limit, self.delta_limit)
 
     def evaluate(self, u, initial=None) -> FlapResult:
         """Trimmed periodic response with the flap inputs ``u`` fixed (the paper's one aeroelastic call)."""
@@ -348,7 +358,9 @@ class FlapRotor(CoupledRotor):
         return out
 
     def peak_violation(self, u, n_dense: int = 20000) -> float:
-        """Largest excess of |δ_j(ψ)| over the limit on a dense grid [rad] (0 if none)."""
+        """Largest excess of |δ_j(ψ)| over the limit on a dense grid [rad] (0 if none or unbounded)."""
+        if self.delta_limit is None:
+            return 0.0
         psi = 2 * np.pi * np.arange(n_dense) / n_dense
         u = np.asarray(u, float).ravel()
         npar = self.actuator.n_params
@@ -415,6 +427,8 @@ class FlapRotor(CoupledRotor):
         """(peak(u), limit) of the T-matrix scaling: max_ψ |δ_j(ψ)| over the flaps and δ_max."""
         from ..control.tmatrix import grid_peak
 
+        if self.delta_limit is None:   # unbounded: no scaling (the paper's Eq. 13 input as it is)
+            return None, None
         return grid_peak(list(self.actuator.harmonics), n_inputs=self.n_flaps), self.delta_limit * (1 - 1e-6)
 
     def beta_sensitivity(self, T, z0, betas) -> list[dict]:

@@ -316,6 +316,9 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
             pool.shutdown(cancel_futures=True)
     summary.setdefault("direct", None)
     summary.setdefault("pareto", None)
+    c = cfg["control"]
+    summary["control"] = dict(beta=list(c["beta"]), delta_bound=bool(c.get("delta_bound", True)),
+                              delta_limit_deg=c["delta_limit_deg"])
     summary.update(title=cfg["title"], mu=cfg["mu"], actuator=st["actuator"], workers=n,
                    model=dict(mode_set=cfg["model"]["model"]["mode_set"], n_elements=cfg["model"]["grid"].n_elements,
                               degree=cfg["model"]["grid"].degree),
@@ -368,7 +371,8 @@ def speed_trend(rows: dict) -> list[dict]:
 
 def _actuation(rec: CaseRecord) -> dict:
     """Per flap the peak δ [deg] (and the voltage range [V] with the hysteresis actuator): where a
-    point's answer sits against its limits (|δ| ≤ delta_limit_deg, u ∈ [u_min, u_max])."""
+    point's answer sits against its limits or, with ``delta_bound = false``, against the authority
+    (|δ| ≤ delta_limit_deg, u ∈ [u_min, u_max])."""
     d = dict(delta_peak_deg=[float(f["delta_peak_deg"]) for f in rec.flaps])
     if rec.voltage:
         d["voltage_V"] = [[float(v["min_V"]), float(v["max_V"])] for v in rec.voltage]

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..rotor.flap_actuation import LinearFlapActuator
 from ..rotor.flap_cases import build_flap_rotor
+from ..rotor.flap_config import delta_limit_of
 from ..rotor.flap_rotor import FlapRotor
 
 __all__ = ["free_flap_rotor", "direct_placement", "gradient_check", "fixed_placement_ocp"]
@@ -35,7 +36,7 @@ def free_flap_rotor(cfg: dict, bounds, stations=None, mu: float | None = None) -
     beta = c["beta"]
     fr = FlapRotor(m["blade"].fem, m["devices"], m["rotor"], m["aero"], mm["inflow"], cfg["mu"] if mu is None else mu,
                    flaps=flaps, actuator=LinearFlapActuator(tuple(c["harmonics"])),
-                   delta_limit_deg=c["delta_limit_deg"], beta=beta[0] if len(beta) == 1 else beta,
+                   delta_limit_deg=delta_limit_of(c), beta=beta[0] if len(beta) == 1 else beta,
                    mode_set=mm["mode_set"], grid=m["grid"], nonlinear=mm["nonlinear"], n_gauss=mm["n_gauss"],
                    options=m["solver"], station_bounds=bounds)
     fr.baseline()

@@ -123,6 +123,7 @@ def write_report(s: dict, out: Path) -> Path:
     if pc is not None:
         lines += ["## The paper's controller (T-matrix): Table 3–4 layout", "",
                   _ccd_table(pc, paper, "F_v", "table3"), "", _ccd_table(pc, paper, "F_p", "table4"), ""]
+    lines += _authority_lines(s)
     lines += ["## Surface coefficients beside Eq. 17", "", _coef_table(s, paper), "",
               "Fit errors over the nine points (mean / std, %): " + "; ".join(
                   f"{nm} {ctl} {s['rsm'][nm]['error_mean_percent']:.2f} / {s['rsm'][nm]['error_std_percent']:.2f}"
@@ -183,6 +184,30 @@ def write_report(s: dict, out: Path) -> Path:
     return path
 
 
+def _authority_lines(s: dict) -> list:
+    """Peak |δ| per flap at each CCD point against the deflection limit: a hard bound of the
+    controllers (``delta_bound``), or only the actuator authority the unconstrained Eq. 9 answers are
+    checked against."""
+    act, c = s.get("ccd_actuation"), s.get("control")
+    if not act or not c:
+        return []
+    lim = c["delta_limit_deg"]
+    how = (f"a hard bound |δ| ≤ {lim}° of the OCP and the T-matrix scaling" if c["delta_bound"] else
+           f"no hard bound (the paper's unconstrained Eq. 9 controller, β = {', '.join(f'{b:g}' for b in c['beta'])}); "
+           f"{lim}° is the actuator authority the answers are checked against")
+    rows = []
+    for i, a in enumerate(act):
+        cells = [i + 1]
+        for m in ("ocp", "tmatrix"):
+            pk = a.get(m, {}).get("delta_peak_deg")
+            cells.append("—" if pk is None else " / ".join(f"{v:.2f}" for v in pk))
+        worst = max(max(v["delta_peak_deg"]) for v in a.values())
+        cells.append("beyond" if worst > lim + 0.01 else ("at the limit" if worst >= lim - 0.01 else "within"))
+        rows.append(cells)
+    return ["## Flap authority at the CCD points (peak |δ| inboard / outboard, deg)", "",
+            f"Deflection: {how}.", "", _t(["#", "OCP", "T-matrix", f"vs {lim}°"], rows), ""]
+
+
 def _direct_lines(s: dict) -> list:
     d = s["direct"]
     v = d.get("verification") or {}
@@ -197,8 +222,8 @@ def _direct_lines(s: dict) -> list:
         rows.append([f"best CCD point (#{best + 1}) by J", f"({c['stations'][0]:.4f}, {c['stations'][1]:.4f})",
                      _f(s["ccd_objective"][best]), _f(c["F_v"]), _f(c["F_p"]), "—"])
     out = ["## Direct NLP: the stations as variables (min J = Jv + β|u|², Eq. 9)", "",
-           "F_J = J/J(initial), the OCP's own objective (the OCP minimises J, not Jv alone: at the initial "
-           "layout β|u|² is a third of J, so F_v of the OCP is not a pure vibration measure).", "",
+           "F_J = J/J(initial), the OCP's own objective (the OCP minimises J = (1 − Σβ) Jv + Σβ|u|², not Jv "
+           "alone, so F_v of the OCP is not a pure vibration measure).", "",
            _t(["design", "stations /R", "F_J", "F_v", "F_p", "status"], rows), ""]
     if "gradient_multiplier" in g:
         out += [f"Gradient check of d(J*/Jv0)/dx at the optimum: IPOPT multipliers of the fixed stations "

@@ -1,0 +1,73 @@
+"""The β rule of the placement study (studies.placement_beta) and the unbounded Eq. 9 controller.
+
+Independent references:
+* Eq. 13 in closed form against numpy's least squares of the stacked system
+  [√w T; √β I] u = [−√w z0; 0] (the same minimiser, a different algorithm);
+* the peak of one harmonic c cos nψ + s sin nψ is √(c² + s²) (closed form);
+* the unbounded OCP's answer is a stationary point of Eq. 9 on the true plant: the Gauss–Newton step of
+  Eq. 13 about it, with T identified there by central differences (a second method), is zero (slow).
+"""
+import numpy as np
+import pytest
+
+from periodic_ocp.studies.placement_beta import BETA_LADDER, eq13_input, flap_peaks_deg, smallest_beta
+
+
+def test_eq13_is_the_least_squares_minimiser():
+    rng = np.random.default_rng(3)
+    T, z0 = rng.normal(size=(12, 16)), rng.normal(size=12)
+    for beta in (1e-6, 5e-5, 1e-2):
+        w = 1.0 - 2 * beta
+        A = np.vstack([np.sqrt(w) * T, np.sqrt(beta) * np.eye(16)])
+        b = np.concatenate([-np.sqrt(w) * z0, np.zeros(16)])
+        ref = np.linalg.lstsq(A, b, rcond=None)[0]
+        np.testing.assert_allclose(eq13_input(T, z0, beta, 2), ref, rtol=1e-8, atol=1e-12)
+
+
+def test_peaks_of_single_harmonics_are_their_amplitudes():
+    u = np.zeros(16)
+    u[[2, 3]] = np.radians([3.0, 4.0])      # flap 1: 3/rev, amplitude 5 deg
+    u[8 + 6] = np.radians(-1.5)             # flap 2: 5/rev cosine, 1.5 deg
+    np.testing.assert_allclose(flap_peaks_deg(u, [2, 3, 4, 5], 2), [5.0, 1.5], rtol=1e-9)
+
+
+def test_smallest_beta_is_the_first_rung_within_the_authority():
+    # a 1/rev input per flap (cos, sin), T diagonal: u*_i(β) = −t_i z_i w/(t_i² w + β), w = 1 − 2β,
+    # and a flap's peak is the hypotenuse of its two coefficients
+    t, z0 = np.array([1.0, 0.5, 2.0, 1.5]), np.array([-0.1, 0.05, 0.1, 0.02])
+    T = np.diag(t)
+
+    def peak(beta):
+        w = 1 - 2 * beta
+        u = -t * z0 * w / (t ** 2 * w + beta)
+        return np.degrees(max(np.hypot(u[0], u[1]), np.hypot(u[2], u[3])))
+
+    ladder = [1e-3, 1e-2, 1e-1, 2e-1]
+    limit = 0.5 * (peak(1e-2) + peak(1e-1))
+    got = smallest_beta([(T, z0)], [1], 2, limit, ladder)
+    assert got["beta"] == 1e-1
+    np.testing.assert_allclose([r["max_peak_deg"] for r in got["rows"]], [peak(b) for b in ladder], rtol=1e-9)
+    with pytest.raises(ValueError, match="no beta"):
+        smallest_beta([(T, z0)], [1], 2, 0.01 * peak(2e-1), ladder)
+    assert BETA_LADDER[0] == 1e-8 and 5e-5 in BETA_LADDER
+
+
+@pytest.mark.slow
+def test_unbounded_ocp_is_a_stationary_point_of_eq9():
+    """delta_bound = false: no flap_limits constraint, and the OCP answer u satisfies Eq. 13 about
+    itself (T identified about u by central differences): the Gauss–Newton step is ~0."""
+    from periodic_ocp.control.tmatrix import identify_by_perturbation, optimal_input
+    from periodic_ocp.rotor.flap_cases import build_flap_rotor
+    from periodic_ocp.studies.problem import RotorProblem
+
+    cfg = RotorProblem.load("problems/flap_placement.toml",
+                            {"grid.n_elements": 12, "model.mode_set": "2F/1L/1T"}).config
+    assert cfg["control"]["delta_bound"] is False
+    fr = build_flap_rotor(cfg["model"], cfg["flaps"], cfg["control"], cfg["mu"])
+    assert fr.delta_limit is None and "flap_limits" not in fr._limit_groups()
+    r = fr.solve_ocp()
+    assert r.info["status"] == "Solve_Succeeded"
+    beta = fr.beta[0]
+    ident = identify_by_perturbation(fr.z, r.inputs, np.radians(0.05), central=True)
+    step = optimal_input(ident.T, r.Z, (1 - 2 * beta) * np.eye(12), beta * np.eye(fr.n_inputs), u0=r.inputs) - r.inputs
+    assert np.linalg.norm(step) < 0.01 * np.linalg.norm(r.inputs)
