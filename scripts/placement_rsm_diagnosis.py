@@ -11,7 +11,23 @@ periodic_ocp.studies.placement_diagnosis).  Writes OUT/diagnosis.json and OUT/di
     OMP_NUM_THREADS=1 python scripts/placement_rsm_diagnosis.py [--problem P] [--out DIR]
         [--grid 5 | --grid 0 (CCD only)] [--workers 2] [--set control.delta_limit_deg=20]
 
-Measured (problems/flap_placement.toml: 4F/4L/2T, 24x3, linear actuator, mu = 0.30):
+Measured on the shipped setting (problems/flap_placement.toml: 4F/4L/2T, 24x3, linear actuator,
+mu = 0.30, the unconstrained Eq. 9 controller, delta_bound = false, beta = 5e-5 by the rule of
+scripts/placement_beta_rule.py):
+
+* No answer reaches the 4 deg authority (0 of 9 CCD, 0 of 25 grid points; CCD peaks 1.10-3.30 deg).
+* The CCD quadratic misses F_v by up to 11.13 % (at (+1, +1)) and F_p by up to 5.47 % (at (0, +1.414))
+  (OCP; the T-matrix 11.15 % / 5.49 %).  F_v spans 0.54-2.46 over the nine points (the paper's
+  0.56-1.12, Table 3).
+* Both surfaces are smooth but not quadratic over the move limits: on the 5x5 grid a quartic
+  reproduces F_v within 4.27 % (R^2 0.9996) and F_p within 1.49 % (R^2 0.9995), F_J within 0.85 %
+  (LOO 3.1 %); the grid's own quadratic misses F_v by 66.9 % and F_p by 7.34 %.  So with no active
+  bound the CCD quadratic's miss is the surfaces' cubic/quartic content, not a kink or noise.
+* Eq. 7's max(., 0) is not the cause for F_p: the CCD points' P_t is the exact Eq. 7 of the OCP
+  answer (4096 samples); the OCP's objective holds no P_t, so the NLP's smooth max never enters F_p
+  there (it is only the epsilon-front's budget constraint, re-checked with the exact Eq. 7).
+
+Measured earlier with the former |delta| <= 4 deg bound (delta_bound = true, beta = 1e-6):
 
 * The CCD quadratic misses F_v by up to 24.5 % (std 14.6 %) and F_p by 10.1 % (OCP); 7 of the 9
   OCP answers (20 of 25 on the 5x5 grid) have a flap at |delta| = 4 deg.

@@ -193,7 +193,8 @@ class FlapPlacementAdapter:
                    for f, pk, h in zip(fr.flap_list, r.delta_peak_deg, fr.delta_harmonics(r.inputs))],
             inputs=[float(v) for v in r.inputs], n_blades=fr.N, harmonic=fr.N,
             solver=dict(status=r.info.get("status"), iterations=r.info.get("iterations"),
-                        P_t_W=r.flap_power["P_t_W"], power_unit_W=fr.power_unit_W),
+                        P_t_W=r.flap_power["P_t_W"], P_t_smooth_W=r.flap_power.get("P_t_smooth_W"),
+                        power_unit_W=fr.power_unit_W),
             wall_time_s=r.wall_time_s, case_wall_time_s=time.perf_counter() - t0,
             response_solves=r.response_solves,
             trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
@@ -311,6 +312,11 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
             paper = run_placement_rsm(_never, pl.limits, map=pts.map_for("tmatrix"), fd_step=None, **kw)
             summary["paper_controller"] = {k: paper[k] for k in ("ccd", "rsm", "configurations", "front_gap")}
         summary["speed_sweep"] = speed_sweep(pts, summary, st["speeds"], pl.limits) if st["speeds"] else None
+        if free is not None:
+            cf = pts.batch([c["stations"] for c in summary["configurations"].values()])
+            for c, g in zip(summary["configurations"].values(), cf):
+                c["F_J"] = _objective(cfg, g["ocp"]) / free.ref["J"]
+        summary["acceptance"] = acceptance(summary)
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)
@@ -369,11 +375,42 @@ def speed_trend(rows: dict) -> list[dict]:
     return out
 
 
+#: the placement issue's RSM error band at the nine points (Tables 3-4: |error| <= 5 %)
+RSM_BAND_PERCENT = 5.0
+
+
+def acceptance(summary: dict) -> dict:
+    """The placement issue's acceptance items measured on a summary: the surfaces' largest |error|
+    at the CCD points against ±5 %; the direct optimum's J (re-solved by the FE fixed-placement OCP)
+    against the best CCD point's and configuration A's (F_J, same J of Eq. 9, same bounds); every
+    ε-front point verified and undominated by a CCD point; the nine-point design's wall time."""
+    out = dict(band_percent=RSM_BAND_PERCENT, ccd_wall_time_s=summary.get("ccd_wall_time_s"))
+    for nm in ("F_v", "F_p"):
+        e = max(abs(c["error_percent"][nm]) for c in summary["ccd"])
+        out[f"rsm_max_error_percent_{nm}"] = float(e)
+        out[f"rsm_within_band_{nm}"] = bool(e <= RSM_BAND_PERCENT)
+    d, J = summary.get("direct"), summary.get("ccd_objective")
+    if d and J:
+        v = (d.get("verification") or {}).get("F_J")
+        a = summary["configurations"].get("A", {}).get("F_J")
+        out.update(direct_F_J_verified=v, best_ccd_F_J=float(min(J)), A_F_J=a,
+                   direct_le_best_ccd=None if v is None else bool(v <= min(J) * (1 + 1e-6)),
+                   direct_le_A=None if v is None or a is None else bool(v <= a * (1 + 1e-6)))
+    front = (summary.get("pareto") or []) + (summary.get("pareto_below_direct") or [])
+    if front:
+        ok = [p for p in front if p.get("status") != "failed" and (p.get("verification") or {}).get("F_v") is not None]
+        out.update(front_points=len(front), front_verified=len(ok),
+                   front_undominated=sum(1 for p in ok if p.get("dominated_by_ccd") is False))
+    return out
+
+
 def _actuation(rec: CaseRecord) -> dict:
     """Per flap the peak δ [deg] (and the voltage range [V] with the hysteresis actuator): where a
     point's answer sits against its limits or, with ``delta_bound = false``, against the authority
     (|δ| ≤ delta_limit_deg, u ∈ [u_min, u_max])."""
     d = dict(delta_peak_deg=[float(f["delta_peak_deg"]) for f in rec.flaps])
+    if (rec.solver or {}).get("P_t_smooth_W") is not None:   # the NLP's smooth max of Eq. 7 over the exact one
+        d["P_t_smooth_over_exact"] = float(rec.solver["P_t_smooth_W"] / rec.solver["P_t_W"])
     if rec.voltage:
         d["voltage_V"] = [[float(v["min_V"]), float(v["max_V"])] for v in rec.voltage]
     return d

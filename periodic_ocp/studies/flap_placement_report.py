@@ -113,8 +113,9 @@ def write_report(s: dict, out: Path) -> Path:
              "F_v = Jv/Jv(initial), F_p = P_t/P_t(initial) "
              "(Eq. 7), each with its own controller's initial-configuration values.", "",
              f"**Timing**: the {n_ccd}-point CCD took {s['ccd_wall_time_s']:.0f} s wall on {s['workers']} worker(s) "
-             f"(the paper: 9 × 48 min); the whole study {s['wall_time_s']:.0f} s with "
+             f"(the paper: 9 × 48 min); the response-surface study {s['wall_time_s']:.0f} s with "
              f"{s['evaluations']} placement evaluations"
+             + (f", the whole run {s['study_wall_time_s']:.0f} s" if s.get("study_wall_time_s") else "")
              + (f"; per CCD point (setup + controllers, as recorded): {sum(s['ccd_point_time_s']):.0f} s "
                 f"summed, {max(s['ccd_point_time_s']):.0f} s at most" if s.get("ccd_point_time_s") else "")
              + " (a resumed run counts only what it computed).", "",
@@ -123,7 +124,7 @@ def write_report(s: dict, out: Path) -> Path:
     if pc is not None:
         lines += ["## The paper's controller (T-matrix): Table 3–4 layout", "",
                   _ccd_table(pc, paper, "F_v", "table3"), "", _ccd_table(pc, paper, "F_p", "table4"), ""]
-    lines += _authority_lines(s)
+    lines += _acceptance_lines(s) + _authority_lines(s)
     lines += ["## Surface coefficients beside Eq. 17", "", _coef_table(s, paper), "",
               "Fit errors over the nine points (mean / std, %): " + "; ".join(
                   f"{nm} {ctl} {s['rsm'][nm]['error_mean_percent']:.2f} / {s['rsm'][nm]['error_std_percent']:.2f}"
@@ -184,6 +185,27 @@ def write_report(s: dict, out: Path) -> Path:
     return path
 
 
+def _acceptance_lines(s: dict) -> list:
+    """The placement issue's acceptance items as measured (studies.flap_placement.acceptance)."""
+    a = s.get("acceptance")
+    if not a:
+        return []
+    rows = [[f"RSM reproduces the nine points within ±{a['band_percent']:g} % ({nm})",
+             f"largest error {a[f'rsm_max_error_percent_{nm}']:.2f} %", a[f"rsm_within_band_{nm}"]] for nm in NAMES]
+    if "direct_le_best_ccd" in a:
+        rows += [["direct optimum (FE re-solve) ≤ best CCD point, by F_J",
+                  f"{_f(a['direct_F_J_verified'])} vs {_f(a['best_ccd_F_J'])}", a["direct_le_best_ccd"]],
+                 ["direct optimum (FE re-solve) ≤ configuration A, by F_J",
+                  f"{_f(a['direct_F_J_verified'])} vs {_f(a['A_F_J'])}", a["direct_le_A"]]]
+    if "front_points" in a:
+        rows.append(["ε-front points verified / undominated by a CCD point",
+                     f"{a['front_verified']} / {a['front_undominated']} of {a['front_points']}",
+                     a["front_verified"] == a["front_undominated"] == a["front_points"]])
+    if a.get("ccd_wall_time_s") is not None:
+        rows.append(["nine-point design under 10 min (this run; resumed points count 0)", f"{a['ccd_wall_time_s']:.0f} s wall", a["ccd_wall_time_s"] < 600])
+    return ["## Acceptance (placement issue), as measured", "", _t(["item", "measured", "met"], rows), ""]
+
+
 def _authority_lines(s: dict) -> list:
     """Peak |δ| per flap at each CCD point against the deflection limit: a hard bound of the
     controllers (``delta_bound``), or only the actuator authority the unconstrained Eq. 9 answers are
@@ -201,11 +223,13 @@ def _authority_lines(s: dict) -> list:
         for m in ("ocp", "tmatrix"):
             pk = a.get(m, {}).get("delta_peak_deg")
             cells.append("—" if pk is None else " / ".join(f"{v:.2f}" for v in pk))
+        r = a.get("ocp", {}).get("P_t_smooth_over_exact")
+        cells.append("—" if r is None else f"{r:.5f}")
         worst = max(max(v["delta_peak_deg"]) for v in a.values())
         cells.append("beyond" if worst > lim + 0.01 else ("at the limit" if worst >= lim - 0.01 else "within"))
         rows.append(cells)
     return ["## Flap authority at the CCD points (peak |δ| inboard / outboard, deg)", "",
-            f"Deflection: {how}.", "", _t(["#", "OCP", "T-matrix", f"vs {lim}°"], rows), ""]
+            f"Deflection: {how}.", "", _t(["#", "OCP", "T-matrix", "OCP: smooth-max P_t / Eq. 7", f"vs {lim}°"], rows), ""]
 
 
 def _direct_lines(s: dict) -> list:
