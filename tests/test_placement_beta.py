@@ -5,7 +5,8 @@ Independent references:
   [√w T; √β I] u = [−√w z0; 0] (the same minimiser, a different algorithm);
 * the peak of one harmonic c cos nψ + s sin nψ is √(c² + s²) (closed form);
 * the unbounded OCP's answer is a stationary point of Eq. 9 on the true plant: the Gauss–Newton step of
-  Eq. 13 about it, with T identified there by central differences (a second method), is zero (slow).
+  Eq. 13 about it, with T identified there by central differences (a second method), is zero, and the
+  closed form about zero input gives the same answer to within the plant's nonlinearity (slow).
 """
 import numpy as np
 import pytest
@@ -70,4 +71,13 @@ def test_unbounded_ocp_is_a_stationary_point_of_eq9():
     beta = fr.beta[0]
     ident = identify_by_perturbation(fr.z, r.inputs, np.radians(0.05), central=True)
     step = optimal_input(ident.T, r.Z, (1 - 2 * beta) * np.eye(12), beta * np.eye(fr.n_inputs), u0=r.inputs) - r.inputs
-    assert np.linalg.norm(step) < 0.01 * np.linalg.norm(r.inputs)
+    assert np.linalg.norm(step) < 1e-5 * np.linalg.norm(r.inputs)          # measured 1.3e-8
+    # the paper's closed form about zero input (T0 by 0.5 deg forward steps) is the same answer to
+    # within the plant's nonlinearity (measured 0.21 %)
+    i0 = identify_by_perturbation(fr.z, np.zeros(fr.n_inputs), np.radians(0.5))
+    u13 = eq13_input(i0.T, i0.z0, beta, fr.n_flaps)
+    assert np.linalg.norm(u13 - r.inputs) < 0.01 * np.linalg.norm(r.inputs)
+    # the bound stays available (delta_bound = true): with 1 deg it holds, unbounded it is exceeded
+    fb = build_flap_rotor(cfg["model"], cfg["flaps"], dict(cfg["control"], delta_bound=True, delta_limit_deg=1.0),
+                          cfg["mu"])
+    assert max(fb.solve_ocp().delta_peak_deg) <= 1.0 + 1e-6 < max(r.delta_peak_deg)
