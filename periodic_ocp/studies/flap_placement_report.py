@@ -214,7 +214,10 @@ def _authority_lines(s: dict) -> list:
     if not act or not c:
         return []
     lim = c["delta_limit_deg"]
-    how = (f"a hard bound |δ| ≤ {lim}° of the OCP and the T-matrix scaling" if c["delta_bound"] else
+    volts = any("voltage_V" in v for a in act for v in a.values())
+    how = ("the voltage through the exact actuator, an answer outside the voltage authority scaled into it "
+           "(T-matrix); δ is bounded by the actuator's stroke" if volts else
+           f"a hard bound |δ| ≤ {lim}° of the OCP and the T-matrix scaling" if c["delta_bound"] else
            f"no hard bound (the paper's unconstrained Eq. 9 controller, β = {', '.join(f'{b:g}' for b in c['beta'])}); "
            f"{lim}° is the actuator authority the answers are checked against")
     rows = []
@@ -223,13 +226,17 @@ def _authority_lines(s: dict) -> list:
         for m in ("ocp", "tmatrix"):
             pk = a.get(m, {}).get("delta_peak_deg")
             cells.append("—" if pk is None else " / ".join(f"{v:.2f}" for v in pk))
+        if volts:
+            vr = a.get("tmatrix", {}).get("voltage_V")
+            cells.append("—" if vr is None else " / ".join(f"{lo:.0f}..{hi:.0f}" for lo, hi in vr))
         r = a.get("ocp", {}).get("P_t_smooth_over_exact")
         cells.append("—" if r is None else f"{r:.5f}")
         worst = max(max(v["delta_peak_deg"]) for v in a.values())
         cells.append("beyond" if worst > lim + 0.01 else ("at the limit" if worst >= lim - 0.01 else "within"))
         rows.append(cells)
     return ["## Flap authority at the CCD points (peak |δ| inboard / outboard, deg)", "",
-            f"Deflection: {how}.", "", _t(["#", "OCP", "T-matrix", "OCP: smooth-max P_t / Eq. 7", f"vs {lim}°"], rows), ""]
+            f"Deflection: {how}.", "", _t(["#", "OCP", "T-matrix"] + (["T-matrix voltage range [V]"] if volts else [])
+                 + ["OCP: smooth-max P_t / Eq. 7", f"vs {lim}°"], rows), ""]
 
 
 def _direct_lines(s: dict) -> list:
