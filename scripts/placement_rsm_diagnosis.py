@@ -23,9 +23,12 @@ scripts/placement_beta_rule.py):
   reproduces F_v within 4.27 % (R^2 0.9996) and F_p within 1.49 % (R^2 0.9995), F_J within 0.85 %
   (LOO 3.1 %); the grid's own quadratic misses F_v by 66.9 % and F_p by 7.34 %.  So with no active
   bound the CCD quadratic's miss is the surfaces' cubic/quartic content, not a kink or noise.
+* Nor the collocation grid: with 36 instead of 24 elements the same nine points give 11.16 % (F_v)
+  and 5.49 % (F_p) (--set grid.n_elements=36).
 * Eq. 7's max(., 0) is not the cause for F_p: the CCD points' P_t is the exact Eq. 7 of the OCP
   answer (4096 samples); the OCP's objective holds no P_t, so the NLP's smooth max never enters F_p
-  there (it is only the epsilon-front's budget constraint, re-checked with the exact Eq. 7).
+  there (it is only the epsilon-front's budget constraint, re-checked with the exact Eq. 7).  The
+  smooth max over-estimates P_t by 0.46-2.30 % at the nine points; fitted instead, F_p misses by 5.70 %.
 
 Measured earlier with the former |delta| <= 4 deg bound (delta_bound = true, beta = 1e-6):
 
