@@ -190,3 +190,19 @@ def test_speed_trend_ratios_and_the_papers_a_statement():
     assert t[0]["A"] == {"Jv": 0.5, "P_t": 1.5} and t[0]["A_as_paper"] is True
     assert t[1]["A_as_paper"] is False                      # +150 % power: outside 33–111 %
     assert "error" in t[1]["B"] and "Jv" not in t[1]["B"]
+
+
+def test_acceptance_items_from_a_summary():
+    """The issue's acceptance items, measured on a hand-made summary (numbers chosen by hand)."""
+    from periodic_ocp.studies.flap_placement import acceptance
+
+    ccd = [dict(error_percent=dict(F_v=e, F_p=-e / 2)) for e in (0.0, 4.0, -6.0)]
+    s = dict(ccd=ccd, ccd_objective=[1.0, 0.8, 0.9], ccd_wall_time_s=90.0,
+             configurations={"A": dict(F_J=0.85)}, direct=dict(verification=dict(F_J=0.79)),
+             pareto=[dict(status="Solve_Succeeded", verification=dict(F_v=1.0), dominated_by_ccd=False)],
+             pareto_below_direct=[dict(status="failed", error="x")])
+    a = acceptance(s)
+    assert a["rsm_max_error_percent_F_v"] == 6.0 and not a["rsm_within_band_F_v"]
+    assert a["rsm_max_error_percent_F_p"] == 3.0 and a["rsm_within_band_F_p"]
+    assert a["direct_le_best_ccd"] and a["direct_le_A"] and a["best_ccd_F_J"] == 0.8
+    assert (a["front_points"], a["front_verified"], a["front_undominated"]) == (2, 1, 1)

@@ -53,6 +53,19 @@ def test_smallest_beta_is_the_first_rung_within_the_authority():
     assert BETA_LADDER[0] == 1e-8 and 5e-5 in BETA_LADDER
 
 
+def test_delta_bound_is_read_and_a_bad_value_names_the_key():
+    from periodic_ocp.config import ConfigError
+    from periodic_ocp.rotor.flap_config import delta_limit_of
+    from periodic_ocp.studies.problem import RotorProblem
+
+    p = RotorProblem.load("problems/flap_placement.toml")
+    c = p.config["control"]
+    assert c["delta_bound"] is False and delta_limit_of(c) is None and c["delta_limit_deg"] == 4.0
+    assert delta_limit_of(p.with_overrides({"control.delta_bound": True}).config["control"]) == 4.0
+    with pytest.raises(ConfigError, match="control.delta_bound"):
+        p.with_overrides({"control.delta_bound": "no"})
+
+
 @pytest.mark.slow
 def test_unbounded_ocp_is_a_stationary_point_of_eq9():
     """delta_bound = false: no flap_limits constraint, and the OCP answer u satisfies Eq. 13 about

@@ -15,7 +15,8 @@ declared with the problem (:class:`~.objective.FlapVibrationObjective`, ``Couple
   plant :meth:`FlapRotor.z` (T₀ by 16 perturbations about zero input: 17 response solves; the Eq. 13
   optimum; Eq. 12 iterated with the same T₀; scaled down to the deflection limit when exceeded).
 * :meth:`FlapRotor.solve_ocp` — trim + response + flap inputs in one IPOPT problem minimising the
-  same J with |δ_j(ψ)| ≤ δ_max everywhere (Bernstein-tightened samples) and optionally the flap
+  same J with |δ_j(ψ)| ≤ δ_max everywhere (Bernstein-tightened samples; none with
+  ``delta_limit_deg=None``, the paper's unconstrained Eq. 9) and optionally the flap
   power (Eq. 7, smoothed) ≤ a budget.
 * :meth:`FlapRotor.verify` — re-solve with the inputs fixed from a cold start, Newton shooting by
   scipy time marching, δ limit on a dense grid.
