@@ -6,7 +6,7 @@ and of the non-gradient search) is a square nonlinear system ``g_E(w_F) = b_E``:
 pays a fill-reducing ordering, a multiplier initialisation and a factorisation of the whole KKT
 matrix per iteration (0.32–0.41 s CPU on the 10-mode Ch. 8 rotor, 48 elements; here 0.07 s: one
 SuperLU factorisation costs 0.09 s, a step 0.004 s).  Here the Jacobian ``A = ∂g_E/∂w_F``
-is factored once (SuperLU, COLAMD ordering) and kept: every solve of the same structure (the
+is factored once (SuperLU, :func:`sparse_lu`) and kept: every solve of the same structure (the
 next plant evaluation) takes Broyden steps on that factorisation (superlinear, one sparse
 triangular solve per step) and refactors at the current iterate only when a step does not reduce
 the residual.  A root is accepted at ``‖g_E − b_E‖∞ ≤ tol``; no convergence (or a root outside
@@ -20,7 +20,19 @@ import numpy as np
 from scipy.sparse import csc_matrix
 from scipy.sparse.linalg import splu
 
-__all__ = ["NewtonInfo", "square_structure", "newton_square"]
+__all__ = ["NewtonInfo", "square_structure", "newton_square", "sparse_lu"]
+
+#: SuperLU options of :func:`sparse_lu`.  Measured on the Ch. 8 response Jacobian (10 modes, 48
+#: elements: n = 5863, 1.3e5 nonzeros, 7.7e5 in the factors, the same for every setting): COLAMD with
+#: scipy's default supernode relaxation 0.094 s per factorisation and 0.0095 s per 8-column solve;
+#: relax = 1 0.035 s and 0.0048 s; relax = 4 0.06 s, relax = 16 0.20 s (panel size 4–24: no effect);
+#: MMD on AᵀA 0.078 s; a pivot threshold below 1 only adds fill (0.01: 1.17e6 entries)
+SPLU_OPTIONS = dict(permc_spec="COLAMD", relax=1, panel_size=8)
+
+
+def sparse_lu(M: csc_matrix):
+    """SuperLU factorisation of a square sparse matrix with :data:`SPLU_OPTIONS`."""
+    return splu(M, **SPLU_OPTIONS)
 
 
 @dataclass
@@ -48,6 +60,8 @@ def square_structure(lbx, ubx, lbg, ubg):
 
 
 def _submatrix(J, eq, free) -> csc_matrix:
+    if isinstance(J, csc_matrix):   # from a NumpyFunction
+        return J[eq][:, free].tocsc()
     r, c = J.sparsity().get_triplet()
     M = csc_matrix((np.array(J.nonzeros()).ravel(), (np.asarray(r), np.asarray(c))), shape=J.shape)
     return M[eq][:, free].tocsc()
@@ -57,7 +71,8 @@ def newton_square(g_fn, jac_fn, w0, p, free, eq, rhs, lbx, ubx, cache: dict, *, 
                   max_iter: int = 40, max_factorizations: int = 4):
     """Solve ``g(w)[eq] = rhs`` for ``w[free]`` from ``w0``; ``(w, info)`` or ``(None, info)``.
 
-    ``g_fn(w, p) -> g`` and ``jac_fn(w, p) -> (g, ∂g/∂w)`` are CasADi functions; ``cache`` holds the
+    ``g_fn(w, p) -> g`` and ``jac_fn(w, p) -> (g, ∂g/∂w)`` are CasADi functions (or their
+    :class:`~.numpy_call.NumpyFunction` wrappers); ``cache`` holds the
     kept factorisation (key ``"lu"``) between calls of one structure.  Steps: Broyden's method on
     the kept factorisation ``B0`` (Kelley, *Iterative Methods for Linear and Nonlinear Equations*,
     1995, Alg. ``brsol`` with full steps: ``z = −B0⁻¹F``, ``z += s_{j+1} s_jᵀz/‖s_j‖²``,
@@ -79,7 +94,7 @@ def newton_square(g_fn, jac_fn, w0, p, free, eq, rhs, lbx, ubx, cache: dict, *, 
         _, J = jac_fn(w, p)
         nfact += 1
         try:
-            cache["lu"] = splu(_submatrix(J, eq, free), permc_spec="COLAMD")
+            cache["lu"] = sparse_lu(_submatrix(J, eq, free))
         except RuntimeError:  # singular
             cache["lu"] = None
         return cache["lu"]

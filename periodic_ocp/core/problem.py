@@ -576,6 +576,9 @@ class PeriodicOCP:
         res = None
         if options.newton and objective_weight == 0 and lam_g0 is None:
             res, stats = self._solve_square(b.solver, w0, lbx, ubx, lbg, ubg, pvals)
+        elif options.method != "ipopt" and objective_weight != 0:
+            res, stats = self._solve_reduced(b.solver, w0, lbx, ubx, lbg, ubg, pvals,
+                                             lam_x0, lam_g0)
         if res is None:
             res, stats = b.solver.solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=pvals)
         if rows is not None:  # multipliers of the full g (zero on the dropped rows)
@@ -616,6 +619,38 @@ class PeriodicOCP:
                             linear_solver=f"newton (SuperLU, {info.factorizations} factorisations)",
                             build_time_s=solver.build_time_s)
         return dict(x=w, f=0.0, lam_x=np.zeros(w.size), lam_g=np.zeros(lbg.size)), stats
+
+    def _solve_reduced(self, solver: NlpSolver, w0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> tuple:
+        """``(result, stats)`` of the OCP by :func:`~.reduced_sqp.reduced_sqp` (the inputs: the free
+        control coefficients), or ``(None, None)`` when the problem is not of that form or the
+        reduced SQP does not converge (the caller then solves with IPOPT)."""
+        import hashlib
+
+        from .reduced_sqp import reduced_sqp
+
+        b = self._built
+        if not self.controls:
+            return None, None
+        inputs = np.concatenate([np.arange(b.wsl[f"c:{c.name}"].start, b.wsl[f"c:{c.name}"].stop)
+                                 for c in self.controls])
+        key = "reduced:" + hashlib.sha1(np.nonzero(lbx != ubx)[0].tobytes() + b"|"
+                                        + np.nonzero(np.isfinite(lbg) & (lbg == ubg))[0].tobytes()).hexdigest()
+        cache = solver.newton_cache.setdefault(key, {})
+        t0 = time.perf_counter()
+        try:
+            res, info = reduced_sqp(solver.reduced_functions(), w0, np.asarray(p, float), inputs, lbx, ubx,
+                                    lbg, ubg, cache, lam_x0=lam_x0, lam_g0=lam_g0)
+        except np.linalg.LinAlgError:
+            return None, None
+        if res is None:
+            return None, None
+        stats = SolverStats(status="Solve_Succeeded", success=True, iterations=info.iterations,
+                            objective=float(res["f"]), primal_infeasibility=info.infeasibility,
+                            dual_infeasibility=info.stationarity, wall_time_s=time.perf_counter() - t0,
+                            linear_solver=f"reduced SQP ({info.response_solves} response solves, "
+                                          f"{info.factorizations} SuperLU factorisations)",
+                            build_time_s=solver.build_time_s)
+        return res, stats
 
     def _rebound(self, bounds: dict, lbg: np.ndarray, ubg: np.ndarray) -> dict:
         """Set the path rows of ``bounds`` = {control: (lower, upper)} in ``lbg``/``ubg``; return the

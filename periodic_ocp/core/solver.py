@@ -28,6 +28,7 @@ WARM_START = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9, "wa
 
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma86", "ma97")
 DERIVATIVES = ("auto", "graph", "nodes", "compiled")
+METHODS = ("auto", "ipopt", "reduced")
 
 
 @dataclass
@@ -73,6 +74,12 @@ class IpoptOptions:
         method with a kept LU factorisation (:mod:`.newton`), falling back to IPOPT when it does not
         converge.  The same root as IPOPT's to its tolerance; measured on the Ch. 8 rotor (10 modes,
         48 elements): see ``scripts/bench_ocp.py``.
+    method : str
+        How an OCP with an objective is solved: ``"ipopt"``, ``"reduced"`` (the reduced-space SQP of
+        :mod:`.reduced_sqp` when every free variable but the control coefficients is fixed by as many
+        equality rows — the joint trim + response OCP — IPOPT otherwise and as its fallback) or
+        ``"auto"`` (= ``"reduced"``).  The same KKT point; measured on the Ch. 8 flap + lag OCP:
+        ``scripts/bench_ocp.py``.
     extra : dict
         Raw ``ipopt.*`` options (keys without the ``ipopt.`` prefix).
     """
@@ -88,11 +95,14 @@ class IpoptOptions:
     derivatives: str = "auto"
     compile_flags: str = "-O1"
     newton: bool = True
+    method: str = "auto"
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if self.linear_solver not in LINEAR_SOLVERS:
             raise ValueError(f"linear_solver must be one of {LINEAR_SOLVERS}, got {self.linear_solver!r}")
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
         if self.derivatives not in DERIVATIVES:
             raise ValueError(f"derivatives must be one of {DERIVATIVES}, got {self.derivatives!r}")
         if self.linear_solver.startswith("ma") and not self.hsllib:
@@ -174,6 +184,7 @@ class NlpSolver:
         self.build_time_s = 0.0
         self.compile_info = None  #: what the compilation of the node functions did (or None)
         self._residuals = None    # (g, jac_g) functions of the square Newton solves
+        self._reduced = None      # NumPy-buffered functions of the reduced-space SQP
         self.newton_cache: dict = {}  #: kept factorisations of the square solves, by structure
 
     def _derivative_options(self) -> tuple[dict, dict]:
@@ -198,6 +209,7 @@ class NlpSolver:
         if info is not None and info.pending and info.library and os.path.exists(info.library):
             self._solvers.clear()
             self._residuals = None
+            self._reduced = None
             self.compile_info = None
 
     def residual_functions(self) -> tuple[ca.Function, ca.Function]:
@@ -213,6 +225,28 @@ class NlpSolver:
                 g, jac = g.expand(), jac.expand()
             self._residuals = (g, jac)
         return self._residuals
+
+    def reduced_functions(self) -> dict:
+        """NumPy-buffered ``g``, ``jac_g``, ``f_grad`` and ``hess_lag`` of the NLP for
+        :func:`~.reduced_sqp.reduced_sqp` (the explicit node derivatives when the NLP has them)."""
+        from .numpy_call import NumpyFunction
+
+        self._refresh()
+        if self._reduced is None:
+            g, jac = self.residual_functions()
+            nlp, fns = self._derivative_options()
+            x, p = nlp["x"], nlp["p"]
+            fg = ca.Function("nlp_f_grad", [x, p], [nlp["f"], ca.gradient(nlp["f"], x)])
+            hess = fns.get("hess_lag")
+            if hess is None:
+                lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", nlp["g"].size1())
+                hess = ca.Function("nlp_hess_l", [x, p, lam_f, lam_g],
+                                   [ca.triu(ca.hessian(lam_f * nlp["f"] + ca.dot(lam_g, nlp["g"]), x)[0])])
+            if self.options.expand:
+                fg, hess = fg.expand(), hess.expand()
+            self._reduced = {k: NumpyFunction(f) for k, f in
+                             dict(g=g, jac_g=jac, f_grad=fg, hess_lag=hess).items()}
+        return self._reduced
 
     def _solver(self, linear_solver: str, warm: bool) -> ca.Function:
         key = (linear_solver, warm)

@@ -1,0 +1,250 @@
+"""Reduced-space SQP for OCPs whose inputs determine everything else (the joint trim + response OCP).
+
+When every free variable of the NLP but the control coefficients ``c`` (a few harmonic
+coefficients) is fixed by as many equality rows — the collocated periodic response, the Fourier
+accumulators and the trim equations — the NLP ``min f(w) s.t. g_E(w) = 0, l ≤ g_I(w) ≤ u`` is the
+problem in ``c`` alone, ``min F(c) = f(D(c), c)``, with the dependent variables ``D(c)`` given by
+the implicit-function theorem.  Each iteration here (Nocedal & Wright, *Numerical Optimization*,
+2006, §18.5 reduced-Hessian SQP, feasible-path variant):
+
+1. ``D`` from the square solve ``g_E(D, c) = 0`` (:func:`~.newton.newton_square`, Broyden steps on a
+   kept SuperLU factorisation, started from the first-order prediction ``D + Z Δc``);
+2. the sensitivities ``Z = dD/dc = −J_D⁻¹ J_c`` and the equality multipliers
+   ``J_Dᵀ λ = −(∇_D f + J_{I,D}ᵀ μ)`` (the adjoint) by solves with the kept factorisation, refined
+   iteratively against the current Jacobian (a fresh factorisation when refinement stalls);
+3. the reduced gradient ``∇F = ∇_c f + Zᵀ ∇_D f``, the exact reduced Hessian
+   ``H_r = [Z; I]ᵀ ∇²_{ww} L(w, λ, μ) [Z; I]`` (the NLP's own Lagrangian Hessian), and the linearised
+   inequality rows ``A = J_{I,c} + J_{I,D} Z``;
+4. the dense QP ``min ½ dᵀ H_r d + ∇Fᵀ d`` s.t. the linearised rows and the coefficient bounds
+   (CasADi's ``qpoases``), an ℓ1-merit backtracking line search on re-solved responses.
+
+It stops at a KKT point of the full NLP (stationarity of the reduced Lagrangian, the constraint
+rows satisfied) or reports failure; the caller (:meth:`PeriodicOCP.solve`) then solves with IPOPT.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+from scipy.sparse import csc_matrix
+
+from .newton import newton_square, sparse_lu
+
+_DEBUG = False
+__all__ = ["ReducedInfo", "reduced_structure", "reduced_sqp"]
+
+
+@dataclass
+class ReducedInfo:
+    """What :func:`reduced_sqp` did."""
+
+    iterations: int
+    response_solves: int
+    factorizations: int
+    stationarity: float      #: ‖∇F + Aᵀμ + μ_c‖∞ of the last QP (reduced KKT residual)
+    infeasibility: float     #: largest violation of an inequality row or ‖g_E‖∞
+    converged: bool
+    message: str = ""
+
+
+def reduced_structure(lbx, ubx, lbg, ubg, inputs: np.ndarray):
+    """``(dep, eq, ineq)`` index arrays when the free variables other than ``inputs`` are as many as
+    the equality rows (the response is square given the inputs), else None."""
+    inputs = np.asarray(inputs, int)
+    free = np.nonzero(lbx != ubx)[0]
+    ind = np.intersect1d(free, inputs)
+    if ind.size == 0:
+        return None
+    dep = np.setdiff1d(free, ind)
+    eq = np.nonzero(np.isfinite(lbg) & (lbg == ubg))[0]
+    ineq = np.nonzero((np.isfinite(lbg) | np.isfinite(ubg)) & ~(lbg == ubg))[0]
+    if eq.size != dep.size:
+        return None
+    return ind, dep, eq, ineq
+
+
+def _csc(J: ca.DM) -> csc_matrix:
+    r, c = J.sparsity().get_triplet()
+    return csc_matrix((np.array(J.nonzeros()).ravel(), (np.asarray(r), np.asarray(c))), shape=J.shape)
+
+
+class _Factor:
+    """Solves with J_D by a kept LU factorisation, iteratively refined against the current J_D."""
+
+    def __init__(self, cache: dict):
+        self.cache = cache
+        self.factorizations = 0
+
+    def refactor(self, JD: csc_matrix):
+        self.factorizations += 1
+        self.cache["lu"] = sparse_lu(JD)
+
+    def solve(self, JD: csc_matrix, rhs: np.ndarray, trans: bool = False, tol: float = 1e-12,
+              max_steps: int = 8, rate: float = 0.25) -> np.ndarray:
+        op = JD.T if trans else JD
+        t = "T" if trans else "N"
+        if self.cache.get("lu") is None:
+            self.refactor(JD)
+        for attempt in range(2):
+            lu = self.cache["lu"]
+            x = lu.solve(rhs, trans=t)
+            scale = max(np.max(np.abs(rhs)), 1e-300)
+            prev = np.inf
+            for _ in range(max_steps):
+                r = rhs - op @ x
+                err = np.max(np.abs(r)) / scale
+                if err <= tol:
+                    return x
+                if err > rate * prev:   # slow refinement: the kept factors are too far from J_D
+                    break
+                prev = err
+                x = x + lu.solve(r, trans=t)
+            if attempt == 0:
+                self.refactor(JD)
+        r = rhs - op @ x
+        if np.max(np.abs(r)) / scale > 1e-9:
+            raise np.linalg.LinAlgError("reduced SQP: the response Jacobian is singular")
+        return x
+
+
+def _qp_solver(nI: int, nA: int, cache: dict):
+    key = ("qp", nI, nA)
+    if key not in cache:
+        opts = {"printLevel": "none", "error_on_fail": False, "sparse": False}
+        cache[key] = ca.conic("reduced_qp", "qpoases",
+                              {"h": ca.Sparsity.dense(nI, nI), "a": ca.Sparsity.dense(nA, nI)}, opts)
+    return cache[key]
+
+
+def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, tol: float = 1e-9,
+                max_iter: int = 50, newton_tol: float = 1e-12, refactor: str = "always",
+                lam_x0=None, lam_g0=None, decrement: float = 1e-12):
+    """Solve the NLP by reduced-space SQP from ``w0``; ``(result, info)``, ``result`` None on failure.
+
+    ``fns``: functions (CasADi, or :class:`~.numpy_call.NumpyFunction`) ``g(w, p)``,
+    ``jac_g(w, p) -> (g, ∂g/∂w)``, ``f_grad(w, p) -> (f, ∇f)``, ``hess_lag(w, p, σ, λ) -> triu ∇²L``.
+    ``inputs``: indices of the control coefficients in ``w``.  ``cache`` keeps the factorisation and
+    the QP solver between calls of one structure.  ``tol``: reduced KKT residual relative to
+    ``max(1, |f|)``.  ``lam_x0``/``lam_g0``: multipliers of a neighbouring solution (a warm start
+    that is already optimal then stops after one Jacobian, without a QP).
+    """
+    st = reduced_structure(lbx, ubx, lbg, ubg, inputs)
+    if st is None:
+        return None, ReducedInfo(0, 0, 0, np.inf, np.inf, False, "not a reduced (square given the inputs) problem")
+    I, D, E, Q = st
+    nI = I.size
+    fac = _Factor(cache)
+    g_fn, jac_fn, fg_fn, hess_fn = fns["g"], fns["jac_g"], fns["f_grad"], fns["hess_lag"]
+    rhs_E = lbg[E]
+    lbQ, ubQ = lbg[Q], ubg[Q]
+    solves = [0]
+
+    def response(w_start):
+        solves[0] += 1
+        w, _ = newton_square(g_fn, jac_fn, w_start, p, D, E, rhs_E, lbx, ubx, cache, tol=newton_tol)
+        return w
+
+    def violation(gq):
+        return float(max(np.max(gq - ubQ, initial=0.0), np.max(lbQ - gq, initial=0.0)))
+
+    def dense(v):
+        return np.asarray(v, float).ravel()
+
+    w = np.clip(np.array(w0, float), lbx, ubx)
+    info = ReducedInfo(0, 0, 0, np.inf, np.inf, False)
+    w = response(w)
+    if w is None:
+        return None, ReducedInfo(0, 1, fac.factorizations, np.inf, np.inf, False, "response solve failed")
+    nu = 0.0          # ℓ1 penalty of the inequality rows
+    mu = np.zeros(Q.size) if lam_g0 is None else np.asarray(lam_g0, float)[Q].copy()
+    qp = _qp_solver(nI, Q.size, cache)
+    W = np.zeros((w.size, nI))
+    W[I, np.arange(nI)] = 1.0
+    lam = np.zeros(lbg.size)
+    mu_c = np.zeros(nI) if lam_x0 is None else np.asarray(lam_x0, float)[I].copy()
+    for it in range(max_iter + 1):
+        gv, J = jac_fn(w, p)
+        gv = dense(gv)
+        J = J if isinstance(J, csc_matrix) else _csc(J)
+        JE = J[E]
+        JD = JE[:, D].tocsc()
+        if refactor == "always":
+            fac.refactor(JD)   # at the accepted point: exact sensitivities now, Newton's start next
+        f, gf = fg_fn(w, p)
+        f, gf = float(dense(f)[0]), dense(gf)
+        Z = -fac.solve(JD, JE[:, I].toarray())
+        JQ = J[Q]
+        JQD = JQ[:, D]
+        A = JQ[:, I].toarray() + JQD @ Z
+        gr = gf[I] + Z.T @ gf[D]
+        viol = violation(gv[Q])
+        scale = max(1.0, abs(f))
+        # KKT of the NLP at w with the last multipliers (before a Hessian is evaluated): the QP's
+        # multipliers are sign-feasible and its active rows hold at w (linear rows exactly)
+        kkt = float(np.max(np.abs(gr + A.T @ mu + mu_c), initial=0.0))
+        info = ReducedInfo(it, solves[0], fac.factorizations, kkt, viol, False)
+        pass
+        # or the Newton decrement ½ rᵀ H_r⁻¹ r of the last reduced Hessian (Boyd & Vandenberghe,
+        # Convex Optimization, §9.5.1: the objective's distance to the optimum of the local model)
+        # below ``decrement`` relative to |f| — one Jacobian and factorisation fewer under
+        # quadratic convergence
+        r = gr + A.T @ mu + mu_c
+        dec = 0.5 * float(r @ Hinv @ r) if it > 0 else np.inf
+        if _DEBUG:
+            print("  rsqp", it, f, kkt, dec, viol)
+        if viol <= 1e-8 and (kkt <= tol * scale or dec <= decrement * scale):
+            info.converged = True
+            break
+        if it == max_iter:
+            info.message = "iteration limit"
+            return None, info
+        lam[:] = 0.0
+        lam[Q] = mu
+        lam[E] = -fac.solve(JD, gf[D] + JQD.T @ mu, trans=True)
+        Hu = hess_fn(w, p, 1.0, lam)
+        Hu = Hu if isinstance(Hu, csc_matrix) else _csc(Hu)
+        W[D] = Z
+        S = W.T @ (Hu @ W)
+        Hr = S + S.T - (W * Hu.diagonal()[:, None]).T @ W
+        ev, V = np.linalg.eigh(0.5 * (Hr + Hr.T))
+        floor = 1e-8 * max(np.max(np.abs(ev)), 1e-12)
+        Hr_pd = (V * np.maximum(ev, floor)) @ V.T
+        Hinv = (V / np.maximum(ev, floor)) @ V.T
+        gq = gv[Q]
+        sol = qp(h=Hr_pd, g=gr, a=A, lba=lbQ - gq, uba=ubQ - gq, lbx=lbx[I] - w[I], ubx=ubx[I] - w[I])
+        d = dense(sol["x"])
+        mu_new = dense(sol["lam_a"])
+        mu_c = dense(sol["lam_x"])
+        if not np.all(np.isfinite(d)):
+            info = ReducedInfo(it, solves[0], fac.factorizations, np.inf, viol, False, "QP failed")
+            return None, info
+        nu = max(nu, 1.5 * float(np.max(np.abs(mu_new), initial=0.0)))
+        phi = f + nu * viol
+        slope = gr @ d - nu * viol
+        alpha = 1.0
+        while True:
+            w_try = w + alpha * (W @ d)   # first-order prediction of the response: Newton's start
+            w_new = response(w_try)
+            if w_new is not None:
+                f_new = float(dense(fg_fn(w_new, p)[0])[0])
+                phi_new = f_new + nu * violation(dense(g_fn(w_new, p))[Q])
+                if phi_new <= phi + 1e-4 * alpha * min(slope, 0.0) or abs(phi_new - phi) <= 1e-14 * scale:
+                    break
+            alpha *= 0.5
+            if alpha < 1e-6:
+                info.message = "line search failed"
+                return None, info
+        w, mu = w_new, mu_new
+    # multipliers of the full NLP: λ_E by the adjoint at the final point, μ on the inequality rows,
+    # the bound multipliers of the coefficients from the last QP
+    lam[:] = 0.0
+    lam[Q] = mu
+    lam[E] = -fac.solve(JD, gf[D] + JQD.T @ mu, trans=True)
+    lam_x = np.zeros(w.size)
+    lam_x[I] = mu_c
+    info.iterations = it
+    info.response_solves = solves[0]
+    info.factorizations = fac.factorizations
+    return dict(x=w, f=f, lam_x=lam_x, lam_g=lam.copy()), info
