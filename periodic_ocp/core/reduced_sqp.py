@@ -23,7 +23,11 @@ rows satisfied) or reports failure; the caller (:meth:`PeriodicOCP.solve`) then 
 """
 from __future__ import annotations
 
-import time
+import ctypes
+import io
+import os
+import sys
+from contextlib import contextmanager, redirect_stdout
 from dataclasses import dataclass
 
 import casadi as ca
@@ -109,12 +113,37 @@ class _Factor:
         return x
 
 
+_LIBC = ctypes.CDLL(None)
+
+
+@contextmanager
+def _quiet_stdout():
+    """Silence stdout around a QP: qpOASES prints its copyright banner at the first solve of each
+    instance, whatever its print level (through CasADi's output stream, which the Python module sends
+    to ``sys.stdout``; file descriptor 1 as well, for C code writing there)."""
+    sys.stdout.flush()
+    fd = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null, redirect_stdout(io.StringIO()):
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        _LIBC.fflush(None)   # C's buffered output goes to /dev/null, not to the restored stdout
+        os.dup2(fd, 1)
+        os.close(fd)
+
+
 def _qp_solver(nI: int, nA: int, cache: dict):
+    """The dense QP solver of one structure.  qpOASES: on the Duffing test problem (4 coefficients,
+    tightened path rows of near-parallel samples) it meets the bound rows exactly and the SQP
+    converges in 2 iterations to the optimum of IPOPT without bound relaxation (3e-13); DAQP returned
+    ascent steps there (line search failure) and HiGHS violated the rows by 1e-10."""
     key = ("qp", nI, nA)
     if key not in cache:
-        opts = {"printLevel": "none", "error_on_fail": False, "sparse": False}
-        cache[key] = ca.conic("reduced_qp", "qpoases",
-                              {"h": ca.Sparsity.dense(nI, nI), "a": ca.Sparsity.dense(nA, nI)}, opts)
+        opts = {"error_on_fail": False, "printLevel": "none", "sparse": False}
+        with _quiet_stdout():
+            cache[key] = ca.conic("reduced_qp", "qpoases",
+                                  {"h": ca.Sparsity.dense(nI, nI), "a": ca.Sparsity.dense(nA, nI)}, opts)
     return cache[key]
 
 
@@ -213,8 +242,11 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
         Hr_pd = (V * np.maximum(ev, floor)) @ V.T
         Hinv = (V / np.maximum(ev, floor)) @ V.T
         gq = gv[Q]
-        sol = qp(h=Hr_pd, g=gr, a=A, lba=lbQ - gq, uba=ubQ - gq, lbx=lbx[I] - w[I], ubx=ubx[I] - w[I])
+        with _quiet_stdout():
+            sol = qp(h=Hr_pd, g=gr, a=A, lba=lbQ - gq, uba=ubQ - gq, lbx=lbx[I] - w[I], ubx=ubx[I] - w[I])
         d = dense(sol["x"])
+        if _DEBUG:
+            print("   qp", qp.stats().get("return_status"), qp.stats().get("success"), np.max(np.abs(d)))
         mu_new = dense(sol["lam_a"])
         mu_c = dense(sol["lam_x"])
         if not np.all(np.isfinite(d)):
@@ -230,8 +262,12 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
             if w_new is not None:
                 f_new = float(dense(fg_fn(w_new, p)[0])[0])
                 phi_new = f_new + nu * violation(dense(g_fn(w_new, p))[Q])
+                if _DEBUG:
+                    print("   ls", alpha, phi, phi_new, slope, nu)
                 if phi_new <= phi + 1e-4 * alpha * min(slope, 0.0) or abs(phi_new - phi) <= 1e-14 * scale:
                     break
+            elif _DEBUG:
+                print("   ls", alpha, "response failed")
             alpha *= 0.5
             if alpha < 1e-6:
                 info.message = "line search failed"
