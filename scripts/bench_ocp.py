@@ -106,8 +106,8 @@ def parse_timing(log: str) -> dict:
     return out
 
 
-def with_derivatives(sa, mode: str, flags: str, newton: bool = True, lift: bool = False):
-    sa.cr.options = replace(sa.cr.options, derivatives=mode, compile_flags=flags, newton=newton)
+def with_derivatives(sa, mode: str, flags: str, newton: bool = True, lift: bool = False, method: str = "auto"):
+    sa.cr.options = replace(sa.cr.options, derivatives=mode, compile_flags=flags, newton=newton, method=method)
     sa.cr.response_options = replace(sa.cr.response_options, derivatives=mode, compile_flags=flags, newton=newton)
     sa.cr.ocp.lift_derivatives = lift
     return sa
@@ -136,6 +136,8 @@ def main(argv=None) -> int:
     ap.add_argument("--square", default="newton", choices=("newton", "ipopt"),
                     help="how square (periodic-response) solves are solved")
     ap.add_argument("--lift-derivatives", action="store_true", help="lift the state derivatives as NLP variables")
+    ap.add_argument("--method", default="auto", choices=("auto", "reduced", "ipopt"),
+                    help="how the OCP is solved (IpoptOptions.method); an 'ocp by IPOPT' row is added unless ipopt")
     ap.add_argument("--profile", action="store_true", help="re-solve the OCP with IPOPT timing statistics")
     ap.add_argument("--ipopt", nargs="*", default=[], metavar="KEY=VALUE",
                     help="extra IPOPT options for an additional OCP row, e.g. mu_strategy=adaptive")
@@ -148,7 +150,7 @@ def main(argv=None) -> int:
     cfg = RotorProblem.load(args.problem, {"grid.n_elements": args.elements} if args.elements else None).config
     case = next(c for c in cfg["cases"] if c.method == "ocp")
     sa, t_setup = timed(lambda: with_derivatives(make_rotor(cfg, case), args.derivatives, args.compile_flags,
-                                                 args.square == "newton", args.lift_derivatives))
+                                                 args.square == "newton", args.lift_derivatives, args.method))
     base, t_base = timed(sa.baseline)
     c_base = CPU[0]
     comp = compiled.history()
@@ -165,13 +167,23 @@ def main(argv=None) -> int:
     def add(method, r, wall, iterations=None, solves=0, note=""):
         rows.append(dict(method=method, Jz=r.Jz, Ju=r.Ju, wall_s=wall, cpu_s=CPU[0], iterations=iterations,
                          response_solves=solves, violation=sa.peak_violation(r.inputs), note=note))
-        it = f"{iterations} IPOPT iterations" if iterations is not None else f"{solves} response solves"
+        it = f"{iterations} iterations" if iterations is not None else f"{solves} response solves"
         print(f"  {method}: Jz = {r.Jz:.6f} in {wall:.2f} s ({it}) {note}", flush=True)
 
+    def how(r):
+        return r.result.solution.stats.linear_solver
+
     oc, t = timed(sa.solve_ocp)
-    add("ocp", oc, t, oc.info["iterations"], note=f"({oc.result.solution.stats.wall_time_s:.2f} s in IPOPT)")
+    add("ocp", oc, t, oc.info["iterations"], note=f"{how(oc)}; {oc.result.solution.stats.wall_time_s:.2f} s in the solver")
     oc2, t = timed(sa.solve_ocp)
-    add("ocp again", oc2, t, oc2.info["iterations"])
+    add("ocp again", oc2, t, oc2.info["iterations"], note=how(oc2))
+    if args.method != "ipopt":
+        by_ipopt = replace(sa.cr.options, method="ipopt")
+        oci, t = timed(lambda: sa.solve_ocp(options=by_ipopt))
+        add("ocp by IPOPT", oci, t, oci.info["iterations"],
+            note=f"{how(oci)}; the same NLP solved by IPOPT (builds its solver)")
+        oci2, t = timed(lambda: sa.solve_ocp(options=by_ipopt))
+        add("ocp by IPOPT again", oci2, t, oci2.info["iterations"], note=how(oci2))
 
     # a 0.01 change of the limit: the same NLP with other path bounds, warm start with multipliers
     lim2 = case.limit - 0.01
@@ -179,13 +191,13 @@ def main(argv=None) -> int:
     ow, t = timed(lambda: sa.solve_ocp(initial=oc.result.solution, warm_multipliers=True, bounds=b2))
     rows.append(dict(method=f"ocp warm (limit ±{100 * lim2:.0f} %)", Jz=ow.Jz, Ju=ow.Ju, wall_s=t, cpu_s=CPU[0],
                      iterations=ow.info["iterations"], response_solves=0, violation=sa.peak_violation(ow.inputs, bounds=b2),
-                     note=f"{ow.result.solution.stats.wall_time_s:.2f} s in IPOPT; same NLP, new path bounds"))
-    print(f"  warm: Jz = {ow.Jz:.6f} in {t:.2f} s ({ow.info['iterations']} iterations, "
-          f"{ow.result.solution.stats.wall_time_s:.2f} s in IPOPT)", flush=True)
+                     note=f"{how(ow)}; same NLP, new path bounds, warm with multipliers"))
+    print(f"  warm: Jz = {ow.Jz:.6f} in {t:.2f} s ({ow.info['iterations']} iterations, {how(ow)})", flush=True)
     cold2, t = timed(lambda: sa.solve_ocp(initial=base.solution, bounds=b2))
     rows.append(dict(method=f"ocp cold (limit ±{100 * lim2:.0f} %)", Jz=cold2.Jz, Ju=cold2.Ju,
                      wall_s=t, cpu_s=CPU[0], iterations=cold2.info["iterations"], response_solves=0,
-                     violation=sa.peak_violation(cold2.inputs, bounds=b2), note="same NLP as the warm row, from the baseline"))
+                     violation=sa.peak_violation(cold2.inputs, bounds=b2),
+                     note=f"{how(cold2)}; same NLP as the warm row, from the baseline"))
     print(f"  same limit from the baseline: Jz = {cold2.Jz:.6f} in {t:.2f} s ({cold2.info['iterations']} iterations)",
           flush=True)
 
@@ -229,7 +241,8 @@ def main(argv=None) -> int:
 
     timing = {}
     if args.profile:
-        opts = replace(sa.cr.options, print_level=5, extra={**sa.cr.options.extra, "print_timing_statistics": "yes"})
+        opts = replace(sa.cr.options, method="ipopt", print_level=5,
+                       extra={**sa.cr.options.extra, "print_timing_statistics": "yes"})
         log = out / "ipopt_timing.log"
         with stdout_to(log):
             _, t_prof = timed(lambda: sa.solve_ocp(options=opts))
@@ -248,6 +261,8 @@ def main(argv=None) -> int:
 def write(out: Path, cfg, case, grid, rows, times, timing, comp, ref, args):
     t_ocp = next(r for r in rows if r["method"] == "ocp")["wall_s"]
     c_ocp = next(r for r in rows if r["method"] == "ocp")["cpu_s"]
+    t_again = next(r for r in rows if r["method"] == "ocp again")["wall_s"]
+    c_again = next(r for r in rows if r["method"] == "ocp again")["cpu_s"]
     tm = next(r for r in rows if r["method"] == "tmatrix_scaled")
     load = os.getloadavg()[0]
     lines = ["# OCP vs T-matrix vs non-gradient search: Ch. 8 flap + lag dampers (seed Table 8.8)", "",
@@ -256,7 +271,7 @@ def write(out: Path, cfg, case, grid, rows, times, timing, comp, ref, args):
              f"{grid.n_elements} Legendre elements of degree {grid.degree}; derivatives: {args.derivatives}; "
              f"OMP_NUM_THREADS={os.environ.get('OMP_NUM_THREADS', 'unset')}, 2 shared cores (load average "
              f"{load:.1f} at the end).  Seed Table 8.8: Jz = {SEED_JZ} (free wake).", "",
-             "| method | Jz | Ju | wall time [s] | / OCP | CPU time [s] | / OCP | IPOPT iterations | response solves | max limit violation | note |",
+             "| method | Jz | Ju | wall time [s] | / OCP | CPU time [s] | / OCP | iterations | response solves | max limit violation | note |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         it = "" if r["iterations"] is None else str(r["iterations"])
@@ -271,8 +286,9 @@ def write(out: Path, cfg, case, grid, rows, times, timing, comp, ref, args):
               f"variables, {times['constraints']} constraints; square solves: {args.square}"
               f"{'; state derivatives lifted' if args.lift_derivatives else ''}.  The non-gradient search ran "
               f"{args.generations} generation(s) of population {args.population} (seed: 50–200).", "",
-              f"Scaled T-matrix / OCP wall time: {tm['wall_s'] / t_ocp:.2f}, CPU time {tm['cpu_s'] / c_ocp:.2f} (issue 15 "
-              "asks for ≥ 5).  CPU time is this process's (single-threaded: OMP_NUM_THREADS=1), the measure "
+              f"Scaled T-matrix / OCP wall time: {tm['wall_s'] / t_ocp:.2f}, CPU time {tm['cpu_s'] / c_ocp:.2f}; "
+              f"against the OCP solved again: {tm['wall_s'] / t_again:.2f}, {tm['cpu_s'] / c_again:.2f} (issue 15 "
+              "asks for ≥ 5).  Iterations: the reduced SQP's or IPOPT's (the note says which solver).  CPU time is this process's (single-threaded: OMP_NUM_THREADS=1), the measure "
               "that the load of other processes on the shared cores does not inflate; worker processes of the "
               "search are not in it."]
     for c in comp:

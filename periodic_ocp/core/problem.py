@@ -578,7 +578,7 @@ class PeriodicOCP:
             res, stats = self._solve_square(b.solver, w0, lbx, ubx, lbg, ubg, pvals)
         elif options.method != "ipopt" and objective_weight != 0:
             res, stats = self._solve_reduced(b.solver, w0, lbx, ubx, lbg, ubg, pvals,
-                                             lam_x0, lam_g0)
+                                             lam_x0, lam_g0, options.max_iter)
         if res is None:
             res, stats = b.solver.solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=pvals)
         if rows is not None:  # multipliers of the full g (zero on the dropped rows)
@@ -620,7 +620,8 @@ class PeriodicOCP:
                             build_time_s=solver.build_time_s)
         return dict(x=w, f=0.0, lam_x=np.zeros(w.size), lam_g=np.zeros(lbg.size)), stats
 
-    def _solve_reduced(self, solver: NlpSolver, w0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None) -> tuple:
+    def _solve_reduced(self, solver: NlpSolver, w0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None,
+                       max_iter: int = 50) -> tuple:
         """``(result, stats)`` of the OCP by :func:`~.reduced_sqp.reduced_sqp` (the inputs: the free
         control coefficients), or ``(None, None)`` when the problem is not of that form or the
         reduced SQP does not converge (the caller then solves with IPOPT)."""
@@ -639,7 +640,7 @@ class PeriodicOCP:
         t0 = time.perf_counter()
         try:
             res, info = reduced_sqp(solver.reduced_functions(), w0, np.asarray(p, float), inputs, lbx, ubx,
-                                    lbg, ubg, cache, lam_x0=lam_x0, lam_g0=lam_g0)
+                                    lbg, ubg, cache, lam_x0=lam_x0, lam_g0=lam_g0, max_iter=min(max_iter, 50))
         except np.linalg.LinAlgError:
             return None, None
         if res is None:
