@@ -93,3 +93,21 @@ def test_numpy_function_equals_the_casadi_call():
     g0, J0 = f(xv, pv)
     np.testing.assert_array_equal(g, np.array(g0).ravel())
     np.testing.assert_array_equal(J.toarray(), np.array(J0))
+
+
+def test_an_equality_on_the_inputs_only_is_a_qp_row():
+    """A mean u₀ held at zero by an equation on the control alone (the isolator's zero-mean cases): the
+    reduced SQP keeps it as a QP equality and reaches the closed form of the 1/rev-only problem."""
+    t, x, xd, u, p = ca.SX.sym("t"), ca.SX.sym("x", 2), ca.SX.sym("xd", 2), ca.SX.sym("u", 1), ca.SX.sym("p", 1)
+    r = ca.vertcat(xd[0] - x[1], xd[1] + C * x[1] + K * x[0] - p[0] * ca.cos(t) - u[0])
+    ocp = PeriodicOCP(CollocationGrid(24, 3), 2, ca.Function("r", [t, x, xd, u, p], [r]),
+                      outputs=ca.Function("y", [t, x, xd, u, p], [x[0]]), output_names=["x"],
+                      controls=[HarmonicControl("u", [0, 1])], params=[Parameter("a", 1, -10.0, 10.0, 0.0)])
+    ocp.add_harmonics("h", [0, 1], outputs=["x"])
+    ocp.add_constraint("trim", lambda s: s.p["a"] - A)
+    ocp.add_constraint("zero_mean", lambda s: s.c["u"][0])
+    ocp.set_objective(lambda s: ca.sumsqr(s.coef["h"]) + BETA * ca.sumsqr(s.c["u"]) - s.coef["h"][0, 0])
+    sol = ocp.solve()
+    assert sol.stats.linear_solver.startswith("reduced SQP")
+    H2 = 1.0 / ((K - 1) ** 2 + C ** 2)
+    np.testing.assert_allclose(sol.controls["u"], [0.0, -H2 * A / (H2 + BETA), 0.0], atol=1e-9)

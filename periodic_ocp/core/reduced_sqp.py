@@ -53,20 +53,25 @@ class ReducedInfo:
     message: str = ""
 
 
-def reduced_structure(lbx, ubx, lbg, ubg, inputs: np.ndarray):
-    """``(dep, eq, ineq)`` index arrays when the free variables other than ``inputs`` are as many as
-    the equality rows (the response is square given the inputs), else None."""
+def reduced_structure(lbx, ubx, lbg, ubg, inputs: np.ndarray, input_rows=()):
+    """``(ind, dep, eq, rest)`` index arrays when the free variables other than ``inputs`` are as
+    many as the equality rows that involve them (the response is square given the inputs), else
+    None.  ``input_rows``: rows that involve the inputs only (e.g. a zero-mean condition on a
+    control); their equalities join the inequality rows ``rest`` as constraints of the QP."""
     inputs = np.asarray(inputs, int)
     free = np.nonzero(lbx != ubx)[0]
     ind = np.intersect1d(free, inputs)
     if ind.size == 0:
         return None
     dep = np.setdiff1d(free, ind)
-    eq = np.nonzero(np.isfinite(lbg) & (lbg == ubg))[0]
-    ineq = np.nonzero((np.isfinite(lbg) | np.isfinite(ubg)) & ~(lbg == ubg))[0]
+    on_inputs = np.zeros(lbg.size, bool)
+    on_inputs[np.asarray(input_rows, int)] = True
+    is_eq = np.isfinite(lbg) & (lbg == ubg)
+    eq = np.nonzero(is_eq & ~on_inputs)[0]
+    rest = np.nonzero((np.isfinite(lbg) | np.isfinite(ubg)) & ~(is_eq & ~on_inputs))[0]
     if eq.size != dep.size:
         return None
-    return ind, dep, eq, ineq
+    return ind, dep, eq, rest
 
 
 def _csc(J: ca.DM) -> csc_matrix:
@@ -159,13 +164,21 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
     ``max(1, |f|)``.  ``lam_x0``/``lam_g0``: multipliers of a neighbouring solution (a warm start
     that is already optimal then stops after one Jacobian, without a QP).
     """
-    st = reduced_structure(lbx, ubx, lbg, ubg, inputs)
+    g_fn, jac_fn, fg_fn, hess_fn = fns["g"], fns["jac_g"], fns["f_grad"], fns["hess_lag"]
+    if "input_rows" not in cache:
+        # rows with no structural entry in a dependent column involve the inputs only
+        _, J0 = jac_fn(np.clip(np.array(w0, float), lbx, ubx), p)
+        J0 = J0 if isinstance(J0, csc_matrix) else _csc(J0)
+        dep0 = np.setdiff1d(np.nonzero(lbx != ubx)[0], np.asarray(inputs, int))
+        involved = np.zeros(J0.shape[0], bool)
+        involved[J0[:, dep0].indices] = True
+        cache["input_rows"] = np.nonzero(~involved)[0]
+    st = reduced_structure(lbx, ubx, lbg, ubg, inputs, cache["input_rows"])
     if st is None:
         return None, ReducedInfo(0, 0, 0, np.inf, np.inf, False, "not a reduced (square given the inputs) problem")
     I, D, E, Q = st
     nI = I.size
     fac = _Factor(cache)
-    g_fn, jac_fn, fg_fn, hess_fn = fns["g"], fns["jac_g"], fns["f_grad"], fns["hess_lag"]
     rhs_E = lbg[E]
     lbQ, ubQ = lbg[Q], ubg[Q]
     solves = [0]
