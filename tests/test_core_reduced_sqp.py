@@ -111,3 +111,15 @@ def test_an_equality_on_the_inputs_only_is_a_qp_row():
     assert sol.stats.linear_solver.startswith("reduced SQP")
     H2 = 1.0 / ((K - 1) ** 2 + C ** 2)
     np.testing.assert_allclose(sol.controls["u"], [0.0, -H2 * A / (H2 + BETA), 0.0], atol=1e-9)
+
+
+def test_second_order_check_on_the_active_null_space():
+    """diag(1, −1): a saddle unless the second coefficient is held by an active row or bound."""
+    from periodic_ocp.core.reduced_sqp import _negative_curvature
+
+    H = np.diag([1.0, -1.0])
+    A = np.array([[0.0, 1.0], [1.0, 1.0]])
+    assert _negative_curvature(H, A, np.zeros(2), np.zeros(2))
+    assert not _negative_curvature(H, A, np.array([0.3, 0.0]), np.zeros(2))     # row e₂ active
+    assert not _negative_curvature(H, A, np.zeros(2), np.array([0.0, -0.2]))    # bound on c₂ active
+    assert _negative_curvature(H, A, np.zeros(2), np.array([0.5, 0.0]))         # only c₁ held

@@ -152,6 +152,20 @@ def _qp_solver(nI: int, nA: int, cache: dict):
     return cache[key]
 
 
+def _negative_curvature(Hr, A, mu, mu_c, rtol: float = 1e-8) -> bool:
+    """Second-order check: the reduced Hessian on the null space of the active rows (nonzero
+    multipliers of the QP rows and of the coefficient bounds) has a negative eigenvalue."""
+    from scipy.linalg import null_space
+
+    act = [A[np.abs(mu) > 0]] + [np.eye(Hr.shape[0])[np.abs(mu_c) > 0]]
+    Aa = np.vstack(act)
+    N = null_space(Aa) if Aa.shape[0] else np.eye(Hr.shape[0])
+    if N.shape[1] == 0:
+        return False
+    ev = np.linalg.eigvalsh(N.T @ Hr @ N)
+    return bool(ev[0] < -rtol * max(np.max(np.abs(ev)), 1e-300))
+
+
 def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, tol: float = 1e-9,
                 max_iter: int = 50, newton_tol: float = 1e-12, refactor: str = "always",
                 lam_x0=None, lam_g0=None, decrement: float = 1e-12):
@@ -236,7 +250,13 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
         dec = 0.5 * float(r @ Hinv @ r) if it > 0 else np.inf
         if _DEBUG:
             print("  rsqp", it, f, kkt, dec, viol)
-        if viol <= 1e-8 and (kkt <= tol * scale or dec <= decrement * scale):
+        # (at the start only with given multipliers: no curvature is known there yet)
+        if viol <= 1e-8 and (kkt <= tol * scale or dec <= decrement * scale) and (it > 0 or lam_g0 is not None):
+            if it > 0 and _negative_curvature(Hr, A, mu, mu_c):
+                # a stationary point that is not a minimum (a saddle of a nonconvex problem): IPOPT,
+                # whose inertia-corrected steps leave it, solves the problem instead
+                info.message = "stationary point with negative reduced curvature"
+                return None, info
             info.converged = True
             break
         if it == max_iter:
