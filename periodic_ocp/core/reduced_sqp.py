@@ -220,14 +220,17 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
     W[I, np.arange(nI)] = 1.0
     lam = np.zeros(lbg.size)
     mu_c = np.zeros(nI) if lam_x0 is None else np.asarray(lam_x0, float)[I].copy()
+    last_step = np.inf
     for it in range(max_iter + 1):
         gv, J = jac_fn(w, p)
         gv = dense(gv)
         J = J if isinstance(J, csc_matrix) else _csc(J)
         JE = J[E]
         JD = JE[:, D].tocsc()
-        if refactor == "always":
-            fac.refactor(JD)   # at the accepted point: exact sensitivities now, Newton's start next
+        if refactor == "always" and last_step > 1e-2 * (1.0 + np.max(np.abs(w[I]))):
+            # at the accepted point: exact sensitivities now, Newton's start next; after a short
+            # step (the convergence check of quadratic convergence) the kept factors, refined, serve
+            fac.refactor(JD)
         f, gf = fg_fn(w, p)
         f, gf = float(dense(f)[0]), dense(gf)
         Z = -fac.solve(JD, JE[:, I].toarray())
@@ -306,6 +309,7 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
                 info.message = "line search failed"
                 return None, info
         w, mu = w_new, mu_new
+        last_step = alpha * float(np.max(np.abs(d), initial=0.0))
     # multipliers of the full NLP: λ_E by the adjoint at the final point, μ on the inequality rows,
     # the bound multipliers of the coefficients from the last QP
     lam[:] = 0.0
