@@ -49,13 +49,19 @@ NEWTON_TOL = 1e-12
 
 @dataclass
 class Parameter:
-    """A global decision variable (vector) of the periodic problem."""
+    """A global decision variable (vector) of the periodic problem.
+
+    ``input``: an input of the optimisation like a control's coefficients (e.g. the flap harmonics of
+    the rotor, the flap stations), held by no equation; the reduced-space SQP
+    (:mod:`.reduced_sqp`) optimises the inputs with everything else a function of them.
+    """
 
     name: str
     size: int = 1
     lower: float | np.ndarray = -np.inf
     upper: float | np.ndarray = np.inf
     initial: float | np.ndarray = 0.0
+    input: bool = False
 
 
 @dataclass
@@ -623,17 +629,17 @@ class PeriodicOCP:
     def _solve_reduced(self, solver: NlpSolver, w0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None,
                        max_iter: int = 50) -> tuple:
         """``(result, stats)`` of the OCP by :func:`~.reduced_sqp.reduced_sqp` (the inputs: the free
-        control coefficients), or ``(None, None)`` when the problem is not of that form or the
+        control coefficients and input parameters), or ``(None, None)`` when the problem is not of that form or the
         reduced SQP does not converge (the caller then solves with IPOPT)."""
         import hashlib
 
         from .reduced_sqp import reduced_sqp
 
         b = self._built
-        if not self.controls:
+        blocks = [f"c:{c.name}" for c in self.controls] + [f"p:{q.name}" for q in self.params if q.input]
+        if not blocks:
             return None, None
-        inputs = np.concatenate([np.arange(b.wsl[f"c:{c.name}"].start, b.wsl[f"c:{c.name}"].stop)
-                                 for c in self.controls])
+        inputs = np.concatenate([np.arange(b.wsl[k].start, b.wsl[k].stop) for k in blocks])
         key = "reduced:" + hashlib.sha1(np.nonzero(lbx != ubx)[0].tobytes() + b"|"
                                         + np.nonzero(np.isfinite(lbg) & (lbg == ubg))[0].tobytes()).hexdigest()
         cache = solver.newton_cache.setdefault(key, {})

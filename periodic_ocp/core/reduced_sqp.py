@@ -315,8 +315,11 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
     lam[:] = 0.0
     lam[Q] = mu
     lam[E] = -fac.solve(JD, gf[D] + JQD.T @ mu, trans=True)
-    lam_x = np.zeros(w.size)
-    lam_x[I] = mu_c
+    # bound multipliers from the full KKT condition ∇f + Jᵀλ + λ_x = 0: the QP's on the inputs, ~0 on
+    # the dependent variables, and those of fixed variables (e.g. the sensitivity of the optimum to
+    # a parameter held fixed)
+    lam_x = -(gf + J.T @ lam)
+    lam_x[D] = 0.0
     info.iterations = it
     info.response_solves = solves[0]
     info.factorizations = fac.factorizations

@@ -137,10 +137,10 @@ class FlapRotor(CoupledRotor):
 
     def _extra_params(self) -> list:
         lb, ub = self.actuator.input_bounds()
-        out = [Parameter("flap", self.n_inputs, np.tile(lb, self.n_flaps), np.tile(ub, self.n_flaps), 0.0)]
+        out = [Parameter("flap", self.n_inputs, np.tile(lb, self.n_flaps), np.tile(ub, self.n_flaps), 0.0, input=True)]
         if self.station_bounds is not None:   # the flap centres as NLP variables inside their move limits
             sb = self.station_bounds
-            out.append(Parameter("flap_station", self.n_flaps, sb[:, 0], sb[:, 1], self.stations))
+            out.append(Parameter("flap_station", self.n_flaps, sb[:, 0], sb[:, 1], self.stations, input=True))
         return out
 
     @property
