@@ -49,13 +49,19 @@ NEWTON_TOL = 1e-12
 
 @dataclass
 class Parameter:
-    """A global decision variable (vector) of the periodic problem."""
+    """A global decision variable (vector) of the periodic problem.
+
+    ``input``: an input of the optimisation like a control's coefficients (e.g. the flap harmonics of
+    the rotor, the flap stations), held by no equation; the reduced-space SQP
+    (:mod:`.reduced_sqp`) optimises the inputs with everything else a function of them.
+    """
 
     name: str
     size: int = 1
     lower: float | np.ndarray = -np.inf
     upper: float | np.ndarray = np.inf
     initial: float | np.ndarray = 0.0
+    input: bool = False
 
 
 @dataclass
@@ -576,6 +582,9 @@ class PeriodicOCP:
         res = None
         if options.newton and objective_weight == 0 and lam_g0 is None:
             res, stats = self._solve_square(b.solver, w0, lbx, ubx, lbg, ubg, pvals)
+        elif options.method != "ipopt" and objective_weight != 0:
+            res, stats = self._solve_reduced(b.solver, w0, lbx, ubx, lbg, ubg, pvals,
+                                             lam_x0, lam_g0, options.max_iter)
         if res is None:
             res, stats = b.solver.solve(w0, lbx, ubx, lbg, ubg, lam_x0, lam_g0, p=pvals)
         if rows is not None:  # multipliers of the full g (zero on the dropped rows)
@@ -616,6 +625,39 @@ class PeriodicOCP:
                             linear_solver=f"newton (SuperLU, {info.factorizations} factorisations)",
                             build_time_s=solver.build_time_s)
         return dict(x=w, f=0.0, lam_x=np.zeros(w.size), lam_g=np.zeros(lbg.size)), stats
+
+    def _solve_reduced(self, solver: NlpSolver, w0, lbx, ubx, lbg, ubg, p, lam_x0=None, lam_g0=None,
+                       max_iter: int = 50) -> tuple:
+        """``(result, stats)`` of the OCP by :func:`~.reduced_sqp.reduced_sqp` (the inputs: the free
+        control coefficients and input parameters), or ``(None, None)`` when the problem is not of that form or the
+        reduced SQP does not converge (the caller then solves with IPOPT)."""
+        import hashlib
+
+        from .reduced_sqp import reduced_sqp
+
+        b = self._built
+        blocks = [f"c:{c.name}" for c in self.controls] + [f"p:{q.name}" for q in self.params if q.input]
+        if not blocks:
+            return None, None
+        inputs = np.concatenate([np.arange(b.wsl[k].start, b.wsl[k].stop) for k in blocks])
+        key = "reduced:" + hashlib.sha1(np.nonzero(lbx != ubx)[0].tobytes() + b"|"
+                                        + np.nonzero(np.isfinite(lbg) & (lbg == ubg))[0].tobytes()).hexdigest()
+        cache = solver.newton_cache.setdefault(key, {})
+        t0 = time.perf_counter()
+        try:
+            res, info = reduced_sqp(solver.reduced_functions(), w0, np.asarray(p, float), inputs, lbx, ubx,
+                                    lbg, ubg, cache, lam_x0=lam_x0, lam_g0=lam_g0, max_iter=min(max_iter, 50))
+        except np.linalg.LinAlgError:
+            return None, None
+        if res is None:
+            return None, None
+        stats = SolverStats(status="Solve_Succeeded", success=True, iterations=info.iterations,
+                            objective=float(res["f"]), primal_infeasibility=info.infeasibility,
+                            dual_infeasibility=info.stationarity, wall_time_s=time.perf_counter() - t0,
+                            linear_solver=f"reduced SQP ({info.response_solves} response solves, "
+                                          f"{info.factorizations} SuperLU factorisations)",
+                            build_time_s=solver.build_time_s)
+        return res, stats
 
     def _rebound(self, bounds: dict, lbg: np.ndarray, ubg: np.ndarray) -> dict:
         """Set the path rows of ``bounds`` = {control: (lower, upper)} in ``lbg``/``ubg``; return the
