@@ -16,6 +16,14 @@ stations), so a wake update changes a datum, not the NLP.  Between solves:
 until the inflow field and the 4/rev hub forces and moments each change by less than ``tol``
 (0.5 %, relative to the field's mean |λ_i| and to the 4/rev force / moment vector norms).
 The first solve uses the Drees field at the rigid-trim thrust.
+
+The inflow change is the residual |λ_wake − λ_field| of the update, on the field's own samples at
+the wake stations, in the max norm over the disk (the convergence test: the issue's "inflow changes
+by < 0.5 %" read pointwise, the strictest reading) and, in the history beside it, in the RMS norm.
+
+``release_band``: the far-wake vortices released by :mod:`.release`'s soft peak rule instead of the
+hard arg-max (a wake ↔ response map continuous in Γ; without it the μ ≤ 0.20 iterations cycle on the
+jump of the release radius — measured, scripts/free_wake.py).
 """
 from __future__ import annotations
 
@@ -28,6 +36,7 @@ import numpy as np
 from ...core.solver import SolveError, SolverStats
 from ..inflow import InflowField
 from .model import FreeWake, WakeSettings, WakeSolution
+from .release import soft_release
 
 __all__ = ["free_wake_inflow", "couple_free_wake", "FreeWakeCoupling", "CouplingNotConverged"]
 
@@ -53,6 +62,7 @@ class FreeWakeCoupling:
         return dict(outer_iterations=self.outer_iterations, converged=self.converged,
                     wake_iterations=[h["wake_iterations"] for h in self.history],
                     inflow_change=[h["inflow_change"] for h in self.history],
+                    inflow_change_rms=[h["inflow_change_rms"] for h in self.history],
                     hub_4p_change=[h["hub_4p_change"] for h in self.history],
                     mean_induced_inflow=self.wake.mean_inflow, wall_time_s=self.wall_time_s)
 
@@ -99,7 +109,8 @@ def _attached_circulation(cr, sol, fw: FreeWake):
 def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial_wake: WakeSolution | None = None,
                      tol: float = 5e-3,
                      max_outer: int = 15, relaxation: float = 1.0, wake_steps: int = 25,
-                     log: Callable | None = None, raise_on_failure: bool = True) -> FreeWakeCoupling:
+                     log: Callable | None = None, raise_on_failure: bool = True,
+                     release_band: float | None = None, aitken: bool = True) -> FreeWakeCoupling:
     """Iterate the free wake and the periodic solution of ``cr`` (a CoupledRotor whose inflow is a
     :func:`free_wake_inflow`) to convergence.
 
@@ -116,12 +127,18 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
     wake_steps : wake relaxation iterations per outer iteration after the first (warm started; the
         wake need not converge in between; once the outer changes are below ``tol`` it is relaxed to
         its own tolerances, and a wake that does not get there raises WakeNotConverged).
+    release_band : ε of the soft release of the tip and root vortices (:mod:`.release`; None: the
+        model's hard arg-max rule).
+    aitken : Aitken's dynamic factor (default); False keeps ω = ``relaxation`` fixed (the plain
+        under-relaxed iteration, a second method for the same fixed point).
     """
     inflow = cr.inflow
     if not isinstance(inflow, InflowField) or inflow.settings is None:
         raise ValueError("couple_free_wake needs a CoupledRotor built with inflow = free_wake_inflow(...)")
     if not 0 < relaxation <= 1:
         raise ValueError(f"relaxation must be in (0, 1], got {relaxation}")
+    if release_band is not None and not release_band > 0:
+        raise ValueError(f"release_band: must be > 0, got {release_band}")
     t0 = time.perf_counter()
     say = log or (lambda *_: None)
     # default: the trimmed rotor, a square feasibility problem — quasi-Newton Hessian as in the
@@ -147,14 +164,17 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
         gam = _panel_circulation(cr, res.solution, fw)
         # the full relaxation (to its tolerances) first and once the outer changes are small
         full = wake is None or (hist and hist[-1]["inflow_change"] < tol and hist[-1]["hub_4p_change"] < tol)
-        wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=bool(full),
-                        max_iter=None if full else wake_steps)
+        with soft_release(release_band):
+            wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=bool(full),
+                            max_iter=None if full else wake_steps)
         old = field_samples(inflow.data)
         z_new = inflow.coefficients(wake.field_samples())   # oversampled in ψ when inflow_substeps > 1
         scale = max(float(np.mean(np.abs(wake.inflow))), 1e-8)
-        dlam = float(np.max(np.abs(field_samples(z_new) - old)) / scale)
+        diff = field_samples(z_new) - old
+        dlam = float(np.max(np.abs(diff)) / scale)
+        dlam_rms = float(np.sqrt(np.mean(diff ** 2)) / scale)
         r = z_new - inflow.data
-        if r_prev is not None:
+        if r_prev is not None and aitken:
             dr = r - r_prev
             omega = float(np.clip(-omega * np.dot(r_prev, dr) / max(np.dot(dr, dr), 1e-300), 0.2, 1.8))
         r_prev = r
@@ -162,11 +182,12 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
         new = solve(res.solution)
         dhub = _hub_change(new, res)
         res = new
-        hist.append(dict(iteration=k, inflow_change=dlam, hub_4p_change=dhub, wake_iterations=wake.iterations,
+        hist.append(dict(iteration=k, inflow_change=dlam, inflow_change_rms=dlam_rms, hub_4p_change=dhub, wake_iterations=wake.iterations,
                          wake_converged=wake.converged, omega=omega,
                          C_T_wake=wake.C_T, mean_induced_inflow=wake.mean_inflow,
                          wall_time_s=time.perf_counter() - t1))
-        say(f"  free wake {k}: wake {wake.iterations} it, omega {omega:.2f}, inflow change {dlam:.2e}, "
+        say(f"  free wake {k}: wake {wake.iterations} it, omega {omega:.2f}, inflow change {dlam:.2e} "
+            f"(RMS {dlam_rms:.2e}), "
             f"4/rev hub-load change {dhub:.2e} ({time.perf_counter() - t1:.1f} s)")
         if dlam < tol and dhub < tol and wake.converged:
             converged = True

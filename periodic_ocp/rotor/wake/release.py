@@ -1,0 +1,81 @@
+"""Where the far-wake vortices are released: a release that is continuous in the bound circulation.
+
+App. C.2 releases the tip vortex with strength Γ_v = max_x Γ at the centroid of the trailed
+circulation outboard of the peak, x_v = ∫_{x ≥ x_peak} x dΓ / ∫ dΓ (and the model's root vortex at the
+centroid inboard of it).  With a hard arg-max, x_v and the root radius *jump* when two local maxima of
+Γ(x) trade places — at μ ≤ 0.20 the Ch. 8 rotor's advancing-side loading has a mid-span peak within
+1 % of the tip one at ψ ≈ 0°, 30°, 70°, and a 1–2 % change of Γ moved the root release by 0.45 R
+(measured, scripts/free_wake_lowmu.py) — so the wake ↔ response map is discontinuous there and no
+fixed-point iteration can converge across the jump.
+
+Here the indicator "outboard of the peak" becomes the soft cumulative weight
+H_k = Σ_{j ≤ k} p_j of a soft-max over the panels, p_k ∝ exp((Γ_k − Γ_max)/(ε Γ_max)): a peak more than
+a few ε below the highest one carries no weight (the hard rule), two peaks within ε share the release.
+ε (``band``) is an assumption (default 0.02: a 2 % band of Γ_max; the seed does not say how a
+two-peaked loading is released).  Γ_v = max Γ is kept (already continuous).
+
+:func:`soft_release` applies the rule to :meth:`.model.FreeWake.relax` for the duration of a ``with``
+block (a stand-in until the model takes the band as a setting: it swaps the model's two release
+functions and restores them on exit).
+"""
+from __future__ import annotations
+
+from contextlib import contextmanager
+
+import numpy as np
+
+__all__ = ["soft_peak_weights", "soft_peak_and_centroid", "soft_root_centroid", "soft_release"]
+
+
+def soft_peak_weights(gamma: np.ndarray, band: float) -> np.ndarray:
+    """Soft-max weights p_k (panels × azimuths, each column sums to 1) of the peak's panel."""
+    if not band > 0:
+        raise ValueError(f"band: must be > 0, got {band}")
+    g = np.asarray(gamma, float)
+    gmax = g.max(axis=0)
+    scale = band * np.maximum(np.abs(gmax), 1e-12)
+    e = np.exp((g - gmax) / scale)
+    return e / e.sum(axis=0)
+
+
+def soft_peak_and_centroid(gamma: np.ndarray, edges: np.ndarray, band: float = 0.02):
+    """(Γ_v, x_v) per azimuth: peak Γ and the soft centroid of the trailed circulation outboard of the
+    peak (the hard rule of :func:`.model._peak_and_centroid` when one peak is clearly the highest)."""
+    g = np.asarray(gamma, float)
+    H = np.cumsum(soft_peak_weights(g, band), axis=0)             # weight of "panel k is outboard of the peak"
+    dG = g - np.vstack([g[1:], np.zeros((1, g.shape[1]))])          # Γ_k − Γ_k+1 at edge k+1
+    w = H * np.maximum(dG, 0.0)
+    wsum = w.sum(axis=0)
+    xv = np.where(wsum > 0, (w * edges[1:, None]).sum(axis=0) / np.where(wsum > 0, wsum, 1.0), edges[-1])
+    return g.max(axis=0), xv
+
+
+def soft_root_centroid(gamma: np.ndarray, edges: np.ndarray, band: float = 0.02) -> np.ndarray:
+    """Soft centroid of the trailed circulation inboard of the peak (:func:`.model._root_centroid`)."""
+    g = np.asarray(gamma, float)
+    p = soft_peak_weights(g, band)
+    H = np.cumsum(p[::-1], axis=0)[::-1]                            # weight of "panel k is inboard of the peak"
+    dG = g - np.vstack([np.zeros((1, g.shape[1])), g[:-1]])         # Γ_k − Γ_k−1 at edge k
+    w = H * np.maximum(dG, 0.0)
+    wsum = w.sum(axis=0)
+    return np.where(wsum > 0, (w * edges[:-1, None]).sum(axis=0) / np.where(wsum > 0, wsum, 1.0), edges[0])
+
+
+@contextmanager
+def soft_release(band: float | None):
+    """Within the block, :class:`.model.FreeWake` releases its far-wake vortices by the soft rule of
+    width ``band`` (None: leave the model's hard rule alone)."""
+    if band is None:
+        yield
+        return
+    if not band > 0:
+        raise ValueError(f"release_band: must be > 0, got {band}")
+    from . import model
+
+    saved = model._peak_and_centroid, model._root_centroid
+    model._peak_and_centroid = lambda g, e: soft_peak_and_centroid(g, e, band)
+    model._root_centroid = lambda g, e: soft_root_centroid(g, e, band)
+    try:
+        yield
+    finally:
+        model._peak_and_centroid, model._root_centroid = saved
