@@ -28,17 +28,18 @@ jump of the release radius — measured, scripts/free_wake.py).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
 
 from ...core.solver import SolveError, SolverStats
 from ..inflow import InflowField
-from .model import FreeWake, WakeSettings, WakeSolution
+from .model import FreeWake, WakeNotConverged, WakeSettings, WakeSolution
+from .anderson import AndersonMixer
 from .release import soft_release
 
-__all__ = ["free_wake_inflow", "couple_free_wake", "FreeWakeCoupling", "CouplingNotConverged"]
+__all__ = ["free_wake_inflow", "couple_free_wake", "relax_anderson", "FreeWakeCoupling", "CouplingNotConverged"]
 
 
 def free_wake_inflow(settings: WakeSettings | None = None, n_harmonics: int = 12) -> InflowField:
@@ -106,11 +107,44 @@ def _attached_circulation(cr, sol, fw: FreeWake):
     return 0.0 if hook is None else hook(sol, fw.edges, fw.psi)
 
 
+def relax_anderson(fw: FreeWake, gamma, mu: float, alpha_s: float, initial: WakeSolution | None, *, depth: int = 5,
+                   steps: int = 3, max_iter: int | None = None, raise_on_failure: bool = True) -> WakeSolution:
+    """The wake for ``gamma`` relaxed to its tolerances from ``initial``, with Anderson mixing
+    (:class:`.anderson.AndersonMixer`, undamped) of the free tip-vortex markers over the map "``steps``
+    under-relaxed steps of :meth:`.model.FreeWake.relax`"; ends when one such call meets the wake's
+    own tolerances, or after ``max_iter`` (default the settings') relaxation steps in all.
+    ``initial`` None: from the model's prescribed start (its first ``steps`` steps unmixed).
+
+    At μ = 0.10 the plain relaxation of the trimmed Ch. 8 wake stagnates (RMS marker change
+    2e-2 R per step after 300 steps, ω = 0.3; 3e-3 R with ω = 0.1); this one converges in 38 maps of
+    3 steps (measured, scripts/free_wake.py)."""
+    total = max_iter or fw.s.max_iter
+    mixer = AndersonMixer(depth, 1.0, restart_growth=1e9)
+    wake, used = initial, 0
+    while True:
+        new = fw.relax(gamma, mu, alpha_s, initial=wake, raise_on_failure=False, max_iter=steps)
+        used += new.iterations
+        if new.converged or used >= total:
+            break
+        if wake is None:
+            wake = new
+            continue
+        x = mixer.step(wake.chains[0].ravel(), new.chains[0].ravel()).reshape(new.chains[0].shape)
+        chains = new.chains.copy()
+        chains[0] = x
+        wake = replace(new, chains=chains)
+    new = replace(new, iterations=used)
+    if not new.converged and raise_on_failure:
+        raise WakeNotConverged(new)
+    return new
+
+
 def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial_wake: WakeSolution | None = None,
                      tol: float = 5e-3,
                      max_outer: int = 15, relaxation: float = 1.0, wake_steps: int = 25,
                      log: Callable | None = None, raise_on_failure: bool = True,
-                     release_band: float | None = None, aitken: bool = True) -> FreeWakeCoupling:
+                     release_band: float | None = None, aitken: bool = True,
+                     wake_anderson: int = 0, anderson_steps: int = 3) -> FreeWakeCoupling:
     """Iterate the free wake and the periodic solution of ``cr`` (a CoupledRotor whose inflow is a
     :func:`free_wake_inflow`) to convergence.
 
@@ -131,6 +165,11 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
         model's hard arg-max rule).
     aitken : Aitken's dynamic factor (default); False keeps ω = ``relaxation`` fixed (the plain
         under-relaxed iteration, a second method for the same fixed point).
+    wake_anderson : depth m > 0 — the full relaxations once the outer changes are below ``tol`` by
+        :func:`relax_anderson` (maps of ``anderson_steps`` relaxation steps, up to the settings'
+        ``max_iter`` steps in all); 0 (default): the model's plain relaxation.  (Measured: the first,
+        cold relaxation at μ = 0.15 took 191 steps so against the plain 72; every update relaxed so
+        at μ = 0.10 took the 300 steps each without converging.)
     """
     inflow = cr.inflow
     if not isinstance(inflow, InflowField) or inflow.settings is None:
@@ -165,8 +204,12 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
         # the full relaxation (to its tolerances) first and once the outer changes are small
         full = wake is None or (hist and hist[-1]["inflow_change"] < tol and hist[-1]["hub_4p_change"] < tol)
         with soft_release(release_band):
-            wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=bool(full),
-                            max_iter=None if full else wake_steps)
+            if wake_anderson and full and wake is not None:
+                wake = relax_anderson(fw, gam, cr.mu, float(res.trim["alpha_s"]), wake, depth=wake_anderson,
+                                      steps=anderson_steps, raise_on_failure=bool(full))
+            else:
+                wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=bool(full),
+                                max_iter=None if full else wake_steps)
         old = field_samples(inflow.data)
         z_new = inflow.coefficients(wake.field_samples())   # oversampled in ψ when inflow_substeps > 1
         scale = max(float(np.mean(np.abs(wake.inflow))), 1e-8)
