@@ -46,6 +46,11 @@ def blades(arr, N):
 
 
 SWEEP_PROBLEMS = {"drees": "problems/ch8_baseline.toml", "free_wake": "problems/ch8_baseline_fw_sweep.toml"}
+#: the coupling of every free-wake point (assumptions, see periodic_ocp/rotor/wake/release.py and
+#: coupling.relax_anderson): the far-wake vortices released by the soft peak rule of band 0.02 (the
+#: hard arg-max made the mu <= 0.20 iterations cycle), the final wake relaxation Anderson-accelerated
+#: (the plain one stagnated at 1e-3 R per step at mu = 0.15).  One rule for every mu: the trend is one model's.
+SWEEP_COUPLING = dict(release_band=0.02, wake_anderson=5)
 
 
 def sweep_point(point: dict) -> dict:
@@ -69,7 +74,8 @@ def sweep_point(point: dict) -> dict:
         hist = ROOT / "results" / "wake" / "mu_sweep_history"
         hist.mkdir(parents=True, exist_ok=True)
         try:
-            c = couple_free_wake(cr, log=lambda m: print("   ", m.strip()), **cr.inflow.coupling)
+            c = couple_free_wake(cr, log=lambda m: print("   ", m.strip()), **cr.inflow.coupling,
+                                 release_band=float(point["release_band"]), wake_anderson=SWEEP_COUPLING["wake_anderson"])
         except SolveError as exc:   # the residual histories of a failed point, beside its error row
             rec = dict(error=str(exc))
             if getattr(exc, "coupling", None) is not None:
@@ -89,13 +95,33 @@ def sweep_point(point: dict) -> dict:
     return out
 
 
+def print_table(rows) -> None:
+    """The 4/rev hub loads per μ, Drees beside the free wake (with its outer iterations)."""
+    comps = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+    by = {(r["inflow"], round(float(r["mu"]), 3)): r for r in rows}
+    print("mu    | " + " ".join(f"{c:>6}" for c in comps) + " | Drees [% Fz0, % Mz0]  || free wake, outer it.")
+    for mu in sorted({k[1] for k in by}):
+        cells = []
+        for inflow in ("drees", "free_wake"):
+            r = by.get((inflow, mu))
+            if r is None or r.get("error"):
+                cells.append("error: " + str(r.get("error"))[:60] if r else "missing")
+            else:
+                it = f" ({int(float(r['outer_iterations']))})" if r.get("outer_iterations") not in (None, "") else ""
+                cells.append(" ".join(f"{float(r[c + '_pct']):6.2f}" for c in comps) + it)
+        print(f"{mu:.2f}  | {cells[0]} || {cells[1]}")
+
+
 def sweep(results: Path, mus) -> None:
     from periodic_ocp.studies.sweep import run_sweep
 
     out = results / "wake"
-    points = [dict(inflow=k, problem=p, mu=float(m)) for k, p in SWEEP_PROBLEMS.items() for m in mus]
+    points = [dict(inflow=k, problem=p, mu=float(m),
+                   release_band=SWEEP_COUPLING["release_band"] if k == "free_wake" else 0.0)
+              for k, p in SWEEP_PROBLEMS.items() for m in mus]
     rows = run_sweep(points, sweep_point, out / "mu_sweep.csv")
     ok = [r for r in rows if not r.get("error")]
+    print_table(rows)
     comps = [k[:-4] for k in ok[0] if k.endswith("_pct")] if ok else []
     if not comps:
         print("no finished points to plot")

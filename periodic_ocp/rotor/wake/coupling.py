@@ -23,7 +23,7 @@ by < 0.5 %" read pointwise, the strictest reading) and, in the history beside it
 
 ``release_band``: the far-wake vortices released by :mod:`.release`'s soft peak rule instead of the
 hard arg-max (a wake ↔ response map continuous in Γ; without it the μ ≤ 0.20 iterations cycle on the
-jump of the release radius — measured, scripts/free_wake.py).
+jump of the release radius — measured, scripts/wake_release_diagnosis.py).
 """
 from __future__ import annotations
 

@@ -5,7 +5,7 @@ circulation outboard of the peak, x_v = ∫_{x ≥ x_peak} x dΓ / ∫ dΓ (and 
 centroid inboard of it).  With a hard arg-max, x_v and the root radius *jump* when two local maxima of
 Γ(x) trade places — at μ ≤ 0.20 the Ch. 8 rotor's advancing-side loading has a mid-span peak within
 1 % of the tip one at ψ ≈ 0°, 30°, 70°, and a 1–2 % change of Γ moved the root release by 0.45 R
-(measured, scripts/free_wake_lowmu.py) — so the wake ↔ response map is discontinuous there and no
+(measured, scripts/wake_release_diagnosis.py) — so the wake ↔ response map is discontinuous there and no
 fixed-point iteration can converge across the jump.
 
 Here the indicator "outboard of the peak" becomes the soft cumulative weight
