@@ -13,14 +13,25 @@ re-run computes only the missing ones; then results/wake/mu_sweep.png; the outer
 histories of every free-wake point go to results/wake/mu_sweep_history/mu<μ>.json.
 
 Measured (problems/ch8_baseline_fw_sweep.toml: 10° step, tip core 0.075 R, near wake and inflow sampling at
-2.5°): Drees converges at every μ (10–17 s a point under load); the free wake converges at μ = 0.35,
-0.30, 0.25 (11, 14, 12 outer iterations) and shows the seed's low-speed rise (4/rev Mx 39.8 → 45.7 →
-57.5 % Mz0, My 35.9 → 43.1 → 53.2 % as μ falls, where Drees falls 8.5 → 6.8 → 4.9 %).  At μ = 0.20,
-0.15, 0.10 the wake relaxations converge but the outer iteration settles into a 3-cycle (inflow change
-0.52 / 0.20 / 0.13 repeating, Aitken ω at its 0.2 clip, 4/rev hub-load change 1–3 %) for 30 outer
-iterations — also with 100 wake relaxations per update at μ = 0.20 — so those rows are errors, never
-numbers.  (Before: core 0.05 R, only μ = 0.35 converged, the μ ≤ 0.30 relaxations stagnating at
-~1e-2 R per iteration.)  A point's error row is kept on resume: delete it to recompute.
+2.5°; coupling SWEEP_COUPLING), 4/rev hub loads [% Fz0 | % Mz0], Drees || free wake (outer iterations):
+
+    mu   |  Fx    Fy    Fz  |  Mx     My    Mz  ||  Fx    Fy    Fz  |  Mx     My     Mz
+    0.10 | 0.02  0.02  0.02 |  0.49  0.50  0.01 || error: not converged after 30 (inflow 0.14, hub 1.9 %)
+    0.15 | 0.06  0.06  0.07 |  1.47  1.49  0.09 || 0.52  2.13 10.55 |  95.2  101.4  4.54  (19)
+    0.20 | 0.12  0.11  0.14 |  3.00  3.06  0.23 || 0.62  1.67 15.46 |  88.1   83.2  9.31  (23)
+    0.25 | 0.23  0.22  0.28 |  4.90  5.02  0.49 || 0.36  1.26 11.87 |  57.4   53.4  6.01  (13)
+    0.30 | 0.44  0.41  0.49 |  6.82  6.98  0.78 || 0.58  1.04  9.76 |  45.7   43.2  5.54  (14)
+    0.35 | 0.84  0.74  0.80 |  8.52  8.67  1.14 || 0.67  0.80 11.01 |  40.0   35.9  3.34  (12)
+
+Drees falls monotonically toward low speed; the free wake shows the seed's low-speed rise (Figs. 7.10 /
+8.16: "due to the dominant effect of the rotor wake at the lower speeds").  μ = 0.25–0.35 are the hard-
+release values of the last session within 0.6 % (Mx 39.8 / 45.7 / 57.5, My 35.9 / 43.1 / 53.2; 11 / 14 / 12
+outer iterations).  Before the soft release μ = 0.20–0.10 cycled (period 3, scripts/wake_release_diagnosis.py).
+μ = 0.10 stays an error row: there the plain relaxation of a trimmed wake stagnates at ~2e-2 R per step (it
+converges, Anderson-accelerated, in 100–350 steps for a fixed Γ, but every update relaxed so hit the
+300-step limit), and the outer iteration, also with a fixed ω = 0.3 for 40 updates, levels off at
+0.5–1.5 % hub-load and 4–10 % inflow change (max norm; 1 % RMS).  A point's error row is kept on resume:
+delete it to recompute.
 """
 from __future__ import annotations
 
@@ -132,6 +143,12 @@ def sweep(results: Path, mus) -> None:
             rr = sorted((r for r in ok if r["inflow"] == inflow), key=lambda r: float(r["mu"]))
             a_.plot([float(r["mu"]) for r in rr], [float(r[f"{c}_pct"]) for r in rr], style, label=inflow)
         a_.set(title=f"4/rev {c}", xlabel="μ", ylabel="% Fz0" if c.startswith("F") else "% Mz0")
+    failed = sorted(float(r["mu"]) for r in rows if r.get("error") and r["inflow"] == "free_wake")
+    for a_ in ax.ravel():
+        for m in failed:        # a free-wake point without a converged coupling: no number, a marker
+            a_.axvline(m, color="gray", ls=":", lw=0.8)
+    if failed:
+        ax[0, 0].plot([], [], color="gray", ls=":", label="free wake not converged")
     ax[0, 0].legend()
     save_figure(fig, out / "mu_sweep.png", dpi=130)
     print(f"wrote {out / 'mu_sweep.csv'} and {out / 'mu_sweep.png'}")

@@ -18,8 +18,10 @@ until the inflow field and the 4/rev hub forces and moments each change by less 
 The first solve uses the Drees field at the rigid-trim thrust.
 
 The inflow change is the residual |λ_wake − λ_field| of the update, on the field's own samples at
-the wake stations, in the max norm over the disk (the convergence test: the issue's "inflow changes
-by < 0.5 %" read pointwise, the strictest reading) and, in the history beside it, in the RMS norm.
+the wake stations, relative to the mean |λ_i|: in the max norm over the disk (the convergence test:
+the issue's "inflow changes by < 0.5 %" read pointwise, the strictest reading — it reached 0.5 % at
+every μ that converged, 4.2e-3 / 5.0e-3 at μ = 0.20 / 0.15) and, in the history beside it, in the
+RMS norm (4–5× smaller there: what is left is the blade–vortex spikes moving by a fraction of a sample).
 
 ``release_band``: the far-wake vortices released by :mod:`.release`'s soft peak rule instead of the
 hard arg-max (a wake ↔ response map continuous in Γ; without it the μ ≤ 0.20 iterations cycle on the
@@ -144,7 +146,7 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
                      max_outer: int = 15, relaxation: float = 1.0, wake_steps: int = 25,
                      log: Callable | None = None, raise_on_failure: bool = True,
                      release_band: float | None = None, aitken: bool = True,
-                     wake_anderson: int = 0, anderson_steps: int = 3) -> FreeWakeCoupling:
+                     wake_anderson: int = 0, anderson_steps: int = 3, converge_every: bool = False) -> FreeWakeCoupling:
     """Iterate the free wake and the periodic solution of ``cr`` (a CoupledRotor whose inflow is a
     :func:`free_wake_inflow`) to convergence.
 
@@ -170,6 +172,10 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
         ``max_iter`` steps in all); 0 (default): the model's plain relaxation.  (Measured: the first,
         cold relaxation at μ = 0.15 took 191 steps so against the plain 72; every update relaxed so
         at μ = 0.10 took the 300 steps each without converging.)
+    converge_every : relax every update to the wake's tolerances (with ``wake_anderson``, by
+        :func:`relax_anderson`), not ``wake_steps`` warm steps; a wake that does not get there fails
+        only once the outer changes are below ``tol``.  (Measured at μ = 0.10 with ``wake_anderson``:
+        every update took the 300 steps of the sweep's settings, 40 s an update, without converging.)
     """
     inflow = cr.inflow
     if not isinstance(inflow, InflowField) or inflow.settings is None:
@@ -202,13 +208,14 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
         t1 = time.perf_counter()
         gam = _panel_circulation(cr, res.solution, fw)
         # the full relaxation (to its tolerances) first and once the outer changes are small
-        full = wake is None or (hist and hist[-1]["inflow_change"] < tol and hist[-1]["hub_4p_change"] < tol)
+        final = wake is None or bool(hist and hist[-1]["inflow_change"] < tol and hist[-1]["hub_4p_change"] < tol)
+        full = final or converge_every
         with soft_release(release_band):
             if wake_anderson and full and wake is not None:
                 wake = relax_anderson(fw, gam, cr.mu, float(res.trim["alpha_s"]), wake, depth=wake_anderson,
-                                      steps=anderson_steps, raise_on_failure=bool(full))
+                                      steps=anderson_steps, raise_on_failure=final)
             else:
-                wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=bool(full),
+                wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=final,
                                 max_iter=None if full else wake_steps)
         old = field_samples(inflow.data)
         z_new = inflow.coefficients(wake.field_samples())   # oversampled in ψ when inflow_substeps > 1
