@@ -16,7 +16,7 @@ def test_tip_peaked_loading_releases_the_tip_vortex_at_the_tip():
     gv, xv = soft_peak_and_centroid(g, EDGES, band=0.02)
     assert gv[0] == 0.6 and xv[0] == pytest.approx(1.0, abs=1e-15)
     # root: drops 0.1 at every inner edge (0.2, 0.36, 0.52, 0.68) and 0.2 at 0.84, all inboard of the
-    # peak (the next-highest panel is 0.2/0.6 = 33 % = 17 bands below: weight e^-16.7)
+    # peak (the next-highest panel, 0.4, is 33 % of the peak = 17 bands below: weight e^-16.7)
     xr = soft_root_centroid(g, EDGES, band=0.02)
     hand = (0.1 * (0.2 + 0.36 + 0.52 + 0.68) + 0.2 * 0.84) / 0.6
     assert xr[0] == pytest.approx(hand, abs=1e-6)
@@ -38,9 +38,9 @@ def test_two_equal_peaks_share_the_release():
 
 def test_a_clearly_highest_peak_gives_the_hard_rule():
     rng = np.random.default_rng(3)
-    x = 0.5 * (EDGES[1:] + EDGES[:-1])
-    # a mid-span peak 20 % above everything else plus an outboard shoulder, 8 azimuths
-    g = np.array([[0.5, 1.0, 0.6, 0.7, 0.3]]).T * (1 + 0.02 * rng.standard_normal((5, 8))) + 0.0 * x[:, None]
+    # a mid-span peak ~30 % above everything else (15 bands: weight e^-15) plus an outboard shoulder,
+    # 8 azimuths; the hard rule's neighbours are far enough below for 1e-6
+    g = np.array([[0.5, 1.0, 0.6, 0.7, 0.3]]).T * (1 + 0.02 * rng.standard_normal((5, 8)))
     gv_h, xv_h = model._peak_and_centroid(g, EDGES)
     gv_s, xv_s = soft_peak_and_centroid(g, EDGES, band=0.02)
     assert np.array_equal(gv_s, gv_h)

@@ -37,8 +37,8 @@ import numpy as np
 
 from ...core.solver import SolveError, SolverStats
 from ..inflow import InflowField
-from .model import FreeWake, WakeNotConverged, WakeSettings, WakeSolution
 from .anderson import AndersonMixer
+from .model import FreeWake, WakeNotConverged, WakeSettings, WakeSolution
 from .release import soft_release
 
 __all__ = ["free_wake_inflow", "couple_free_wake", "relax_anderson", "FreeWakeCoupling", "CouplingNotConverged"]
@@ -117,9 +117,11 @@ def relax_anderson(fw: FreeWake, gamma, mu: float, alpha_s: float, initial: Wake
     own tolerances, or after ``max_iter`` (default the settings') relaxation steps in all.
     ``initial`` None: from the model's prescribed start (its first ``steps`` steps unmixed).
 
-    At μ = 0.10 the plain relaxation of the trimmed Ch. 8 wake stagnates (RMS marker change
-    2e-2 R per step after 300 steps, ω = 0.3; 3e-3 R with ω = 0.1); this one converges in 38 maps of
-    3 steps (measured, scripts/free_wake.py)."""
+    Measured with the sweep's settings (problems/ch8_baseline_fw_sweep.toml, soft release): for a
+    trimmed μ = 0.10 Γ the plain relaxation stagnates (RMS marker change 2e-2 R per step after 300
+    steps at ω = 0.3, 3e-3 R at ω = 0.1), this one converges in 104 steps from the previous wake (347
+    cold); the final relaxation at μ = 0.15 took 23 steps, where the plain one stopped at 1.1e-3 R
+    per step after 300.  On an easy wake it is no faster (tests/test_wake_anderson.py: 113 vs 93)."""
     total = max_iter or fw.s.max_iter
     mixer = AndersonMixer(depth, 1.0, restart_growth=1e9)
     wake, used = initial, 0
@@ -232,8 +234,8 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
         new = solve(res.solution)
         dhub = _hub_change(new, res)
         res = new
-        hist.append(dict(iteration=k, inflow_change=dlam, inflow_change_rms=dlam_rms, hub_4p_change=dhub, wake_iterations=wake.iterations,
-                         wake_converged=wake.converged, omega=omega,
+        hist.append(dict(iteration=k, inflow_change=dlam, inflow_change_rms=dlam_rms, hub_4p_change=dhub,
+                         wake_iterations=wake.iterations, wake_converged=wake.converged, omega=omega,
                          C_T_wake=wake.C_T, mean_induced_inflow=wake.mean_inflow,
                          wall_time_s=time.perf_counter() - t1))
         say(f"  free wake {k}: wake {wake.iterations} it, omega {omega:.2f}, inflow change {dlam:.2e} "
