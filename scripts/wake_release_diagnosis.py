@@ -18,6 +18,7 @@ Usage: python scripts/wake_release_diagnosis.py [--mu 0.2] [--outer 20] [--band 
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def main(argv=None):
     from periodic_ocp.config import load_problem
     from periodic_ocp.rotor.wake import coupling, model
-    from periodic_ocp.rotor.wake.release import soft_peak_and_centroid, soft_release, soft_root_centroid
+    from periodic_ocp.rotor.wake.release import soft_peak_and_centroid, soft_root_centroid
     from periodic_ocp.studies.rotor import build_rotor, read_problem
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -62,8 +63,8 @@ def main(argv=None):
         print(f"{k + 1:6d} | {flips.tolist()} | {dxv:.3f}, {dxr:.3f} | {dl:.3f}")
     gam, args, _ = calls[-1]
     for label, band in (("hard release", None), (f"soft release, band {a.band}", a.band)):
-        with soft_release(band):
-            sols = [fw.relax(gam, *args, initial=w, raise_on_failure=False) for w in (None, calls[-2][2], calls[-3][2])]
+        fwb = model.FreeWake(fw.N, replace(fw.s, release_band=band))
+        sols = [fwb.relax(gam, *args, initial=w, raise_on_failure=False) for w in (None, calls[-2][2], calls[-3][2])]
         lam = [s.field_samples() for s in sols]
         spread = max(np.abs(x - lam[0]).max() for x in lam[1:]) / np.abs(lam[0]).mean()
         print(f"fixed Γ, {label}: relaxations {[s.iterations for s in sols]} steps, converged "

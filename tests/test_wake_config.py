@@ -21,7 +21,7 @@ def _run(tmp_path, body):
 
 
 @pytest.mark.parametrize("key,value", [("core_radius", "0.0"), ("length_revs", "0.5"), ("step_deg", "7.0"),
-                                       ("inboard_trailers", "0")])
+                                       ("inboard_trailers", "0"), ("release_band", "0.0")])
 def test_bad_wake_input_is_one_line_naming_the_key(tmp_path, key, value):
     r = _run(tmp_path, f"[inflow.free_wake]\n{key} = {value}\n")
     assert r.returncode == 2, r.stderr

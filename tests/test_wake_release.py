@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from periodic_ocp.rotor.wake import model
-from periodic_ocp.rotor.wake.release import soft_peak_and_centroid, soft_release, soft_root_centroid
+from periodic_ocp.rotor.wake.release import soft_peak_and_centroid, soft_root_centroid
 
 EDGES = np.linspace(0.2, 1.0, 6)          # 5 panels, edges 0.2 0.36 0.52 0.68 0.84 1.0
 
@@ -63,13 +63,17 @@ def test_release_is_continuous_where_the_hard_rule_jumps():
     assert abs(soft[0] - hard[0]) < bound and abs(soft[-1] - hard[-1]) < bound
 
 
-def test_the_context_swaps_and_restores_the_model_rule():
-    hard = model._peak_and_centroid
-    with soft_release(0.05):
-        assert model._peak_and_centroid is not hard
-    assert model._peak_and_centroid is hard
-    with soft_release(None):
-        assert model._peak_and_centroid is hard
-    with pytest.raises(ValueError, match="release_band"):
-        with soft_release(0.0):
-            pass
+def test_the_setting_selects_the_soft_rule_in_the_model():
+    """WakeSettings.release_band: the model's release equals the soft rule's (tip and root); None keeps
+    the arg-max rule; a band outside (0, 1] names the key."""
+    t = np.linspace(0.0, 1.0, 7)
+    g = np.stack([np.array([0.3, 1.0 * (0.95 + 0.1 * s), 0.5, 0.6, 1.0]) for s in t], axis=1)
+    x_hard = model._peak_and_centroid(g, EDGES)[1]
+    np.testing.assert_array_equal(model._peak_and_centroid(g, EDGES, None)[1], x_hard)
+    np.testing.assert_allclose(model._peak_and_centroid(g, EDGES, 0.05)[1], soft_peak_and_centroid(g, EDGES, 0.05)[1],
+                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(model._inboard_centroids(g, EDGES, 1, 0.05)[0], soft_root_centroid(g, EDGES, 0.05),
+                               rtol=0, atol=1e-15)
+    assert model.WakeSettings(release_band=0.02).release_band == 0.02
+    with pytest.raises(model.WakeError, match="release_band"):
+        model.WakeSettings(release_band=0.0)

@@ -6,7 +6,8 @@ divide 360° and 360°/N), ``length_revs`` (2, ≥ 1), ``core_radius`` (0.05 R, 
 ``tol_geometry`` (1e-4 R), ``tol_inflow`` (1e-3), ``max_iter`` (200), ``far_smoothing`` (0 passes)
 and ``smoothing_age_revs`` (1.0), ``tail_revs`` (0: no rigid tail), ``near_wake_step_deg`` (the near
 wake's age step, default ``step_deg``), ``inflow_substeps`` (1: lifting-line inflow samples per wake
-step), ``inboard_trailers`` (1: the root vortex) and ``inboard_free`` (false), ``n_harmonics`` (6: the inflow
+step), ``inboard_trailers`` (1: the root vortex) and ``inboard_free`` (false), ``release_band`` (absent:
+App. C.2's arg-max release; ε: the soft release of :mod:`.release`), ``n_harmonics`` (6: the inflow
 field's harmonics in ψ — assumption: the 3–5/rev blade loads behind the 4/rev hub loads need the
 inflow to 5/rev and its products with the 1/rev velocities to 6/rev), and the outer iteration's
 ``coupling_tol`` (0.005, the issue's 0.5 %) and ``max_outer`` (15).
@@ -34,6 +35,8 @@ def read_free_wake(t: Table, rotor, root_cutout: float) -> InflowField:
               tail_revs=t.float("tail_revs", d.tail_revs), inflow_substeps=t.int("inflow_substeps", d.inflow_substeps),
               inboard_trailers=t.int("inboard_trailers", d.inboard_trailers),
               inboard_free=t.bool("inboard_free", d.inboard_free))
+    if "release_band" in t:
+        kw["release_band"] = t.float("release_band")
     if "near_wake_step_deg" in t:
         kw["near_wake_step_deg"] = t.float("near_wake_step_deg")
     H = t.int("n_harmonics", 6, ge=1, le=36)

@@ -39,7 +39,6 @@ from ...core.solver import SolveError, SolverStats
 from ..inflow import InflowField
 from .anderson import AndersonMixer
 from .model import FreeWake, WakeNotConverged, WakeSettings, WakeSolution
-from .release import soft_release
 
 __all__ = ["free_wake_inflow", "couple_free_wake", "relax_anderson", "FreeWakeCoupling", "CouplingNotConverged"]
 
@@ -165,8 +164,8 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
     wake_steps : wake relaxation iterations per outer iteration after the first (warm started; the
         wake need not converge in between; once the outer changes are below ``tol`` it is relaxed to
         its own tolerances, and a wake that does not get there raises WakeNotConverged).
-    release_band : ε of the soft release of the tip and root vortices (:mod:`.release`; None: the
-        model's hard arg-max rule).
+    release_band : ε of the soft release of the tip and root vortices for this coupling
+        (``WakeSettings.release_band``, :mod:`.release`; None: the inflow settings' own).
     aitken : Aitken's dynamic factor (default); False keeps ω = ``relaxation`` fixed (the plain
         under-relaxed iteration, a second method for the same fixed point).
     wake_anderson : depth m > 0 — the full relaxations once the outer changes are below ``tol`` by
@@ -191,7 +190,8 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
     # default: the trimmed rotor, a square feasibility problem — quasi-Newton Hessian as in the
     # response solves (the field's coefficients make an exact Hessian costly)
     solve = solve or (lambda init: cr.solve_trim(initial=init, options=cr.response_options))
-    fw = FreeWake(cr.N, inflow.settings)
+    settings = inflow.settings if release_band is None else replace(inflow.settings, release_band=release_band)
+    fw = FreeWake(cr.N, settings)
     grid_x, grid_psi = fw.stations[:, None], fw.psi[None, :]
 
     def field_samples(z):
@@ -212,13 +212,12 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
         # the full relaxation (to its tolerances) first and once the outer changes are small
         final = wake is None or bool(hist and hist[-1]["inflow_change"] < tol and hist[-1]["hub_4p_change"] < tol)
         full = final or converge_every
-        with soft_release(release_band):
-            if wake_anderson and full and wake is not None:
-                wake = relax_anderson(fw, gam, cr.mu, float(res.trim["alpha_s"]), wake, depth=wake_anderson,
-                                      steps=anderson_steps, raise_on_failure=final)
-            else:
-                wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=final,
-                                max_iter=None if full else wake_steps)
+        if wake_anderson and full and wake is not None:
+            wake = relax_anderson(fw, gam, cr.mu, float(res.trim["alpha_s"]), wake, depth=wake_anderson,
+                                  steps=anderson_steps, raise_on_failure=final)
+        else:
+            wake = fw.relax(gam, cr.mu, float(res.trim["alpha_s"]), initial=wake, raise_on_failure=final,
+                            max_iter=None if full else wake_steps)
         old = field_samples(inflow.data)
         z_new = inflow.coefficients(wake.field_samples())   # oversampled in ψ when inflow_substeps > 1
         scale = max(float(np.mean(np.abs(wake.inflow))), 1e-8)

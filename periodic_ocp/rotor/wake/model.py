@@ -101,6 +101,12 @@ class WakeSettings:
         the whole trailed sheet kept for a revolution).  Its geometry is rigid (convected like the near
         wake): left free, the inboard vortex is cut by the following blades and the relaxation of the
         trimmed Ch. 8 rotor (μ = 0.35) did not converge in 200 iterations (measured)
+    release_band : None (default: App. C.2's rule, the tip vortex released outboard of the arg-max
+        panel of Γ) or ε: the soft peak rule of :mod:`.release` with width ε Γ_max, continuous in Γ.
+        Assumption (the seed does not say how a two-peaked loading is released): measured at μ = 0.20
+        and 0.15, the arg-max flips between the tip and mid-span panels every third outer iteration
+        (the release moves 0.14–0.45 R) and the coupling cycles; with ε = 0.02 it converges; at
+        μ ≥ 0.25 the 4/rev loads change by < 0.6 % (scripts/wake_release_diagnosis.py).
     inboard_trailers : the inboard trailed vorticity as this many trailers of equal strength −Γ_v/n,
         each at the centroid of its band of the inboard circulation (a discretised far-wake sheet, the
         multiple-trailer wake of comprehensive codes; default 1 = the root vortex).  Measured in hover
@@ -129,6 +135,7 @@ class WakeSettings:
     root_vortex: bool = True
     inboard_trailers: int = 1
     inboard_free: bool = False
+    release_band: float | None = None
     far_smoothing: int = 0
     smoothing_age_revs: float = 1.0
     tail_revs: float = 0.0
@@ -157,6 +164,8 @@ class WakeSettings:
                                                       f"got {self.near_wake_step_deg}")
         if not 1 <= self.inboard_trailers <= 20:
             raise WakeError("inboard_trailers", f"must be in 1..20, got {self.inboard_trailers}")
+        if self.release_band is not None and not 0 < self.release_band <= 1:
+            raise WakeError("release_band", f"must be in (0, 1] (a fraction of the peak Γ), got {self.release_band}")
         if not 1 <= self.inflow_substeps <= 16:
             raise WakeError("inflow_substeps", f"must be in 1..16, got {self.inflow_substeps}")
         nw = self.near_wake_deg / self.step_deg
@@ -236,8 +245,13 @@ class WakeSolution:
         return self.inflow if self.inflow_fine is None else self.inflow_fine
 
 
-def _peak_and_centroid(gamma: np.ndarray, edges: np.ndarray):
-    """Peak Γ and centroid of the trailed circulation outboard of the peak, per azimuth (App. C.2)."""
+def _peak_and_centroid(gamma: np.ndarray, edges: np.ndarray, band: float | None = None):
+    """Peak Γ and centroid of the trailed circulation outboard of the peak, per azimuth (App. C.2);
+    ``band``: the soft peak rule of :mod:`.release` (continuous in Γ when two panels compete)."""
+    if band is not None:
+        from .release import soft_peak_and_centroid
+
+        return soft_peak_and_centroid(gamma, edges, band)
     n = gamma.shape[0]
     kmax = np.argmax(gamma, axis=0)
     gmax = gamma[kmax, np.arange(gamma.shape[1])]
@@ -268,18 +282,25 @@ def _root_centroid(gamma: np.ndarray, edges: np.ndarray) -> np.ndarray:
     return _inboard_centroids(gamma, edges, 1)[0]
 
 
-def _inboard_centroids(gamma: np.ndarray, edges: np.ndarray, n: int) -> np.ndarray:
+def _inboard_centroids(gamma: np.ndarray, edges: np.ndarray, n: int, band: float | None = None) -> np.ndarray:
     """Release radii (n, n_psi) of ``n`` inboard trailers: the (negative) trailed circulation inboard
     of the peak split into n bands of equal circulation, from the root out, each at its centroid.
 
     The trailed strength at edge k (Γ_k − Γ_k−1 > 0 inboard of the peak) is a point mass at the edge;
     band g takes the part of the cumulative mass between the quantiles g/n and (g+1)/n, so the radii
-    move continuously with Γ (no jump when the mass crosses an edge)."""
-    kmax = np.argmax(gamma, axis=0)
+    move continuously with Γ (no jump when the mass crosses an edge).  ``band``: "inboard of the
+    peak" weighted by the soft peak rule of :mod:`.release` instead of the arg-max."""
     g_ext = np.vstack([np.zeros((1, gamma.shape[1])), gamma])
     dG = g_ext[1:] - g_ext[:-1]                        # shed inboard of panel k at edge k: Γ_k − Γ_k−1
-    k = np.arange(gamma.shape[0])[:, None]
-    w = np.where(k <= kmax[None, :], np.maximum(dG, 0.0), 0.0)       # (n_panels, n_psi)
+    if band is None:
+        kmax = np.argmax(gamma, axis=0)
+        k = np.arange(gamma.shape[0])[:, None]
+        w = np.where(k <= kmax[None, :], np.maximum(dG, 0.0), 0.0)   # (n_panels, n_psi)
+    else:
+        from .release import soft_peak_weights
+
+        inboard = np.cumsum(soft_peak_weights(gamma, band)[::-1], axis=0)[::-1]   # P(peak at or outboard of k)
+        w = inboard * np.maximum(dG, 0.0)
     wsum = w.sum(axis=0)
     safe = np.where(wsum > 0, wsum, 1.0)
     if n == 1:   # the root vortex: the plain centroid (the shipped default, bit for bit)
@@ -477,11 +498,12 @@ class FreeWake:
         C_T = self.thrust_coefficient(gamma, mu)
         lam_mom = momentum_inflow(max(C_T, 0.0), mu, alpha_s) - lam_inf   # induced part
         V0 = Vinf + np.array([0.0, 0.0, -lam_mom])
-        gamma_v, x_v = _peak_and_centroid(gamma, self.edges)
+        band = s.release_band
+        gamma_v, x_v = _peak_and_centroid(gamma, self.edges, band)
         x_rel, strengths = [x_v], [gamma_v]
         if s.root_vortex:
             n_in = s.inboard_trailers
-            x_rel.extend(_inboard_centroids(gamma, self.edges, n_in))
+            x_rel.extend(_inboard_centroids(gamma, self.edges, n_in, band))
             strengths.extend([-gamma_v / n_in] * n_in)
         return gamma, Vinf, C_T, V0, gamma_v, x_v, x_rel, np.array(strengths)
 

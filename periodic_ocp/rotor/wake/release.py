@@ -14,17 +14,15 @@ a few ε below the highest one carries no weight (the hard rule), two peaks with
 ε (``band``) is an assumption (default 0.02: a 2 % band of Γ_max; the seed does not say how a
 two-peaked loading is released).  Γ_v = max Γ is kept (already continuous).
 
-:func:`soft_release` applies the rule to :meth:`.model.FreeWake.relax` for the duration of a ``with``
-block (a stand-in until the model takes the band as a setting: it swaps the model's two release
-functions and restores them on exit).
+The model uses the rule when ``WakeSettings.release_band`` is set (``[inflow.free_wake]
+release_band``; ``couple_free_wake(release_band=...)`` for one coupling).
 """
 from __future__ import annotations
 
-from contextlib import contextmanager
 
 import numpy as np
 
-__all__ = ["soft_peak_weights", "soft_peak_and_centroid", "soft_root_centroid", "soft_release"]
+__all__ = ["soft_peak_weights", "soft_peak_and_centroid", "soft_root_centroid"]
 
 
 def soft_peak_weights(gamma: np.ndarray, band: float) -> np.ndarray:
@@ -59,23 +57,3 @@ def soft_root_centroid(gamma: np.ndarray, edges: np.ndarray, band: float = 0.02)
     w = H * np.maximum(dG, 0.0)
     wsum = w.sum(axis=0)
     return np.where(wsum > 0, (w * edges[:-1, None]).sum(axis=0) / np.where(wsum > 0, wsum, 1.0), edges[0])
-
-
-@contextmanager
-def soft_release(band: float | None):
-    """Within the block, :class:`.model.FreeWake` releases its far-wake vortices by the soft rule of
-    width ``band`` (None: leave the model's hard rule alone)."""
-    if band is None:
-        yield
-        return
-    if not band > 0:
-        raise ValueError(f"release_band: must be > 0, got {band}")
-    from . import model
-
-    saved = model._peak_and_centroid, model._root_centroid
-    model._peak_and_centroid = lambda g, e: soft_peak_and_centroid(g, e, band)
-    model._root_centroid = lambda g, e: soft_root_centroid(g, e, band)
-    try:
-        yield
-    finally:
-        model._peak_and_centroid, model._root_centroid = saved
