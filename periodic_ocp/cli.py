@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import inspect
 import json
 import signal
 import sys
@@ -96,6 +97,9 @@ def main(argv: list[str] | None = None) -> int:
             kind = _kind(problem, [k for k in STUDIES])
             if args.workers is not None and args.workers < 1:
                 parser.error(f"--workers must be >= 1, got {args.workers}")
+            if args.workers is not None and "workers" not in inspect.signature(_runner(kind)).parameters:
+                parser.error(f"--workers: kind {kind!r} runs its cases in one process (the non-gradient "
+                             "search's processes are the problem file's [[cases]] workers key)")
             return _run(problem, Path(args.out), kind, args.workers)
         if args.command == "actuator":
             from .actuators.report import run as run_actuator

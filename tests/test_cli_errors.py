@@ -70,3 +70,11 @@ def test_absurd_device_stiffness_is_refused(tmp_path, capsys):
     assert cli.main(["modes", str(f), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "devices.flap.stiffness" in err and "ill-conditioned" in err
+
+
+def test_workers_for_a_kind_without_a_case_pool_exits_2(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["run", str(PROBLEMS / "ch8_dampers.toml"), "--out", str(tmp_path / "o"), "--workers", "2"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "--workers" in err and "semi_active" in err
