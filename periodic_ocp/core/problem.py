@@ -47,6 +47,14 @@ __all__ = ["Parameter", "PeriodicOCP", "Symbols", "Solution"]
 NEWTON_TOL = 1e-12
 
 
+#: Inputs above which an OCP with inequality rows goes to IPOPT rather than the reduced SQP.  Measured
+#: on the Ch. 8 rotor: the 8-coefficient flap + lag OCP 0.48 s reduced vs 1.64 s IPOPT; its
+#: 32-coefficient variant (ocp_free: 11 240 sampled path rows, hundreds of them active over the
+#: saturated arcs — a degenerate active set for the dense QP) 23.7 s reduced (19 iterations) vs 8.1 s
+#: IPOPT (38).  Box bounds alone (the isolator's free-form controls) keep the reduced SQP.
+REDUCED_MAX_INPUTS = 16
+
+
 @dataclass
 class Parameter:
     """A global decision variable (vector) of the periodic problem.
@@ -640,6 +648,9 @@ class PeriodicOCP:
         if not blocks:
             return None, None
         inputs = np.concatenate([np.arange(b.wsl[k].start, b.wsl[k].stop) for k in blocks])
+        rows = np.isfinite(lbg) & (lbg != ubg) | (np.isinf(lbg) & np.isfinite(ubg))
+        if inputs.size > REDUCED_MAX_INPUTS and np.any(rows):
+            return None, None
         key = "reduced:" + hashlib.sha1(np.nonzero(lbx != ubx)[0].tobytes() + b"|"
                                         + np.nonzero(np.isfinite(lbg) & (lbg == ubg))[0].tobytes()).hexdigest()
         cache = solver.newton_cache.setdefault(key, {})

@@ -166,6 +166,54 @@ def _negative_curvature(Hr, A, mu, mu_c, rtol: float = 1e-8) -> bool:
     return bool(ev[0] < -rtol * max(np.max(np.abs(ev)), 1e-300))
 
 
+def _screened_qp(H, g, A, lba, uba, lbx, ubx, cache: dict, active=None, tol: float = 1e-12):
+    """The dense QP ``min ½dᵀHd + gᵀd, lba ≤ A d ≤ uba, lbx ≤ d ≤ ubx`` on a working set of rows.
+
+    The path rows of a harmonic control are thousands of near-parallel samples (4216 on the Ch. 8
+    OCP, 11 240 on its 32-coefficient variant) of which a few are active: the QP is solved on the
+    rows nearest to their bounds in the step's space (slack / row norm, at least 64, with the rows
+    active in ``active``), the solution checked against every row, the violated ones added and the
+    working set doubled until none is violated — then it is the solution of the full QP (a relaxation
+    whose solution is feasible).  Returns ``(d, lam_a (all rows), lam_x, ok)``."""
+    m, n = A.shape
+    if m == 0:
+        qp = _qp_solver(n, 0, cache)
+        with _quiet_stdout():
+            sol = qp(h=H, g=g, a=np.zeros((0, n)), lba=lba, uba=uba, lbx=lbx, ubx=ubx)
+        return np.asarray(sol["x"], float).ravel(), np.zeros(0), np.asarray(sol["lam_x"], float).ravel(), \
+            bool(qp.stats().get("success", True))
+    norm = np.maximum(np.linalg.norm(A, axis=1), 1e-300)
+    slack = np.minimum(np.where(np.isfinite(uba), uba, np.inf), np.where(np.isfinite(lba), -lba, np.inf)) / norm
+    order = np.argsort(slack)
+    k = min(m, 64)
+    work = set(order[:k].tolist())
+    if active is not None:
+        work |= set(np.nonzero(np.abs(active) > 0)[0].tolist())
+    while True:
+        rows = np.array(sorted(work), int)
+        size = min(m, 1 << int(np.ceil(np.log2(max(rows.size, 1)))))   # a few cached QP sizes
+        pad = size - rows.size
+        Aw = np.vstack([A[rows], np.zeros((pad, n))])
+        lw = np.concatenate([lba[rows], np.full(pad, -np.inf)])
+        uw = np.concatenate([uba[rows], np.full(pad, np.inf)])
+        qp = _qp_solver(n, size, cache)
+        with _quiet_stdout():
+            sol = qp(h=H, g=g, a=Aw, lba=lw, uba=uw, lbx=lbx, ubx=ubx)
+        ok = bool(qp.stats().get("success", True))
+        d = np.asarray(sol["x"], float).ravel()
+        Ad = A @ d
+        viol = np.maximum(Ad - uba, lba - Ad) / norm
+        bad = np.nonzero(viol > tol * (1.0 + np.max(np.abs(d), initial=0.0)))[0]
+        if bad.size == 0 or rows.size == m or not ok:
+            lam = np.zeros(m)
+            lam[rows] = np.asarray(sol["lam_a"], float).ravel()[:rows.size]
+            return d, lam, np.asarray(sol["lam_x"], float).ravel(), ok
+        # the violated rows (worst first) and as many of the nearest others again
+        add = bad[np.argsort(-viol[bad])]
+        work |= set(add.tolist())
+        work |= set(order[:min(m, 2 * len(work))].tolist())
+
+
 def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, tol: float = 1e-9,
                 max_iter: int = 50, newton_tol: float = 1e-12, refactor: str = "always",
                 lam_x0=None, lam_g0=None, decrement: float = 1e-12):
@@ -215,12 +263,20 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
         return None, ReducedInfo(0, 1, fac.factorizations, np.inf, np.inf, False, "response solve failed")
     nu = 0.0          # ℓ1 penalty of the inequality rows
     mu = np.zeros(Q.size) if lam_g0 is None else np.asarray(lam_g0, float)[Q].copy()
-    qp = _qp_solver(nI, Q.size, cache)
     W = np.zeros((w.size, nI))
     W[I, np.arange(nI)] = 1.0
     lam = np.zeros(lbg.size)
     mu_c = np.zeros(nI) if lam_x0 is None else np.asarray(lam_x0, float)[I].copy()
+    Hr = None
     last_step = np.inf
+    # a warm start (multipliers given) from the solution of the last solve of this structure: its
+    # factors and reduced Hessian serve the first iteration (a re-solve after a small change of a
+    # bound or a datum)
+    kept = cache.get("last")
+    kept = kept if (lam_g0 is not None and kept is not None and kept[0].shape == w.shape
+                    and np.max(np.abs(kept[0] - w)) <= 1e-9 * (1.0 + np.max(np.abs(w)))) else None
+    if kept is not None:
+        last_step = 0.0
     for it in range(max_iter + 1):
         gv, J = jac_fn(w, p)
         gv = dense(gv)
@@ -265,27 +321,27 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
         if it == max_iter:
             info.message = "iteration limit"
             return None, info
-        lam[:] = 0.0
-        lam[Q] = mu
-        lam[E] = -fac.solve(JD, gf[D] + JQD.T @ mu, trans=True)
-        Hu = hess_fn(w, p, 1.0, lam)
-        Hu = Hu if isinstance(Hu, csc_matrix) else _csc(Hu)
         W[D] = Z
-        S = W.T @ (Hu @ W)
-        Hr = S + S.T - (W * Hu.diagonal()[:, None]).T @ W
+        if it == 0 and kept is not None:
+            Hr = kept[1]    # a warm start at the point of the last solve: its reduced Hessian
+        else:
+            lam[:] = 0.0
+            lam[Q] = mu
+            lam[E] = -fac.solve(JD, gf[D] + JQD.T @ mu, trans=True)
+            Hu = hess_fn(w, p, 1.0, lam)
+            Hu = Hu if isinstance(Hu, csc_matrix) else _csc(Hu)
+            S = W.T @ (Hu @ W)
+            Hr = S + S.T - (W * Hu.diagonal()[:, None]).T @ W
         ev, V = np.linalg.eigh(0.5 * (Hr + Hr.T))
         floor = 1e-8 * max(np.max(np.abs(ev)), 1e-12)
         Hr_pd = (V * np.maximum(ev, floor)) @ V.T
         Hinv = (V / np.maximum(ev, floor)) @ V.T
         gq = gv[Q]
-        with _quiet_stdout():
-            sol = qp(h=Hr_pd, g=gr, a=A, lba=lbQ - gq, uba=ubQ - gq, lbx=lbx[I] - w[I], ubx=ubx[I] - w[I])
-        d = dense(sol["x"])
+        d, mu_new, mu_c, qp_ok = _screened_qp(Hr_pd, gr, A, lbQ - gq, ubQ - gq, lbx[I] - w[I], ubx[I] - w[I],
+                                              cache, active=mu)
         if _DEBUG:
-            print("   qp", qp.stats().get("return_status"), qp.stats().get("success"), np.max(np.abs(d)))
-        mu_new = dense(sol["lam_a"])
-        mu_c = dense(sol["lam_x"])
-        if not np.all(np.isfinite(d)):
+            print("   qp", qp_ok, np.max(np.abs(d)))
+        if not qp_ok or not np.all(np.isfinite(d)):
             info = ReducedInfo(it, solves[0], fac.factorizations, np.inf, viol, False, "QP failed")
             return None, info
         nu = max(nu, 1.5 * float(np.max(np.abs(mu_new), initial=0.0)))
@@ -320,6 +376,8 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
     # a parameter held fixed)
     lam_x = -(gf + J.T @ lam)
     lam_x[D] = 0.0
+    if Hr is not None:
+        cache["last"] = (w.copy(), Hr)
     info.iterations = it
     info.response_solves = solves[0]
     info.factorizations = fac.factorizations
