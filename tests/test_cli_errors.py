@@ -78,3 +78,11 @@ def test_workers_for_a_kind_without_a_case_pool_exits_2(tmp_path, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert "--workers" in err and "semi_active" in err
+
+
+def test_solver_method_key_is_checked(tmp_path, capsys):
+    f = tmp_path / "p.toml"
+    f.write_text(f'include = ["{PROBLEMS}/ch4_baseline.toml"]\n[solver]\nmethod = "newton"\n')
+    assert cli.main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "solver.method" in err

@@ -102,6 +102,7 @@ def read_solver(t: Table) -> IpoptOptions:
     o = IpoptOptions(linear_solver=t.str("linear_solver", "mumps", choices=("mumps", "spral")),
                      tol=t.float("tol", 1e-8, gt=0.0, lt=1e-2), max_iter=t.int("max_iter", 300, ge=1),
                      print_level=t.int("print_level", 0, ge=0, le=12), expand=False, extra=extra,
-                     derivatives=t.str("derivatives", "auto", choices=("auto", "graph", "nodes", "compiled")))
+                     derivatives=t.str("derivatives", "auto", choices=("auto", "graph", "nodes", "compiled")),
+                     method=t.str("method", "auto", choices=("auto", "reduced", "ipopt")))
     t.done()
     return o
