@@ -123,3 +123,19 @@ def test_second_order_check_on_the_active_null_space():
     assert not _negative_curvature(H, A, np.array([0.3, 0.0]), np.zeros(2))     # row e₂ active
     assert not _negative_curvature(H, A, np.zeros(2), np.array([0.0, -0.2]))    # bound on c₂ active
     assert _negative_curvature(H, A, np.zeros(2), np.array([0.5, 0.0]))         # only c₁ held
+
+
+def test_warm_start_to_a_wider_bound_leaves_the_old_active_set():
+    """A solution at |u| ≤ 0.3 (bound active) warm-starts the problem at |u| ≤ 1.5 (the closed-form
+    optimum u_c* ≈ −1.23 is inside): the old multipliers sit on rows now slack, so the warm start is not
+    optimal and the solve must reach the closed form, as a cold solve does."""
+    ocp = forced_oscillator(limit=0.3)
+    tight = ocp.solve()
+    wide = ocp.solve(initial=tight, warm_multipliers=True, control_bounds={"u": (-1.5, 1.5)})
+    cold = ocp.solve(control_bounds={"u": (-1.5, 1.5)})
+    H2 = 1.0 / ((K - 1) ** 2 + C ** 2)
+    uc = -H2 * A / (H2 + BETA)
+    assert 0.3 < abs(uc) < 1.5
+    for sol in (wide, cold):
+        assert sol.stats.linear_solver.startswith("reduced SQP")
+        np.testing.assert_allclose(sol.controls["u"], [uc, 0.0], atol=1e-9)

@@ -152,6 +152,21 @@ def _qp_solver(nI: int, nA: int, cache: dict):
     return cache[key]
 
 
+def _complementarity(mu, g, lb, ub, mu_c, c, lbc, ubc) -> float:
+    """max |μ|·(distance to the bound the sign of μ makes active) over the rows and the coefficient
+    bounds (CasADi's convention: μ > 0 at an upper bound, μ < 0 at a lower one); ∞ for a multiplier
+    on an infinite bound."""
+    worst = 0.0
+    for m, v, lo, hi in ((mu, g, lb, ub), (mu_c, c, lbc, ubc)):
+        up, dn = m > 0, m < 0
+        dist = np.zeros(m.size)
+        dist[up] = hi[up] - v[up]
+        dist[dn] = v[dn] - lo[dn]
+        if np.any(up | dn):
+            worst = max(worst, float(np.max(np.abs(m[up | dn]) * np.abs(dist[up | dn]))))
+    return worst
+
+
 def _negative_curvature(Hr, A, mu, mu_c, rtol: float = 1e-8) -> bool:
     """Second-order check: the reduced Hessian on the null space of the active rows (nonzero
     multipliers of the QP rows and of the coefficient bounds) has a negative eigenvalue."""
@@ -299,8 +314,12 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
         # KKT of the NLP at w with the last multipliers (before a Hessian is evaluated): the QP's
         # multipliers are sign-feasible and its active rows hold at w (linear rows exactly)
         kkt = float(np.max(np.abs(gr + A.T @ mu + mu_c), initial=0.0))
+        # complementarity: a multiplier only on a row (or coefficient bound) that is active at w — a
+        # warm start whose bounds moved (a wider device limit) leaves the old multipliers on rows that
+        # are now slack
+        comp = _complementarity(mu, gv[Q], lbQ, ubQ, mu_c, w[I], lbx[I], ubx[I])
+        kkt = max(kkt, comp)
         info = ReducedInfo(it, solves[0], fac.factorizations, kkt, viol, False)
-        pass
         # or the Newton decrement ½ rᵀ H_r⁻¹ r of the last reduced Hessian (Boyd & Vandenberghe,
         # Convex Optimization, §9.5.1: the objective's distance to the optimum of the local model)
         # below ``decrement`` relative to |f| — one Jacobian and factorisation fewer under
