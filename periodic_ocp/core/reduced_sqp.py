@@ -10,16 +10,21 @@ the implicit-function theorem.  Each iteration here (Nocedal & Wright, *Numerica
 1. ``D`` from the square solve ``g_E(D, c) = 0`` (:func:`~.newton.newton_square`, Broyden steps on a
    kept SuperLU factorisation, started from the first-order prediction ``D + Z Δc``);
 2. the sensitivities ``Z = dD/dc = −J_D⁻¹ J_c`` and the equality multipliers
-   ``J_Dᵀ λ = −(∇_D f + J_{I,D}ᵀ μ)`` (the adjoint) by solves with the kept factorisation, refined
-   iteratively against the current Jacobian (a fresh factorisation when refinement stalls);
+   ``J_Dᵀ λ = −(∇_D f + J_{I,D}ᵀ μ)`` (the adjoint) by solves with a factorisation at the accepted
+   point (after a step below 1 % of the inputs the kept one, refined iteratively against the
+   current Jacobian; a fresh factorisation when refinement stalls);
 3. the reduced gradient ``∇F = ∇_c f + Zᵀ ∇_D f``, the exact reduced Hessian
    ``H_r = [Z; I]ᵀ ∇²_{ww} L(w, λ, μ) [Z; I]`` (the NLP's own Lagrangian Hessian), and the linearised
    inequality rows ``A = J_{I,c} + J_{I,D} Z``;
 4. the dense QP ``min ½ dᵀ H_r d + ∇Fᵀ d`` s.t. the linearised rows and the coefficient bounds
-   (CasADi's ``qpoases``), an ℓ1-merit backtracking line search on re-solved responses.
+   (CasADi's ``qpoases`` on a screened working set of the rows, :func:`_screened_qp`), an ℓ1-merit
+   backtracking line search on re-solved responses.
 
-It stops at a KKT point of the full NLP (stationarity of the reduced Lagrangian, the constraint
-rows satisfied) or reports failure; the caller (:meth:`PeriodicOCP.solve`) then solves with IPOPT.
+It stops at a KKT point of the full NLP — stationarity of the reduced Lagrangian with the last
+multipliers and complementarity (≤ ``tol``), or a Newton decrement ≤ ``decrement``, the rows met —
+that passes a second-order check on the null space of the active rows; otherwise it reports
+failure and the caller (:meth:`PeriodicOCP.solve`) solves with IPOPT.  A warm start with multipliers
+at the last solve's point reuses its reduced Hessian and factors.
 """
 from __future__ import annotations
 
@@ -36,7 +41,6 @@ from scipy.sparse import csc_matrix
 
 from .newton import newton_square, sparse_lu
 
-_DEBUG = False
 __all__ = ["ReducedInfo", "reduced_structure", "reduced_sqp"]
 
 
@@ -326,8 +330,6 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
         # quadratic convergence
         r = gr + A.T @ mu + mu_c
         dec = 0.5 * float(r @ Hinv @ r) if it > 0 else np.inf
-        if _DEBUG:
-            print("  rsqp", it, f, kkt, dec, viol)
         # (at the start only with given multipliers: no curvature is known there yet)
         if viol <= 1e-8 and (kkt <= tol * scale or dec <= decrement * scale) and (it > 0 or lam_g0 is not None):
             if it > 0 and _negative_curvature(Hr, A, mu, mu_c):
@@ -358,8 +360,6 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
         gq = gv[Q]
         d, mu_new, mu_c, qp_ok = _screened_qp(Hr_pd, gr, A, lbQ - gq, ubQ - gq, lbx[I] - w[I], ubx[I] - w[I],
                                               cache, active=mu)
-        if _DEBUG:
-            print("   qp", qp_ok, np.max(np.abs(d)))
         if not qp_ok or not np.all(np.isfinite(d)):
             info = ReducedInfo(it, solves[0], fac.factorizations, np.inf, viol, False, "QP failed")
             return None, info
@@ -373,12 +373,8 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
             if w_new is not None:
                 f_new = float(dense(fg_fn(w_new, p)[0])[0])
                 phi_new = f_new + nu * violation(dense(g_fn(w_new, p))[Q])
-                if _DEBUG:
-                    print("   ls", alpha, phi, phi_new, slope, nu)
                 if phi_new <= phi + 1e-4 * alpha * min(slope, 0.0) or abs(phi_new - phi) <= 1e-14 * scale:
                     break
-            elif _DEBUG:
-                print("   ls", alpha, "response failed")
             alpha *= 0.5
             if alpha < 1e-6:
                 info.message = "line search failed"
