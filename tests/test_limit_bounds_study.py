@@ -50,3 +50,7 @@ def test_a_tighter_limit_as_bounds_on_the_shared_rotor(lag_damper_rotor):
     assert warm.Jz == pytest.approx(cold.Jz, rel=1e-6)
     assert peak(warm.inputs) <= 0.4 + 1e-7
     assert o80.Jz <= warm.Jz * (1 + 1e-9) and warm.Jz <= tm.Jz * (1 + 1e-6)   # looser limit, optimiser vs controller
+    # and back to the wider limit, warm from the ±40 % optimum: its active set must be left (the
+    # reduced SQP once stopped there at iteration 0 on the old multipliers)
+    wide = run_case(sa, c80, print, ids, warm=warm.result.solution)
+    assert wide.Jz == pytest.approx(o80.Jz, rel=1e-6) and wide.Jz < warm.Jz
