@@ -8,8 +8,10 @@ Ch. 8 uses free wake), 2,3/rev flap and lag damping, ±80 % limits (§2.3.1), μ
 One table, every wall time and this process's CPU time also as a ratio to the cold OCP (CPU time:
 single-threaded with OMP_NUM_THREADS=1, so other processes on the shared cores do not inflate it):
 
-* ``ocp`` — the joint OCP after the trimmed baseline (its IPOPT instance is built here: the OCP's
-  options differ from the baseline's); ``ocp again`` — the same solve with everything built;
+* ``ocp`` — the joint OCP after the trimmed baseline, solved as ``--method`` says (default ``auto``:
+  the reduced-space SQP of :mod:`periodic_ocp.core.reduced_sqp`; its functions on the full NLP are
+  built here); ``ocp again`` — the same solve with everything built; ``ocp by IPOPT`` (and
+  ``again``) — the same NLP by IPOPT, beside it (unless ``--method ipopt``);
 * ``ocp warm (limit ±79 %)`` — a 0.01 change of the limit: the same NLP with new path bounds
   (``SemiActiveRotor.solve_ocp(bounds=...)``), warm-started from the ±80 % optimum with its
   multipliers; ``ocp cold (limit ±79 %)`` — the same from the baseline;
