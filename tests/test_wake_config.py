@@ -21,7 +21,8 @@ def _run(tmp_path, body):
 
 
 @pytest.mark.parametrize("key,value", [("core_radius", "0.0"), ("length_revs", "0.5"), ("step_deg", "7.0"),
-                                       ("inboard_trailers", "0"), ("release_band", "0.0")])
+                                       ("inboard_trailers", "0"), ("release_band", "0.0"),
+                                       ("coupling_relaxation", "0.0"), ("coupling_aitken", "2")])
 def test_bad_wake_input_is_one_line_naming_the_key(tmp_path, key, value):
     r = _run(tmp_path, f"[inflow.free_wake]\n{key} = {value}\n")
     assert r.returncode == 2, r.stderr
@@ -70,3 +71,14 @@ def test_residual_holds_the_field_at_its_datum():
     with pytest.raises(ValueError, match="data"):
         f.residuals(np.zeros(6), 0.005, 0.3, 0.0)
     assert f.residuals(np.ones(6), 0.005, 0.3, 0.0, data=np.full(6, 0.5)) == [0.5] * 6
+
+
+def test_coupling_keys_reach_the_outer_iteration():
+    from periodic_ocp.config import load_problem, problem_from_dict
+    from periodic_ocp.studies.rotor import build_rotor, read_problem
+
+    d = load_problem(ROOT / "problems" / "ch8_baseline_fw_sweep.toml").to_dict()
+    d["inflow"]["free_wake"].update(coupling_relaxation=0.15, coupling_aitken=False)
+    cr = build_rotor(read_problem(problem_from_dict(d, "x")), 0.3)
+    c = cr.inflow.coupling
+    assert (c["relaxation"], c["aitken"], c["max_outer"]) == (0.15, False, 30)

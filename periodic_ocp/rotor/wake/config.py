@@ -10,7 +10,8 @@ step), ``inboard_trailers`` (1: the root vortex) and ``inboard_free`` (false), `
 App. C.2's arg-max release; ε: the soft release of :mod:`.release`), ``n_harmonics`` (6: the inflow
 field's harmonics in ψ — assumption: the 3–5/rev blade loads behind the 4/rev hub loads need the
 inflow to 5/rev and its products with the 1/rev velocities to 6/rev), and the outer iteration's
-``coupling_tol`` (0.005, the issue's 0.5 %) and ``max_outer`` (15).
+``coupling_tol`` (0.005, the issue's 0.5 %), ``max_outer`` (15), ``coupling_relaxation`` (1: the first
+field-update factor ω₀) and ``coupling_aitken`` (true: Aitken's dynamic factor; false: ω₀ fixed).
 """
 from __future__ import annotations
 
@@ -40,7 +41,9 @@ def read_free_wake(t: Table, rotor, root_cutout: float) -> InflowField:
     if "near_wake_step_deg" in t:
         kw["near_wake_step_deg"] = t.float("near_wake_step_deg")
     H = t.int("n_harmonics", 6, ge=1, le=36)
-    coupling = dict(tol=t.float("coupling_tol", 5e-3, gt=0.0, lt=0.5), max_outer=t.int("max_outer", 15, ge=1, le=100))
+    coupling = dict(tol=t.float("coupling_tol", 5e-3, gt=0.0, lt=0.5), max_outer=t.int("max_outer", 15, ge=1, le=200),
+                    relaxation=t.float("coupling_relaxation", 1.0, gt=0.0, le=1.0),
+                    aitken=t.bool("coupling_aitken", True))
     t.done()
     nu_hat = KINEMATIC_VISCOSITY_FT2_S / (rotor.omega_rad_s * rotor.radius_ft**2)
     try:
