@@ -20,6 +20,8 @@ import numpy as np
 from scipy.sparse import csc_matrix
 from scipy.sparse.linalg import splu
 
+from .numpy_call import as_csc
+
 __all__ = ["NewtonInfo", "square_structure", "newton_square", "sparse_lu"]
 
 #: SuperLU options of :func:`sparse_lu`.  Measured on the Ch. 8 response Jacobian (10 modes, 48
@@ -60,11 +62,7 @@ def square_structure(lbx, ubx, lbg, ubg):
 
 
 def _submatrix(J, eq, free) -> csc_matrix:
-    if isinstance(J, csc_matrix):   # from a NumpyFunction
-        return J[eq][:, free].tocsc()
-    r, c = J.sparsity().get_triplet()
-    M = csc_matrix((np.array(J.nonzeros()).ravel(), (np.asarray(r), np.asarray(c))), shape=J.shape)
-    return M[eq][:, free].tocsc()
+    return as_csc(J)[eq][:, free].tocsc()
 
 
 def newton_square(g_fn, jac_fn, w0, p, free, eq, rhs, lbx, ubx, cache: dict, *, tol: float = 1e-10,

@@ -11,7 +11,16 @@ import casadi as ca
 import numpy as np
 from scipy.sparse import csc_matrix
 
-__all__ = ["NumpyFunction"]
+__all__ = ["NumpyFunction", "as_csc"]
+
+
+def as_csc(J) -> csc_matrix:
+    """A sparse Jacobian as SciPy CSC: a :class:`NumpyFunction` output as it is, a CasADi DM by its
+    triplets."""
+    if isinstance(J, csc_matrix):
+        return J
+    r, c = J.sparsity().get_triplet()
+    return csc_matrix((np.array(J.nonzeros()).ravel(), (np.asarray(r), np.asarray(c))), shape=J.shape)
 
 
 class NumpyFunction:

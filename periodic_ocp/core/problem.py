@@ -610,18 +610,24 @@ class PeriodicOCP:
         return sol
 
     @staticmethod
+    def _structure_cache(solver: NlpSolver, tag: str, *indices: np.ndarray) -> dict:
+        """The kept factorisation (and QP solvers) of one NLP structure on ``solver``, keyed by
+        ``tag`` and the index arrays that fix the structure (free variables, equality rows)."""
+        import hashlib
+
+        key = tag + ":" + hashlib.sha1(b"|".join(np.asarray(i).tobytes() for i in indices)).hexdigest()
+        return solver.newton_cache.setdefault(key, {})
+
+    @staticmethod
     def _solve_square(solver: NlpSolver, w0, lbx, ubx, lbg, ubg, p) -> tuple:
         """``(result, stats)`` of a square solve by :func:`~.newton.newton_square` with the
         factorisation kept per structure (free variables, equality rows) on ``solver``, or
         ``(None, None)`` when the problem is not square or Newton's method does not converge."""
-        import hashlib
-
         st = square_structure(lbx, ubx, lbg, ubg)
         if st is None:
             return None, None
         free, eq = st
-        key = hashlib.sha1(free.tobytes() + b"|" + eq.tobytes()).hexdigest()
-        cache = solver.newton_cache.setdefault(key, {})
+        cache = PeriodicOCP._structure_cache(solver, "square", free, eq)
         g, jac = solver.residual_functions()
         t0 = time.perf_counter()
         w, info = newton_square(g, jac, w0, p, free, eq, lbg[eq], lbx, ubx, cache, tol=NEWTON_TOL)
@@ -639,8 +645,6 @@ class PeriodicOCP:
         """``(result, stats)`` of the OCP by :func:`~.reduced_sqp.reduced_sqp` (the inputs: the free
         control coefficients and input parameters), or ``(None, None)`` when the problem is not of that form or the
         reduced SQP does not converge (the caller then solves with IPOPT)."""
-        import hashlib
-
         from .reduced_sqp import reduced_sqp
 
         b = self._built
@@ -651,9 +655,8 @@ class PeriodicOCP:
         rows = np.isfinite(lbg) & (lbg != ubg) | (np.isinf(lbg) & np.isfinite(ubg))
         if inputs.size > REDUCED_MAX_INPUTS and np.any(rows):
             return None, None
-        key = "reduced:" + hashlib.sha1(np.nonzero(lbx != ubx)[0].tobytes() + b"|"
-                                        + np.nonzero(np.isfinite(lbg) & (lbg == ubg))[0].tobytes()).hexdigest()
-        cache = solver.newton_cache.setdefault(key, {})
+        cache = self._structure_cache(solver, "reduced", np.nonzero(lbx != ubx)[0],
+                                      np.nonzero(np.isfinite(lbg) & (lbg == ubg))[0])
         t0 = time.perf_counter()
         try:
             res, info = reduced_sqp(solver.reduced_functions(), w0, np.asarray(p, float), inputs, lbx, ubx,
@@ -707,12 +710,11 @@ class PeriodicOCP:
         b = self._built
         if b.jac_g is None:
             b.jac_g = ca.Function("jac_g", [b.nlp["x"]], [ca.jacobian(b.nlp["g"], b.nlp["x"])])
-        from scipy.sparse import csc_matrix
         from scipy.sparse.linalg import splu
 
-        Jdm = b.jac_g(sol._w)
-        r, c = Jdm.sparsity().get_triplet()
-        J = csc_matrix((np.array(Jdm.nonzeros()), (r, c)), shape=Jdm.shape)
+        from .numpy_call import as_csc
+
+        J = as_csc(b.jac_g(sol._w))
         wsl, gsl = b.wsl, b.gsl
 
         def idx(sl):

@@ -40,6 +40,7 @@ import numpy as np
 from scipy.sparse import csc_matrix
 
 from .newton import newton_square, sparse_lu
+from .numpy_call import as_csc
 
 __all__ = ["ReducedInfo", "reduced_structure", "reduced_sqp"]
 
@@ -76,11 +77,6 @@ def reduced_structure(lbx, ubx, lbg, ubg, inputs: np.ndarray, input_rows=()):
     if eq.size != dep.size:
         return None
     return ind, dep, eq, rest
-
-
-def _csc(J: ca.DM) -> csc_matrix:
-    r, c = J.sparsity().get_triplet()
-    return csc_matrix((np.array(J.nonzeros()).ravel(), (np.asarray(r), np.asarray(c))), shape=J.shape)
 
 
 class _Factor:
@@ -195,12 +191,6 @@ def _screened_qp(H, g, A, lba, uba, lbx, ubx, cache: dict, active=None, tol: flo
     working set doubled until none is violated — then it is the solution of the full QP (a relaxation
     whose solution is feasible).  Returns ``(d, lam_a (all rows), lam_x, ok)``."""
     m, n = A.shape
-    if m == 0:
-        qp = _qp_solver(n, 0, cache)
-        with _quiet_stdout():
-            sol = qp(h=H, g=g, a=np.zeros((0, n)), lba=lba, uba=uba, lbx=lbx, ubx=ubx)
-        return np.asarray(sol["x"], float).ravel(), np.zeros(0), np.asarray(sol["lam_x"], float).ravel(), \
-            bool(qp.stats().get("success", True))
     norm = np.maximum(np.linalg.norm(A, axis=1), 1e-300)
     slack = np.minimum(np.where(np.isfinite(uba), uba, np.inf), np.where(np.isfinite(lba), -lba, np.inf)) / norm
     order = np.argsort(slack)
@@ -234,8 +224,8 @@ def _screened_qp(H, g, A, lba, uba, lbx, ubx, cache: dict, active=None, tol: flo
 
 
 def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, tol: float = 1e-9,
-                max_iter: int = 50, newton_tol: float = 1e-12, refactor: str = "always",
-                lam_x0=None, lam_g0=None, decrement: float = 1e-12):
+                max_iter: int = 50, newton_tol: float = 1e-12, lam_x0=None, lam_g0=None,
+                decrement: float = 1e-12):
     """Solve the NLP by reduced-space SQP from ``w0``; ``(result, info)``, ``result`` None on failure.
 
     ``fns``: functions (CasADi, or :class:`~.numpy_call.NumpyFunction`) ``g(w, p)``,
@@ -249,7 +239,7 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
     if "input_rows" not in cache:
         # rows with no structural entry in a dependent column involve the inputs only
         _, J0 = jac_fn(np.clip(np.array(w0, float), lbx, ubx), p)
-        J0 = J0 if isinstance(J0, csc_matrix) else _csc(J0)
+        J0 = as_csc(J0)
         dep0 = np.setdiff1d(np.nonzero(lbx != ubx)[0], np.asarray(inputs, int))
         involved = np.zeros(J0.shape[0], bool)
         involved[J0[:, dep0].indices] = True
@@ -299,10 +289,10 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
     for it in range(max_iter + 1):
         gv, J = jac_fn(w, p)
         gv = dense(gv)
-        J = J if isinstance(J, csc_matrix) else _csc(J)
+        J = as_csc(J)
         JE = J[E]
         JD = JE[:, D].tocsc()
-        if refactor == "always" and last_step > 1e-2 * (1.0 + np.max(np.abs(w[I]))):
+        if last_step > 1e-2 * (1.0 + np.max(np.abs(w[I]))):
             # at the accepted point: exact sensitivities now, Newton's start next; after a short
             # step (the convergence check of quadratic convergence) the kept factors, refined, serve
             fac.refactor(JD)
@@ -313,7 +303,8 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
         JQD = JQ[:, D]
         A = JQ[:, I].toarray() + JQD @ Z
         gr = gf[I] + Z.T @ gf[D]
-        viol = violation(gv[Q])
+        gq = gv[Q]
+        viol = violation(gq)
         scale = max(1.0, abs(f))
         # KKT of the NLP at w with the last multipliers (before a Hessian is evaluated): the QP's
         # multipliers are sign-feasible and its active rows hold at w (linear rows exactly)
@@ -321,7 +312,7 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
         # complementarity: a multiplier only on a row (or coefficient bound) that is active at w — a
         # warm start whose bounds moved (a wider device limit) leaves the old multipliers on rows that
         # are now slack
-        comp = _complementarity(mu, gv[Q], lbQ, ubQ, mu_c, w[I], lbx[I], ubx[I])
+        comp = _complementarity(mu, gq, lbQ, ubQ, mu_c, w[I], lbx[I], ubx[I])
         kkt = max(kkt, comp)
         info = ReducedInfo(it, solves[0], fac.factorizations, kkt, viol, False)
         # or the Newton decrement ½ rᵀ H_r⁻¹ r of the last reduced Hessian (Boyd & Vandenberghe,
@@ -350,14 +341,13 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
             lam[Q] = mu
             lam[E] = -fac.solve(JD, gf[D] + JQD.T @ mu, trans=True)
             Hu = hess_fn(w, p, 1.0, lam)
-            Hu = Hu if isinstance(Hu, csc_matrix) else _csc(Hu)
+            Hu = as_csc(Hu)
             S = W.T @ (Hu @ W)
             Hr = S + S.T - (W * Hu.diagonal()[:, None]).T @ W
         ev, V = np.linalg.eigh(0.5 * (Hr + Hr.T))
         floor = 1e-8 * max(np.max(np.abs(ev)), 1e-12)
         Hr_pd = (V * np.maximum(ev, floor)) @ V.T
         Hinv = (V / np.maximum(ev, floor)) @ V.T
-        gq = gv[Q]
         d, mu_new, mu_c, qp_ok = _screened_qp(Hr_pd, gr, A, lbQ - gq, ubQ - gq, lbx[I] - w[I], ubx[I] - w[I],
                                               cache, active=mu)
         if not qp_ok or not np.all(np.isfinite(d)):
