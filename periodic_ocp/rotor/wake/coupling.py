@@ -183,13 +183,12 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
         raise ValueError("couple_free_wake needs a CoupledRotor built with inflow = free_wake_inflow(...)")
     if not 0 < relaxation <= 1:
         raise ValueError(f"relaxation must be in (0, 1], got {relaxation}")
-    if release_band is not None and not release_band > 0:
-        raise ValueError(f"release_band: must be > 0, got {release_band}")
     t0 = time.perf_counter()
     say = log or (lambda *_: None)
     # default: the trimmed rotor, a square feasibility problem — quasi-Newton Hessian as in the
     # response solves (the field's coefficients make an exact Hessian costly)
     solve = solve or (lambda init: cr.solve_trim(initial=init, options=cr.response_options))
+    # (WakeSettings validates the band: a WakeError, a ValueError naming release_band)
     settings = inflow.settings if release_band is None else replace(inflow.settings, release_band=release_band)
     fw = FreeWake(cr.N, settings)
     grid_x, grid_psi = fw.stations[:, None], fw.psi[None, :]
