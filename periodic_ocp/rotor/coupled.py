@@ -213,6 +213,16 @@ class CoupledRotor:
             self.objective.declare(ocp, [c.name for c in self.controls])
         self.ocp = ocp
 
+    @property
+    def free_wake(self) -> bool:
+        """The inflow is a free-wake field (:func:`.wake.coupling.free_wake_inflow`)."""
+        return getattr(self.inflow, "settings", None) is not None
+
+    @property
+    def wake_coupling(self) -> dict:
+        """The free-wake outer iteration's options (``[inflow.free_wake]``: tol, max_outer, …)."""
+        return dict(getattr(self.inflow, "coupling", {}))
+
     def set_inflow_field(self, z) -> None:
         """Give an :class:`.inflow.InflowField` model its new field (NLP data: no rebuild)."""
         if not getattr(self.inflow, "data_size", 0):

@@ -266,16 +266,7 @@ class FlapRotor(CoupledRotor):
             self._baseline = self.flap_result(res, z, time.perf_counter() - t0)
         return self._baseline
 
-    # -- free-wake inflow (rotor.flap_wake) ---------------------------------------------------
-    @property
-    def free_wake(self) -> bool:
-        return getattr(self.inflow, "settings", None) is not None
-
-    @property
-    def wake_coupling(self) -> dict:
-        """The outer iteration's options ({tol, max_outer}) of the free-wake inflow."""
-        return dict(getattr(self.inflow, "coupling", {}))
-
+    # -- free-wake inflow (rotor.flap_wake; free_wake, wake_coupling: CoupledRotor's) ----------
     def freeze_baseline_wake(self) -> None:
         """Put the baseline's converged wake field back into the NLP (free wake only)."""
         if self.free_wake:

@@ -168,10 +168,6 @@ class SemiActiveRotor:
         self.objective = VibrationObjective(tuple(self.Wu.tolist()))
         self.cr = CoupledRotor(controls=controls, objective=self.objective, **rotor_args)
         self._baseline: RotorResult | None = None
-        inflow = self.cr.inflow
-        #: free-wake inflow: the coupling options ({tol, max_outer}) — None for Drees/uniform
-        self.wake_coupling = (dict(getattr(inflow, "coupling", {}))
-                              if getattr(inflow, "settings", None) is not None else None)
         self._baseline_field = self._baseline_wake = None
         #: free-wake summaries (baseline coupling), see :meth:`baseline`
         self.wake_info: dict = {}
@@ -228,7 +224,13 @@ class SemiActiveRotor:
     # -- objective --------------------------------------------------------------------------------
     @property
     def free_wake(self) -> bool:
-        return self.wake_coupling is not None
+        return self.cr.free_wake
+
+    @property
+    def wake_coupling(self) -> dict | None:
+        """The free-wake coupling options (:attr:`.coupled.CoupledRotor.wake_coupling`), None for
+        Drees/uniform inflow."""
+        return self.cr.wake_coupling if self.cr.free_wake else None
 
     def baseline(self, initial: Solution | None = None) -> RotorResult:
         """The trimmed uncontrolled rotor (Jz = 100 by definition); with the free wake the converged
