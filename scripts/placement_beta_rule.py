@@ -1,9 +1,10 @@
-"""The β of problems/flap_placement.toml by its stated rule (module periodic_ocp.studies.placement_beta).
+"""The β of problems/flap_placement.toml by its two stated rules (module periodic_ocp.studies.placement_beta).
 
 At each of the nine CCD points the paper's T-matrix (Eq. 12: T0 by 16 perturbations of 0.5 deg about
 zero input, 17 response solves, no deflection bound), then for each β of the 1-2-5 ladder the Eq. 13
-optimum and its peak |δ| per flap; the rule's β is the smallest whose peaks stay within the authority
-at every point.  Writes OUT/beta_rule.json (the T-matrices are kept in OUT/beta_plants.npz: a rerun
+optimum, its peak |δ| per flap and the fraction Jv*/Jv(0) it leaves at the initial configuration.
+The reduction rule's β (the shipped one) leaves the paper's 0.387 there (Sec. VI.B–C); the authority
+rule's β is the smallest of the ladder whose peaks stay within the authority at every point.  Writes OUT/beta_rule.json (the T-matrices are kept in OUT/beta_plants.npz: a rerun
 recomputes nothing).
 
     OMP_NUM_THREADS=1 python scripts/placement_beta_rule.py [--problem P] [--out DIR] [--workers 2]
@@ -27,7 +28,8 @@ sys.path.insert(0, str(ROOT))
 from periodic_ocp.control.tmatrix import identify_by_perturbation  # noqa: E402
 from periodic_ocp.core.response_surface import central_composite  # noqa: E402
 from periodic_ocp.rotor.flap_cases import build_flap_rotor  # noqa: E402
-from periodic_ocp.studies.placement_beta import smallest_beta  # noqa: E402
+from periodic_ocp.studies.placement_beta import (PAPER_INITIAL_RATIO, beta_for_reduction,  # noqa: E402
+                                                 remaining_fraction, smallest_beta)
 from periodic_ocp.studies.problem import RotorProblem  # noqa: E402
 
 
@@ -71,14 +73,21 @@ def main(argv=None) -> int:
         np.savez(cache, stations=stations, T=[p[0] for p in plants], z0=[p[1] for p in plants], wall=walls, cpu=cpus)
     nf = len(cfg["flaps"])
     rule = smallest_beta(plants, cfg["control"]["harmonics"], nf, a.authority)
+    T_init, z_init = plants[0]                      # the centre point of the design: the initial layout
+    for r in rule["rows"]:
+        r["initial_fraction"] = remaining_fraction(T_init, z_init, r["beta"], nf)
+    rule["reduction_rule"] = dict(ratio=PAPER_INITIAL_RATIO,
+                                  beta=beta_for_reduction(T_init, z_init, nf, PAPER_INITIAL_RATIO))
     rule.update(design=X.tolist(), stations=stations, point_wall_s=list(map(float, walls)),
                 point_cpu_s=list(map(float, cpus)))
     (a.out / "beta_rule.json").write_text(json.dumps(rule, indent=1) + "\n")
-    print("| beta | worst peak |delta| deg | per point (inboard/outboard) |")
+    print("| beta | Jv*/Jv(0) at the initial layout | worst peak |delta| deg | per point (inboard/outboard) |")
     for r in rule["rows"]:
-        print(f"| {r['beta']:.0e} | {r['max_peak_deg']:.3f} | "
+        print(f"| {r['beta']:.0e} | {r['initial_fraction']:.3f} | {r['max_peak_deg']:.3f} | "
               + " ".join(f"{p[0]:.2f}/{p[1]:.2f}" for p in r["peaks_deg"]) + " |")
-    print(f"rule: smallest beta with every peak <= {a.authority} deg: {rule['beta']:g}; "
+    print(f"reduction rule: beta leaving Jv*/Jv(0) = {PAPER_INITIAL_RATIO} at the initial layout: "
+          f"{rule['reduction_rule']['beta']:.4g}")
+    print(f"authority rule: smallest beta with every peak <= {a.authority} deg: {rule['beta']:g}; "
           f"T0 per point {np.mean(walls):.0f} s wall, {np.mean(cpus):.0f} s CPU")
     return 0
 

@@ -11,9 +11,9 @@ periodic_ocp.studies.placement_diagnosis).  Writes OUT/diagnosis.json and OUT/di
     OMP_NUM_THREADS=1 python scripts/placement_rsm_diagnosis.py [--problem P] [--out DIR]
         [--grid 5 | --grid 0 (CCD only)] [--workers 2] [--set control.delta_limit_deg=20]
 
-Measured on the shipped setting (problems/flap_placement.toml: 4F/4L/2T, 24x3, linear actuator,
-mu = 0.30, the unconstrained Eq. 9 controller, delta_bound = false, beta = 5e-5 by the rule of
-scripts/placement_beta_rule.py):
+Measured with the former authority-rule beta = 5e-5 (problems/flap_placement.toml otherwise as shipped:
+4F/4L/2T, 24x3, linear actuator, mu = 0.30, the unconstrained Eq. 9 controller, delta_bound = false;
+the shipped beta is now the reduction rule's 6.86e-4, see that file's header):
 
 * No answer reaches the 4 deg authority (0 of 9 CCD, 0 of 25 grid points; CCD peaks 1.10-3.30 deg).
 * The CCD quadratic misses F_v by up to 11.13 % (at (+1, +1)) and F_p by up to 5.47 % (at (0, +1.414))

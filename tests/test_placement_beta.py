@@ -90,7 +90,28 @@ def test_unbounded_ocp_is_a_stationary_point_of_eq9():
     i0 = identify_by_perturbation(fr.z, np.zeros(fr.n_inputs), np.radians(0.5))
     u13 = eq13_input(i0.T, i0.z0, beta, fr.n_flaps)
     assert np.linalg.norm(u13 - r.inputs) < 0.01 * np.linalg.norm(r.inputs)
-    # the bound stays available (delta_bound = true): with 1 deg it holds, unbounded it is exceeded
-    fb = build_flap_rotor(cfg["model"], cfg["flaps"], dict(cfg["control"], delta_bound=True, delta_limit_deg=1.0),
+    # the bound stays available (delta_bound = true): at half the unbounded peak it holds, and is active
+    lim = 0.5 * max(r.delta_peak_deg)
+    fb = build_flap_rotor(cfg["model"], cfg["flaps"], dict(cfg["control"], delta_bound=True, delta_limit_deg=lim),
                           cfg["mu"])
-    assert max(fb.solve_ocp().delta_peak_deg) <= 1.0 + 1e-6 < max(r.delta_peak_deg)
+    np.testing.assert_allclose(max(fb.solve_ocp().delta_peak_deg), lim, rtol=2e-3)   # bound on sampled rows, peak on a fine grid
+
+
+def test_beta_for_reduction_against_the_scalar_closed_form():
+    # one input, one output: z* = z0 β/(w t² + β), w = 1 − nβ, so Jv*/Jv0 = r gives
+    # √r (w t² + β) = β, i.e. β = √r t² / (1 − √r + n √r t²)
+    from periodic_ocp.studies.placement_beta import beta_for_reduction, remaining_fraction
+
+    for t, r, n in ((0.8, 0.387, 2), (3.0, 0.05, 2), (0.1, 0.9, 1)):
+        ref = np.sqrt(r) * t ** 2 / (1 - np.sqrt(r) + n * np.sqrt(r) * t ** 2)
+        got = beta_for_reduction(np.array([[t]]), np.array([0.7]), n, r)
+        np.testing.assert_allclose(got, ref, rtol=1e-8)
+        np.testing.assert_allclose(remaining_fraction(np.array([[t]]), np.array([0.7]), got, n), r, rtol=1e-8)
+    # the seed's three statements (Sec. VI.B-C) bracket the shipped ratio
+    from periodic_ocp.studies.placement_beta import PAPER_INITIAL_RATIO
+    for fv, red in ((0.560, 78), (0.986, 62), (0.773, 70)):
+        assert (1 - (red + 0.5) / 100) / fv <= PAPER_INITIAL_RATIO <= (1 - (red - 0.5) / 100) / fv
+    with pytest.raises(ValueError, match="not reached"):
+        beta_for_reduction(np.array([[1.0]]), np.array([1.0]), 2, 0.5, bracket=(1e-9, 1e-6))
+    with pytest.raises(ValueError, match="ratio must"):
+        beta_for_reduction(np.array([[1.0]]), np.array([1.0]), 2, 1.2)

@@ -9,6 +9,16 @@ The paper's controller is unconstrained: J = Zᵀ W_Z Z + Σ_j β_j u_jᵀu_j wi
 the complete actuator authority (Sec. VI.C).  Rule (ours, stated in the problem file): the smallest β
 of a fixed 1-2-5 ladder for which u*(β) keeps every flap's peak |δ(ψ)| within the authority at every
 design point — no hard bound is then needed at the design points, and J*(x) has no active-set kinks.
+
+A second rule, the one the shipped problem file uses (:func:`beta_for_reduction`): the β whose Eq. 13
+optimum at the *initial* configuration leaves the fraction of the uncontrolled Jv that the paper's does.
+The paper states it three times (Sec. VI.B–C), each as F_v and a reduction from the zero-flap baseline:
+A F_v = 0.560 ↔ 78 %, B 0.986 ↔ 62 %, C 0.773 ↔ 70 %, so Jv*(initial)/Jv(0) = 0.22/0.560, 0.38/0.986,
+0.30/0.773 = 0.393, 0.385, 0.388; with the percentages' rounding (±0.5) the three intervals overlap in
+[0.384, 0.390], midpoint :data:`PAPER_INITIAL_RATIO` = 0.387.  F_v is a ratio of controlled levels, so
+this rule makes our F_v(x) the same kind of quantity as the paper's.  The authority rule instead matches
+the flap deflection; on our rotor (Drees inflow, linear actuator) that deflection buys a far deeper
+cancellation than the paper's (measured Jv*/Jv(0) = 0.062 at β = 5e-5 against the paper's 0.387).
 """
 from __future__ import annotations
 
@@ -16,9 +26,15 @@ from typing import Sequence
 
 import numpy as np
 
+from scipy.optimize import brentq
+
 from ..control.tmatrix import grid_peak, optimal_input
 
-__all__ = ["BETA_LADDER", "eq13_input", "flap_peaks_deg", "smallest_beta"]
+__all__ = ["BETA_LADDER", "PAPER_INITIAL_RATIO", "beta_for_reduction", "eq13_input", "flap_peaks_deg",
+           "remaining_fraction", "smallest_beta"]
+
+#: Jv*(initial)/Jv(zero flap) of the paper's controller, from Sec. VI.B–C (module docstring)
+PAPER_INITIAL_RATIO = 0.387
 
 #: the β candidates of the rule: 1, 2, 5 × 10^n, 1e-8 … 5e-3 (Σβ < 1 for two flaps)
 BETA_LADDER = tuple(float(f"{m}e{e}") for e in range(-8, -2) for m in (1, 2, 5))
@@ -52,3 +68,30 @@ def smallest_beta(plants, harmonics: Sequence[int], n_flaps: int, authority_deg:
         raise ValueError(f"no beta of the ladder (up to {max(ladder):g}) keeps every flap within "
                          f"{authority_deg} deg (worst {rows[-1]['max_peak_deg']:.3f} deg)")
     return dict(beta=ok[0]["beta"], authority_deg=float(authority_deg), rows=rows)
+
+
+def remaining_fraction(T, z0, beta: float, n_flaps: int) -> float:
+    """Jv*/Jv(0) = |Z0 + T u*(β)|² / |Z0|² of the Eq. 13 optimum on the linear model."""
+    z0 = np.asarray(z0, float)
+    z = z0 + np.asarray(T, float) @ eq13_input(T, z0, beta, n_flaps)
+    return float(z @ z / (z0 @ z0))
+
+
+def beta_for_reduction(T, z0, n_flaps: int, ratio: float = PAPER_INITIAL_RATIO,
+                       bracket: tuple[float, float] | None = None) -> float:
+    """The β whose Eq. 13 optimum leaves ``ratio`` of the uncontrolled Jv (:func:`remaining_fraction`,
+    increasing in β: the effective weight β/(1 − n_flaps β) grows), by Brent's method on log β inside
+    ``bracket`` (default 1e-9 … 0.9/n_flaps; Eq. 11's Σβ < 1 needs β < 1/n_flaps).
+
+    Raises ValueError if ``ratio`` is not reached inside the bracket."""
+    if not 0.0 < ratio < 1.0:
+        raise ValueError(f"ratio must lie in (0, 1), got {ratio}")
+    if bracket is None:
+        bracket = (1e-9, 0.9 / n_flaps)
+    lo, hi = (np.log10(b) for b in bracket)
+    f = lambda lb: remaining_fraction(T, z0, 10.0 ** lb, n_flaps) - ratio  # noqa: E731
+    flo, fhi = f(lo), f(hi)
+    if flo > 0 or fhi < 0:
+        raise ValueError(f"Jv*/Jv(0) spans {flo + ratio:.3g}..{fhi + ratio:.3g} for beta in "
+                         f"[{bracket[0]:g}, {bracket[1]:g}]: the ratio {ratio} is not reached")
+    return float(10.0 ** brentq(f, lo, hi, xtol=1e-10))
