@@ -27,6 +27,13 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   against the free wake's 0.67.  The infinite vortex cylinder bounds any such wake: k ≤ √(NΓ/4π) =
   0.87 of Landgrebe's for Γ ∝ x, 0.72 for uniform Γ (coaxial inner vorticity adds nothing outside
   it) — the 10 % acceptance is out of reach for a tip vortex of strength Γ_max with these loadings.
+* the loading an untwisted blade actually carries (hover_references.untwisted_bemt_loading: BEMT,
+  θ0 7.14°; Γ ∝ θ0 x − λ peaks higher for the same C_T, N Γ_max = 10.9 C_T): k2 0.755 (4 rev) / 0.766
+  (8 rev), k1 0.0106 / 0.0127 (Landgrebe 0.0125: now within 15 % / 2 %), contraction within 7.6–7.9 %,
+  κ 0.985 / 0.996; its cylinder bound is 0.925.  With Prandtl's tip loss (Γ → 0 at the tip): k2 0.701 /
+  0.712, κ 0.997 / 1.012 (BEMT 1.082).  So a realistic loading narrows the k2 gap (0.67 → 0.77) and
+  fixes k1, but neither k2 nor κ reaches the acceptance: the wake's κ stays ~1.0, 8 % under BEMT's
+  (cause not established: the distributed inboard trailers below did not raise it either).
 * κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
   0.992 at 8 rev, 0.998 with a 12-rev rigid tail — the truncated wake's deficit — and 1.047 / 1.072
   (with the tail) with a 0.02 R near-wake core, which the μ = 0.3 check cannot take (Glauert +37 %
@@ -43,13 +50,16 @@ from pathlib import Path
 
 import numpy as np
 
-from periodic_ocp.rotor.wake.hover_references import bemt_kappa, cylinder_descent, landgrebe_tip
+from periodic_ocp.rotor.wake.hover_references import bemt_kappa, cylinder_descent, landgrebe_tip, untwisted_bemt_loading
 from periodic_ocp.rotor.wake.model import FreeWake, WakeSettings, _inboard_centroids, _peak_and_centroid
 
 ROOT = Path(__file__).resolve().parents[1]
 N, CT, SIGMA = 4, 0.005, 0.1
 K2_L = 1.41 * np.sqrt(CT / 2)
-SHAPES = {"linear": lambda x: x, "uniform": lambda x: np.ones_like(x)}
+SHAPES = {"linear": lambda x: x, "uniform": lambda x: np.ones_like(x),
+          # the loading an untwisted blade carries (BEMT, a = 5.73), without and with Prandtl's tip loss
+          "bemt": untwisted_bemt_loading(CT, SIGMA, N)[1],
+          "bemt_tiploss": untwisted_bemt_loading(CT, SIGMA, N, tip_loss=True)[1]}
 
 
 def hover_rotor(shape: str = "linear", **kw):
@@ -114,7 +124,11 @@ def main(argv=None):
     variants = [("shipped (tip + rigid root vortex)", "linear", {}),
                 ("uniform Γ", "uniform", {}),
                 ("8 revolutions", "linear", dict(length_revs=8.0)),
-                ("8 revolutions, uniform Γ", "uniform", dict(length_revs=8.0))]
+                ("8 revolutions, uniform Γ", "uniform", dict(length_revs=8.0)),
+                ("untwisted blade (BEMT loading)", "bemt", {}),
+                ("untwisted blade, 8 revolutions", "bemt", dict(length_revs=8.0)),
+                ("untwisted blade with tip loss", "bemt_tiploss", {}),
+                ("untwisted blade with tip loss, 8 revolutions", "bemt_tiploss", dict(length_revs=8.0))]
     if not a.quick:
         variants += [("root vortex free", "linear", dict(inboard_free=True)),
                      ("no root vortex", "linear", dict(root_vortex=False)),

@@ -53,3 +53,25 @@ def test_inboard_trailer_release_radii_by_hand():
     x3 = _inboard_centroids(gamma, edges, 3)[:, 0]         # 4/3 of a unit each
     assert x3 == pytest.approx([(0.2 + 0.4 / 3) * 0.75, (0.4 * 2 / 3 + 0.6 * 2 / 3) * 0.75,
                                 (0.6 / 3 + 0.8) * 0.75])
+
+
+def test_untwisted_bemt_loading_balances_blade_element_and_momentum():
+    # the returned λ satisfies 4Fλ² = (σa/2)(θx − λ) (a residual, not the formula), and the loading
+    # integrates to C_T by quadrature; Γ_max/C_T exceeds Γ ∝ x's 3π/N
+    from scipy.integrate import quad
+
+    from periodic_ocp.rotor.wake.hover_references import untwisted_bemt_loading
+
+    CT, sigma, N, a = 0.005, 0.1, 4, 5.73
+    for tip in (False, True):
+        th, shape, lam = untwisted_bemt_loading(CT, sigma, N, a, tip_loss=tip)
+        x = np.linspace(0.05, 0.98, 40)
+        F = 2 / np.pi * np.arccos(np.exp(-N * (1 - x) / (2 * lam(x) / x))) if tip else 1.0
+        np.testing.assert_allclose(4 * F * lam(x) ** 2, 0.5 * sigma * a * (th * x - lam(x)), rtol=2e-4, atol=1e-9)
+        assert quad(lambda s: 0.5 * sigma * a * shape(s) * s, 0, 1, limit=200)[0] == pytest.approx(CT, rel=1e-4)
+    # θ0 against the uniform-inflow closed form 3(2C_T/σa + λ_h/2) (Leishman Eq. 3.76 for θ_tw = 0):
+    # within 3 % (the exact inflow is not uniform); tip loss needs more pitch for the same thrust
+    th0, shape, _ = untwisted_bemt_loading(CT, sigma, N, a)
+    assert th0 == pytest.approx(3 * (2 * CT / (sigma * a) + np.sqrt(CT / 2) / 2), rel=0.03)
+    assert untwisted_bemt_loading(CT, sigma, N, a, tip_loss=True)[0] > th0
+    assert shape(1.0) / quad(lambda s: shape(s) * s, 0, 1, limit=200)[0] > 3.0    # Γ ∝ x gives exactly 3

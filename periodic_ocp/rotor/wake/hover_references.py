@@ -16,6 +16,10 @@ induced-power factor.  Lengths /R, velocities /ΩR, wake age ζ in rad.
   inboard vorticity) induce no axial velocity outside them when infinite.
 * BEMT without tip loss: dC_T = 4λ² x dx = (N/π) Γ x dx, so λ(x) = √(NΓ(x)/4π) and
   κ = ∫ λ dC_T / (C_T^{3/2}/√2).
+* The loading of an untwisted blade of uniform chord by BEMT (Leishman §3.2): blade element
+  dC_T = (σa/2)(θx² − λx) dx against momentum 4Fλ²x dx, so λ(x) = (σa/16F)(√(1 + 32Fθx/(σa)) − 1),
+  F = 1 without tip loss or Prandtl's (2/π) arccos exp(−N(1 − x)/(2λ/x)); θ from C_T.  Its Γ ∝ θx − λ
+  peaks at the tip (F = 1), and for the same C_T higher than Γ ∝ x: N Γ_max/C_T = π(θ − λ_tip)/∫(θx² − λx)dx.
 """
 from __future__ import annotations
 
@@ -23,7 +27,7 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.special import ellipe, ellipk
 
-__all__ = ["landgrebe_tip", "cylinder_sheet_factor", "cylinder_descent", "bemt_kappa"]
+__all__ = ["landgrebe_tip", "cylinder_sheet_factor", "cylinder_descent", "bemt_kappa", "untwisted_bemt_loading"]
 
 
 def landgrebe_tip(zeta, C_T: float, sigma: float, n_blades: int, twist_deg: float = 0.0):
@@ -60,3 +64,39 @@ def bemt_kappa(gamma_shape, x0: float, n_blades: int, C_T: float) -> float:
     lam = lambda x: np.sqrt(n_blades * scale * gamma_shape(x) / (4.0 * np.pi))       # noqa: E731
     C_Pi = quad(lambda x: 4.0 * lam(x) ** 3 * x, x0, 1.0)[0]
     return C_Pi / (C_T**1.5 / np.sqrt(2.0))
+
+
+def _bemt_inflow(x, theta: float, sigma_a: float, n_blades: int, tip_loss: bool):
+    """λ(x) of the blade-element/momentum balance of an untwisted blade (module docstring)."""
+    x = np.asarray(x, float)
+    lam = sigma_a / 16.0 * (np.sqrt(1.0 + 32.0 * theta * x / sigma_a) - 1.0)
+    if not tip_loss:
+        return lam
+    for _ in range(500):      # fixed point in F(λ), under-relaxed; converges in ~50 sweeps
+        phi = np.maximum(lam, 1e-12) / np.maximum(x, 1e-12)
+        F = np.maximum(2.0 / np.pi * np.arccos(np.clip(np.exp(-0.5 * n_blades * (1.0 - x) / phi), 0.0, 1.0)), 1e-6)
+        new = sigma_a / (16.0 * F) * (np.sqrt(1.0 + 32.0 * F * theta * x / sigma_a) - 1.0)
+        if np.max(np.abs(new - lam)) < 1e-13:
+            return new
+        lam = 0.5 * (lam + new)
+    raise RuntimeError("Prandtl tip-loss inflow did not converge in 500 sweeps")
+
+
+def untwisted_bemt_loading(C_T: float, sigma: float, n_blades: int, lift_slope: float = 5.73,
+                           tip_loss: bool = False, n: int = 4001):
+    """(θ0 [rad], Γ-shape callable on 0 … 1, λ callable) of an untwisted, uniform-chord blade trimmed to
+    ``C_T`` by BEMT (module docstring); the shape is θ0 x − λ(x) (Γ up to a constant), zero where
+    negative.  ``lift_slope`` a per rad (assumption: 5.73, thin aerofoil with a 0.9 factor)."""
+    from scipy.optimize import brentq
+
+    sa = sigma * lift_slope
+    xs = np.linspace(0.0, 1.0, n)
+
+    def thrust(theta):
+        g = np.maximum(theta * xs - _bemt_inflow(xs, theta, sa, n_blades, tip_loss), 0.0)
+        return float(np.trapezoid(0.5 * sa * g * xs, xs))
+
+    theta = brentq(lambda t: thrust(t) - C_T, 1e-4, 0.6, xtol=1e-14)
+    lam = _bemt_inflow(xs, theta, sa, n_blades, tip_loss)
+    shape = np.maximum(theta * xs - lam, 0.0)
+    return theta, (lambda x: np.interp(x, xs, shape)), (lambda x: np.interp(x, xs, lam))
