@@ -57,6 +57,42 @@ def blades(arr, N):
 
 
 SWEEP_PROBLEMS = {"drees": "problems/ch8_baseline.toml", "free_wake": "problems/ch8_baseline_fw_sweep.toml"}
+#: the free-wake points below LOW_MU_THRESHOLD use this file (smoothed old wake, plain ω = 0.15 field
+#: update): with the sweep's own setting μ = 0.10 does not converge, and this one is not used above the
+#: threshold (it fails at μ = 0.20 and moves the μ = 0.35 loads; see the file's header).
+LOW_MU_PROBLEM = "problems/ch8_baseline_fw_sweep_lowmu.toml"
+#: assumption: between the sweep's 0.10 (does not converge with the sweep's setting) and 0.15 (does).
+LOW_MU_THRESHOLD = 0.125
+
+
+def sweep_problem(inflow: str, mu: float, threshold: float = LOW_MU_THRESHOLD, low_mu_problem: str = LOW_MU_PROBLEM) -> str:
+    """The problem file of one sweep point: SWEEP_PROBLEMS[inflow], or ``low_mu_problem`` for a free-wake
+    point with μ < ``threshold``.  Bad input: a ValueError naming it."""
+    if inflow not in SWEEP_PROBLEMS:
+        raise ValueError(f"inflow: {inflow!r} is not one of {sorted(SWEEP_PROBLEMS)}")
+    if not (isinstance(threshold, (int, float)) and 0.0 <= threshold < 1.0):
+        raise ValueError(f"low-mu threshold: must be a number in [0, 1), got {threshold!r}")
+    if not 0.0 <= mu < 1.0:
+        raise ValueError(f"mu: must be in [0, 1), got {mu!r}")
+    if inflow != "free_wake" or mu >= threshold:
+        return SWEEP_PROBLEMS[inflow]
+    if not (ROOT / low_mu_problem).is_file():
+        raise ValueError(f"low-mu problem: no such file {ROOT / low_mu_problem}")
+    return low_mu_problem
+
+
+def sweep_points(mus, threshold: float = LOW_MU_THRESHOLD, low_mu_problem: str = LOW_MU_PROBLEM) -> list[dict]:
+    """The sweep's points: every μ with each inflow (its problem file by :func:`sweep_problem`), and, when a
+    μ uses the low-speed file, one cross-check point: the smallest swept μ ≥ ``threshold`` again with that
+    file (the difference between the two settings there is the error bar of the low-speed points)."""
+    pts = [dict(inflow=k, problem=sweep_problem(k, float(m), threshold, low_mu_problem), mu=float(m),
+                release_band=SWEEP_COUPLING["release_band"] if k == "free_wake" else 0.0)
+           for k in SWEEP_PROBLEMS for m in mus]
+    above = sorted(float(m) for m in mus if float(m) >= threshold)
+    if above and any(p["problem"] == low_mu_problem for p in pts):
+        pts.append(dict(inflow="free_wake", problem=low_mu_problem, mu=above[0],
+                        release_band=SWEEP_COUPLING["release_band"]))
+    return pts
 #: the coupling of every free-wake point (assumptions, see periodic_ocp/rotor/wake/release.py and
 #: coupling.relax_anderson): the far-wake vortices released by the soft peak rule of band 0.02 (the
 #: hard arg-max made the mu <= 0.20 iterations cycle), the final wake relaxation Anderson-accelerated
@@ -106,11 +142,33 @@ def sweep_point(point: dict) -> dict:
     return out
 
 
-def print_table(rows) -> None:
-    """The 4/rev hub loads per μ, Drees beside the free wake (with its outer iterations)."""
-    comps = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
-    by = {(r["inflow"], round(float(r["mu"]), 3)): r for r in rows}
-    print("mu    | " + " ".join(f"{c:>6}" for c in comps) + " | Drees [% Fz0, % Mz0]  || free wake, outer it.")
+COMPONENTS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
+
+
+def trend_rows(rows, inflow: str, threshold: float = LOW_MU_THRESHOLD) -> list[dict]:
+    """The rows of one inflow's trend in μ order: each μ's row from its own problem file
+    (:func:`sweep_problem`), i.e. without the cross-check point."""
+    rr = [r for r in rows if r["inflow"] == inflow and r["problem"] == sweep_problem(inflow, float(r["mu"]), threshold)]
+    return sorted(rr, key=lambda r: float(r["mu"]))
+
+
+def setting_difference(rows, threshold: float = LOW_MU_THRESHOLD) -> tuple[float, dict] | None:
+    """(μ, {component: (low-speed − sweep setting) / sweep setting [%]}) of the cross-check point, or None
+    when it or its sweep-setting twin is missing or failed."""
+    low = [r for r in rows if r["problem"] == LOW_MU_PROBLEM and float(r["mu"]) >= threshold and not r.get("error")]
+    for r in low:
+        ref = [q for q in trend_rows(rows, "free_wake", threshold) if float(q["mu"]) == float(r["mu"]) and not q.get("error")]
+        if ref:
+            return float(r["mu"]), {c: 100.0 * (float(r[f"{c}_pct"]) / float(ref[0][f"{c}_pct"]) - 1.0) for c in COMPONENTS}
+    return None
+
+
+def print_table(rows, threshold: float = LOW_MU_THRESHOLD) -> None:
+    """The 4/rev hub loads per μ, Drees beside the free wake (its outer iterations; * the low-speed
+    setting), then the two settings' difference at the cross-check μ."""
+    by = {(inflow, round(float(r["mu"]), 3)): r for inflow in ("drees", "free_wake") for r in trend_rows(rows, inflow, threshold)}
+    print("mu    | " + " ".join(f"{c:>6}" for c in COMPONENTS) + " | Drees [% Fz0, % Mz0]  || free wake, outer it. "
+          "(* low-speed setting)")
     for mu in sorted({k[1] for k in by}):
         cells = []
         for inflow in ("drees", "free_wake"):
@@ -119,37 +177,51 @@ def print_table(rows) -> None:
                 cells.append("error: " + str(r.get("error"))[:60] if r else "missing")
             else:
                 it = f" ({int(float(r['outer_iterations']))})" if r.get("outer_iterations") not in (None, "") else ""
-                cells.append(" ".join(f"{float(r[c + '_pct']):6.2f}" for c in comps) + it)
+                star = "*" if r["problem"] == LOW_MU_PROBLEM else ""
+                cells.append(" ".join(f"{float(r[c + '_pct']):6.2f}" for c in COMPONENTS) + it + star)
         print(f"{mu:.2f}  | {cells[0]} || {cells[1]}")
+    d = setting_difference(rows, threshold)
+    if d is not None:
+        print(f"low-speed setting vs the sweep's at mu = {d[0]:.2f} [%]: "
+              + " ".join(f"{c} {v:+.1f}" for c, v in d[1].items()) + "  (the error bar of the * points)")
+    else:
+        print("no low-speed cross-check (its point is missing or failed)")
 
 
-def sweep(results: Path, mus) -> None:
+def sweep(results: Path, mus, threshold: float = LOW_MU_THRESHOLD) -> None:
+    import contextlib
+
     from periodic_ocp.studies.sweep import run_sweep
 
     out = results / "wake"
-    points = [dict(inflow=k, problem=p, mu=float(m),
-                   release_band=SWEEP_COUPLING["release_band"] if k == "free_wake" else 0.0)
-              for k, p in SWEEP_PROBLEMS.items() for m in mus]
-    rows = run_sweep(points, sweep_point, out / "mu_sweep.csv")
+    points = sweep_points(mus, threshold)
+    with contextlib.chdir(ROOT):   # the rows' fingerprints read the (ROOT-relative) problem files
+        rows = run_sweep(points, sweep_point, out / "mu_sweep.csv")
+    print_table(rows, threshold)
     ok = [r for r in rows if not r.get("error")]
-    print_table(rows)
-    comps = [k[:-4] for k in ok[0] if k.endswith("_pct")] if ok else []
-    if not comps:
+    if not ok:
         print("no finished points to plot")
         return
+    diff = setting_difference(rows, threshold)
     fig, ax = plt.subplots(2, 3, figsize=(12, 6.5), sharex=True)
-    for a_, c in zip(ax.ravel(), comps):
+    for a_, c in zip(ax.ravel(), COMPONENTS):
         for inflow, style in (("drees", "s--"), ("free_wake", "o-")):
-            rr = sorted((r for r in ok if r["inflow"] == inflow), key=lambda r: float(r["mu"]))
+            rr = [r for r in trend_rows(ok, inflow, threshold)]
             a_.plot([float(r["mu"]) for r in rr], [float(r[f"{c}_pct"]) for r in rr], style, label=inflow)
+        low = [r for r in trend_rows(ok, "free_wake", threshold) if r["problem"] == LOW_MU_PROBLEM]
+        if low:   # the low-speed setting's points, error bar = the settings' difference at the cross-check μ
+            y = np.array([float(r[f"{c}_pct"]) for r in low])
+            err = np.abs(y * diff[1][c] / 100.0) if diff else None
+            a_.errorbar([float(r["mu"]) for r in low], y, yerr=err, fmt="D", color="tab:red", ms=6, capsize=3,
+                        label="free wake, low-speed setting" + (f" (bar: setting change at μ = {diff[0]:.2f})" if diff else ""))
         a_.set(title=f"4/rev {c}", xlabel="μ", ylabel="% Fz0" if c.startswith("F") else "% Mz0")
-    failed = sorted(float(r["mu"]) for r in rows if r.get("error") and r["inflow"] == "free_wake")
+    failed = sorted(float(r["mu"]) for r in trend_rows(rows, "free_wake", threshold) if r.get("error"))
     for a_ in ax.ravel():
         for m in failed:        # a free-wake point without a converged coupling: no number, a marker
             a_.axvline(m, color="gray", ls=":", lw=0.8)
     if failed:
         ax[0, 0].plot([], [], color="gray", ls=":", label="free wake not converged")
-    ax[0, 0].legend()
+    ax[0, 0].legend(fontsize=7)
     save_figure(fig, out / "mu_sweep.png", dpi=130)
     print(f"wrote {out / 'mu_sweep.csv'} and {out / 'mu_sweep.png'}")
 
@@ -160,9 +232,15 @@ def main(argv=None):
     ap.add_argument("--sweep", action="store_true", help="mu = 0.10-0.35 baseline 4/rev loads, Drees and free wake")
     ap.add_argument("--mu", type=float, nargs="+", default=[0.10, 0.15, 0.20, 0.25, 0.30, 0.35],
                     help="advance ratios of --sweep")
+    ap.add_argument("--low-mu-threshold", type=float, default=LOW_MU_THRESHOLD,
+                    help=f"free-wake points of --sweep below this mu use {LOW_MU_PROBLEM}")
     a = ap.parse_args(argv)
     if a.sweep:
-        return sweep(a.results, a.mu)
+        try:
+            sweep_points(a.mu, a.low_mu_threshold)
+        except ValueError as exc:    # bad mu / threshold / missing file: one line naming it, exit 2
+            ap.error(str(exc))
+        return sweep(a.results, a.mu, a.low_mu_threshold)
     d = np.load(a.results / "wake" / "ch8_fw_wake.npz")
     N, mu, alpha_s = int(d["n_blades"]), float(d["mu"]), float(d["alpha_s"])
     out = a.results / "wake"
