@@ -84,14 +84,15 @@ def sweep_problem(inflow: str, mu: float, threshold: float = LOW_MU_THRESHOLD, l
 def sweep_points(mus, threshold: float = LOW_MU_THRESHOLD, low_mu_problem: str = LOW_MU_PROBLEM) -> list[dict]:
     """The sweep's points: every μ with each inflow (its problem file by :func:`sweep_problem`), and, when a
     μ uses the low-speed file, one cross-check point: the smallest swept μ ≥ ``threshold`` again with that
-    file (the difference between the two settings there is the error bar of the low-speed points)."""
+    file, started from that μ's converged sweep-setting coupling (``warm_from``; the difference between the
+    two settings there is the error bar of the low-speed points)."""
     pts = [dict(inflow=k, problem=sweep_problem(k, float(m), threshold, low_mu_problem), mu=float(m),
-                release_band=SWEEP_COUPLING["release_band"] if k == "free_wake" else 0.0)
+                release_band=SWEEP_COUPLING["release_band"] if k == "free_wake" else 0.0, warm_from="")
            for k in SWEEP_PROBLEMS for m in mus]
     above = sorted(float(m) for m in mus if float(m) >= threshold)
     if above and any(p["problem"] == low_mu_problem for p in pts):
         pts.append(dict(inflow="free_wake", problem=low_mu_problem, mu=above[0],
-                        release_band=SWEEP_COUPLING["release_band"]))
+                        release_band=SWEEP_COUPLING["release_band"], warm_from=SWEEP_PROBLEMS["free_wake"]))
     return pts
 #: the coupling of every free-wake point (assumptions, see periodic_ocp/rotor/wake/release.py and
 #: coupling.relax_anderson): the far-wake vortices released by the soft peak rule of band 0.02 (the
@@ -102,42 +103,54 @@ SWEEP_COUPLING = dict(release_band=0.02, wake_anderson=5)
 
 def sweep_point(point: dict) -> dict:
     """One μ point of the sweep: the baseline's 4/rev hub loads [% Fz0 / % Mz0] (and the coupling's
-    outer iterations with the free wake)."""
+    outer iterations with the free wake).  ``warm_from`` (a problem file, or empty): first the coupling
+    of that file at the same μ, then this file's coupling started from its trimmed solution, inflow
+    field and wake (the low-speed cross-check: from a cold start its first wake relaxation, smoothed,
+    stagnates at μ = 0.15 — 7.3e-3 R per step after 300 — where the sweep setting's converges in 72)."""
+    import json
     import time
 
     from periodic_ocp.config import load_problem
+    from periodic_ocp.core.solver import SolveError
     from periodic_ocp.rotor.wake.coupling import couple_free_wake
     from periodic_ocp.studies.rotor import build_rotor, read_problem
 
     t0 = time.perf_counter()
-    cfg = read_problem(load_problem(ROOT / point["problem"]))
-    cr = build_rotor(cfg, float(point["mu"]))
-    out = {}
-    if cr.inflow.name == "free_wake":
-        import json
-
-        from periodic_ocp.core.solver import SolveError
-
-        hist = ROOT / "results" / "wake" / "mu_sweep_history"
-        hist.mkdir(parents=True, exist_ok=True)
-        try:
-            c = couple_free_wake(cr, log=lambda m: print("   ", m.strip()), **cr.inflow.coupling,
-                                 release_band=float(point["release_band"]), wake_anderson=SWEEP_COUPLING["wake_anderson"])
-        except SolveError as exc:   # the residual histories of a failed point, beside its error row
-            rec = dict(error=str(exc))
-            if getattr(exc, "coupling", None) is not None:
-                rec["outer"] = exc.coupling.history
-                rec["wake_geometry_change"] = [h[0] for h in exc.coupling.wake.history]
-            if getattr(exc, "solution", None) is not None:
-                rec["wake_geometry_change"] = [h[0] for h in exc.solution.history]
-            (hist / f"mu{point['mu']:.2f}.json").write_text(json.dumps(rec, indent=1, default=float))
-            raise
-        (hist / f"mu{point['mu']:.2f}.json").write_text(json.dumps(dict(outer=c.history), indent=1, default=float))
-        res = c.result
-        out["outer_iterations"] = c.outer_iterations
-    else:
+    mu = float(point["mu"])
+    cr = build_rotor(read_problem(load_problem(ROOT / point["problem"])), mu)
+    if cr.inflow.name != "free_wake":
         res = cr.solve_trim()
-    out.update({f"{k}_pct": v for k, v in res.hub_np_percent().items()})
+        return {**{f"{k}_pct": v for k, v in res.hub_np_percent().items()}, "wall_time_s": time.perf_counter() - t0}
+
+    def couple(rotor, **start):
+        return couple_free_wake(rotor, log=lambda m: print("   ", m.strip()), **rotor.inflow.coupling, **start,
+                                release_band=float(point["release_band"]), wake_anderson=SWEEP_COUPLING["wake_anderson"])
+
+    hist = ROOT / "results" / "wake" / "mu_sweep_history"
+    hist.mkdir(parents=True, exist_ok=True)
+    # one file per point: the low-speed cross-check shares its μ with a sweep-setting point
+    name = f"mu{mu:.2f}" + ("" if point["problem"] == SWEEP_PROBLEMS["free_wake"] else "_" + Path(point["problem"]).stem) + ".json"
+    out, start = {}, {}
+    try:
+        if point.get("warm_from"):
+            cr0 = build_rotor(read_problem(load_problem(ROOT / point["warm_from"])), mu)
+            c0 = couple(cr0)
+            cr.set_inflow_field(np.array(cr0.inflow.data))
+            start = dict(initial=c0.result, initial_wake=c0.wake)
+            out["warm_outer_iterations"] = c0.outer_iterations
+        c = couple(cr, **start)
+    except SolveError as exc:   # the residual histories of a failed point, beside its error row
+        rec = dict(error=str(exc))
+        if getattr(exc, "coupling", None) is not None:
+            rec["outer"] = exc.coupling.history
+            rec["wake_geometry_change"] = [h[0] for h in exc.coupling.wake.history]
+        if getattr(exc, "solution", None) is not None:
+            rec["wake_geometry_change"] = [h[0] for h in exc.solution.history]
+        (hist / name).write_text(json.dumps(rec, indent=1, default=float))
+        raise
+    (hist / name).write_text(json.dumps(dict(outer=c.history), indent=1, default=float))
+    out["outer_iterations"] = c.outer_iterations
+    out.update({f"{k}_pct": v for k, v in c.result.hub_np_percent().items()})
     out["wall_time_s"] = time.perf_counter() - t0
     return out
 
