@@ -10,28 +10,46 @@ Usage: python scripts/free_wake.py [--results results]
 and ch8_baseline_fw.toml), one trimmed (Drees) or wake-coupled (free wake) solve per point, resumable:
 each point is one row of results/wake/mu_sweep.csv (:func:`periodic_ocp.studies.sweep.run_sweep`), a
 re-run computes only the missing ones; then results/wake/mu_sweep.png; the outer and wake residual
-histories of every free-wake point go to results/wake/mu_sweep_history/mu<μ>.json.
+histories of every free-wake point go to results/wake/mu_sweep_history/mu<μ>[_<low-speed file>].json.
 
-Measured (problems/ch8_baseline_fw_sweep.toml: 10° step, tip core 0.075 R, near wake and inflow sampling at
-2.5°; coupling SWEEP_COUPLING), 4/rev hub loads [% Fz0 | % Mz0], Drees || free wake (outer iterations):
+Per-μ setting (:func:`sweep_problem`): the free-wake points below LOW_MU_THRESHOLD = 0.125 run
+problems/ch8_baseline_fw_sweep_lowmu.toml (*: the sweep file plus far_smoothing = 3 from 0.5 rev of
+age and a plain field update ω = 0.15), the others problems/ch8_baseline_fw_sweep.toml; every row
+records its ``problem`` (the rows are fingerprinted by it: an edited file recomputes its rows).  One
+cross-check row runs μ = 0.15 with the low-speed file, started (``warm_from``) from that μ's converged
+sweep-setting coupling; the figure draws the * points as diamonds with that difference as error bar.
+
+Measured (10° step, tip core 0.075 R, near wake and inflow sampling at 2.5°; coupling SWEEP_COUPLING),
+4/rev hub loads [% Fz0 | % Mz0], Drees || free wake (outer iterations):
 
     mu   |  Fx    Fy    Fz  |  Mx     My    Mz  ||  Fx    Fy    Fz  |  Mx     My     Mz
-    0.10 | 0.02  0.02  0.02 |  0.49  0.50  0.01 || error: not converged after 30 (inflow 0.14, hub 1.9 %)
+    0.10 | 0.02  0.02  0.02 |  0.49  0.50  0.01 || 0.63  1.98  3.57 |  94.1  117.4  4.09  (73*)
     0.15 | 0.06  0.06  0.07 |  1.47  1.49  0.09 || 0.52  2.13 10.55 |  95.2  101.4  4.54  (19)
     0.20 | 0.12  0.11  0.14 |  3.00  3.06  0.23 || 0.62  1.67 15.46 |  88.1   83.2  9.31  (23)
     0.25 | 0.23  0.22  0.28 |  4.90  5.02  0.49 || 0.36  1.26 11.87 |  57.4   53.4  6.01  (13)
     0.30 | 0.44  0.41  0.49 |  6.82  6.98  0.78 || 0.58  1.04  9.76 |  45.7   43.2  5.54  (14)
     0.35 | 0.84  0.74  0.80 |  8.52  8.67  1.14 || 0.67  0.80 11.01 |  40.0   35.9  3.34  (12)
+    0.15*| low-speed setting, warm from the row above (19 + 45 outer):  0.42  2.01  9.30 | 90.6  102.6  3.68
+          vs the sweep setting [%]:                                   −18.1 −5.5 −11.8 | −4.8  +1.2 −19.0
+
+The last line is the error bar of the μ = 0.10 point on the trend (what the low-speed setting changes
+in the model, measured one step up; at μ = 0.10 itself the sweep setting has no converged answer to
+compare).  Against it: My's low-speed rise (101 → 117 %, +16 %) stands beyond its ±1.2 %; Mx is flat
+(95.2 → 94.1, inside ±4.8 %); Fz falls (10.6 → 3.6 %, beyond ±12 %); Fx, Fy, Mz within their bars.
+Besides, the plain ω = 0.15 iteration stops on a small step, not at the fixed point: its 4/rev hub-load
+change fell 6.2e-3 → 7.4e-4 over updates 40–73 (rate 0.94 per update), so the μ = 0.10 loads are an
+estimated ~1 % (7.4e-4 · 0.94/0.06) from it.  The low-speed setting is not the one for every μ: from a
+cold start its smoothed first relaxation stagnates at μ = 0.15 (7.3e-3 R per step after 300; the sweep
+setting's converges in 72), it fails at μ = 0.20 (final relaxation 7.4e-4 R vs 5e-4 after 300 steps)
+and moves the μ = 0.35 Fx by −8 % (last session).  With the sweep setting μ = 0.10 does not converge
+(the plain wake relaxation of a trimmed wake stagnates at ~2e-2 R per step; the outer iteration, also
+with a fixed ω = 0.3 for 40 updates, levels off at 0.5–1.5 % hub-load change).
 
 Drees falls monotonically toward low speed; the free wake shows the seed's low-speed rise (Figs. 7.10 /
-8.16: "due to the dominant effect of the rotor wake at the lower speeds").  μ = 0.25–0.35 are the hard-
-release values of the last session within 0.6 % (Mx 39.8 / 45.7 / 57.5, My 35.9 / 43.1 / 53.2; 11 / 14 / 12
-outer iterations).  Before the soft release μ = 0.20–0.10 cycled (period 3, scripts/wake_release_diagnosis.py).
-μ = 0.10 stays an error row: there the plain relaxation of a trimmed wake stagnates at ~2e-2 R per step (it
-converges, Anderson-accelerated, in 100–350 steps for a fixed Γ, but every update relaxed so hit the
-300-step limit), and the outer iteration, also with a fixed ω = 0.3 for 40 updates, levels off at
-0.5–1.5 % hub-load and 4–10 % inflow change (max norm; 1 % RMS).  A point's error row is kept on resume:
-delete it to recompute.
+8.16: "due to the dominant effect of the rotor wake at the lower speeds") in My, Mx levelling off
+below μ = 0.15.  μ = 0.15–0.35 are the last session's values (unchanged to the printed digits).  Full
+sweep from scratch (13 points): 494 s wall, 438 s CPU, on a shared machine; the μ = 0.10 point 133–153 s.
+A point's error row is kept on resume: delete it to recompute.
 """
 from __future__ import annotations
 
@@ -129,7 +147,8 @@ def sweep_point(point: dict) -> dict:
     hist = ROOT / "results" / "wake" / "mu_sweep_history"
     hist.mkdir(parents=True, exist_ok=True)
     # one file per point: the low-speed cross-check shares its μ with a sweep-setting point
-    name = f"mu{mu:.2f}" + ("" if point["problem"] == SWEEP_PROBLEMS["free_wake"] else "_" + Path(point["problem"]).stem) + ".json"
+    tag = "" if point["problem"] == SWEEP_PROBLEMS["free_wake"] else "_" + Path(point["problem"]).stem
+    name = f"mu{mu:.2f}{tag}.json"
     out, start = {}, {}
     try:
         if point.get("warm_from"):
@@ -233,9 +252,10 @@ def sweep(results: Path, mus, threshold: float = LOW_MU_THRESHOLD) -> None:
         for m in failed:        # a free-wake point without a converged coupling: no number, a marker
             a_.axvline(m, color="gray", ls=":", lw=0.8)
     if failed:
-        ax[0, 0].plot([], [], color="gray", ls=":", label="free wake not converged")
-    ax[0, 0].legend(fontsize=7)
-    save_figure(fig, out / "mu_sweep.png", dpi=130)
+        ax[1, 0].plot([], [], color="gray", ls=":", label="free wake not converged")   # (the legend's entry)
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    fig.legend(*ax[1, 0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=8, frameon=False)
+    save_figure(fig, out / "mu_sweep.png", dpi=130, tight=False)
     print(f"wrote {out / 'mu_sweep.csv'} and {out / 'mu_sweep.png'}")
 
 
