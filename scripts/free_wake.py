@@ -75,6 +75,12 @@ def blades(arr, N):
 
 
 SWEEP_PROBLEMS = {"drees": "problems/ch8_baseline.toml", "free_wake": "problems/ch8_baseline_fw_sweep.toml"}
+#: the coupling of every free-wake point (assumptions, see periodic_ocp/rotor/wake/release.py and
+#: coupling.relax_anderson): the far-wake vortices released by the soft peak rule of band 0.02 (the
+#: hard arg-max made the mu <= 0.20 iterations cycle), the final wake relaxation Anderson-accelerated
+#: (the plain one stagnated at 1e-3 R per step at mu = 0.15).  The same for every mu (the low-speed
+#: file below changes the old wake's smoothing and the field update, and its effect is measured).
+SWEEP_COUPLING = dict(release_band=0.02, wake_anderson=5)
 #: the free-wake points below LOW_MU_THRESHOLD use this file (smoothed old wake, plain ω = 0.15 field
 #: update): with the sweep's own setting μ = 0.10 does not converge, and this one is not used above the
 #: threshold (it fails at μ = 0.20 and moves the μ = 0.35 loads; see the file's header).
@@ -112,11 +118,6 @@ def sweep_points(mus, threshold: float = LOW_MU_THRESHOLD, low_mu_problem: str =
         pts.append(dict(inflow="free_wake", problem=low_mu_problem, mu=above[0],
                         release_band=SWEEP_COUPLING["release_band"], warm_from=SWEEP_PROBLEMS["free_wake"]))
     return pts
-#: the coupling of every free-wake point (assumptions, see periodic_ocp/rotor/wake/release.py and
-#: coupling.relax_anderson): the far-wake vortices released by the soft peak rule of band 0.02 (the
-#: hard arg-max made the mu <= 0.20 iterations cycle), the final wake relaxation Anderson-accelerated
-#: (the plain one stagnated at 1e-3 R per step at mu = 0.15).  One rule for every mu: the trend is one model's.
-SWEEP_COUPLING = dict(release_band=0.02, wake_anderson=5)
 
 
 def sweep_point(point: dict) -> dict:
