@@ -38,7 +38,12 @@ compare).  Against it: My's low-speed rise (101 → 117 %, +16 %) stands beyond 
 (95.2 → 94.1, inside ±4.8 %); Fz falls (10.6 → 3.6 %, beyond ±12 %); Fx, Fy, Mz within their bars.
 Besides, the plain ω = 0.15 iteration stops on a small step, not at the fixed point: its 4/rev hub-load
 change fell 6.2e-3 → 7.4e-4 over updates 40–73 (rate 0.94 per update), so the μ = 0.10 loads are an
-estimated ~1 % (7.4e-4 · 0.94/0.06) from it.  The low-speed setting is not the one for every μ: from a
+estimated ~1 % (7.4e-4 · 0.94/0.06) from it.  At μ = 0.10 itself, 2 smoothing passes instead of 3
+also converge (67 outer iterations) and move Fx −6.0, Fy 0.0, Fz +4.9, Mx +0.1, My +0.1, Mz −12.2 %
+(the moments insensitive to the filter, the forces and Mz as sensitive as the bar says), but with 2
+the μ = 0.15 cross-check does not converge (hub-load change 2.3e-3 after 120), so 3 is shipped; no
+smoothing (plain ω = 0.15 only: 1.3e-2 after 120) or 3 passes from 1.0 rev (first relaxation 2.8e-3 R
+per step after 300) do not converge at μ = 0.10.  The low-speed setting is not the one for every μ: from a
 cold start its smoothed first relaxation stagnates at μ = 0.15 (7.3e-3 R per step after 300; the sweep
 setting's converges in 72), it fails at μ = 0.20 (final relaxation 7.4e-4 R vs 5e-4 after 300 steps)
 and moves the μ = 0.35 Fx by −8 % (last session).  With the sweep setting μ = 0.10 does not converge
