@@ -35,7 +35,8 @@ Measured (10° step, tip core 0.075 R, near wake and inflow sampling at 2.5°; c
 The last line is the error bar of the μ = 0.10 point on the trend (what the low-speed setting changes
 in the model, measured one step up; at μ = 0.10 itself the sweep setting has no converged answer to
 compare).  Against it: My's low-speed rise (101 → 117 %, +16 %) stands beyond its ±1.2 %; Mx is flat
-(95.2 → 94.1, inside ±4.8 %); Fz falls (10.6 → 3.6 %, beyond ±12 %); Fx, Fy, Mz within their bars.
+(95.2 → 94.1, inside ±4.8 %); Fz falls (10.6 → 3.6 %, beyond ±12 %); Fx (+21 % vs ±18) and Fy
+(−7 % vs ±5.5) at the edge of their bars; Mz (−10 %) within its ±19 %.
 Besides, the plain ω = 0.15 iteration stops on a small step, not at the fixed point: its 4/rev hub-load
 change fell 6.2e-3 → 7.4e-4 over updates 40–73 (rate 0.94 per update), so the μ = 0.10 loads are an
 estimated ~1 % (7.4e-4 · 0.94/0.06) from it.  At μ = 0.10 itself, 2 smoothing passes instead of 3
