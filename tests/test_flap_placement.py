@@ -206,3 +206,17 @@ def test_acceptance_items_from_a_summary():
     assert a["rsm_max_error_percent_F_p"] == 3.0 and a["rsm_within_band_F_p"]
     assert a["direct_le_best_ccd"] and a["direct_le_A"] and a["best_ccd_F_J"] == 0.8
     assert (a["front_points"], a["front_verified"], a["front_undominated"]) == (2, 1, 1)
+
+
+def test_coefficient_discussion_by_hand():
+    # along x2 at x1 = 0: 0.1 x − 0.05 x² on ±√2 has its vertex at x = 1 (0.05) and ends at
+    # −0.1√2 − 0.1 = −0.2414 and 0.1√2 − 0.1 = 0.0414: range 0.2914; along x1: 0.02 x + 0.001 x² on ±√2, 0.0566
+    from periodic_ocp.studies.flap_placement_report import axis_ranges, coefficient_discussion
+
+    c = dict(A0=1.0, A1=0.02, A2=0.1, A11=0.001, A12=0.002, A22=-0.05)   # A11's x² cancels in the x1 range
+    r1, r2 = axis_ranges(c)
+    assert r1 == pytest.approx(0.04 * np.sqrt(2)) and r2 == pytest.approx(0.05 + 0.1 * np.sqrt(2) + 0.1)
+    paper = dict(F_v=dict(c, A1=-0.02, A12=0.01), F_p=dict(c))
+    lines = coefficient_discussion(dict(F_v=c, F_p=c), paper)
+    assert "4 of 5 coefficient signs agree with Eq. 17 (differ: A1)" in lines[0]
+    assert "more sensitive to the outboard flap (as in the paper" in lines[1] and "concave along x2" in lines[1]

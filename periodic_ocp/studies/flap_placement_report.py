@@ -58,6 +58,37 @@ def _coef_table(s: dict, paper: dict) -> str:
     return _t(["surface", "coefficient", f"ours ({main})", "ours (T-matrix, the paper's controller)", "Eq. 17"], rows)
 
 
+def axis_ranges(coefs: dict, alpha: float = float(np.sqrt(2.0))) -> tuple[float, float]:
+    """(range along x1 at x2 = 0, range along x2 at x1 = 0) of a quadratic surface over ±``alpha``
+    (max − min of A_i x + A_ii x² on the axis): how sensitive it is to each flap inside the move limits."""
+    out = []
+    for a, aa in ((coefs["A1"], coefs["A11"]), (coefs["A2"], coefs["A22"])):
+        xs = [-alpha, alpha] + ([-a / (2 * aa)] if aa and abs(a / (2 * aa)) < alpha else [])
+        v = [a * x + aa * x * x for x in xs]
+        out.append(float(max(v) - min(v)))
+    return out[0], out[1]
+
+
+def coefficient_discussion(ours: dict, paper: dict) -> list[str]:
+    """Bullets comparing our surfaces with Eq. 17, computed from the coefficients: the signs that
+    agree, the outboard/inboard sensitivity (:func:`axis_ranges`) and the curvature along x2."""
+    lines = []
+    for nm in NAMES:
+        o, p = ours[nm], paper[nm]
+        keys = [k for k in coefficient_names(2) if k != "A0"]
+        differ = [k for k in keys if np.sign(o[k]) != np.sign(p[k])]
+        (o1, o2), (p1, p2) = axis_ranges(o), axis_ranges(p)
+        curv = lambda c: "concave" if c["A22"] < 0 else "convex"   # noqa: E731
+        lines.append(
+            f"- {nm}: {len(keys) - len(differ)} of {len(keys)} coefficient signs agree with Eq. 17"
+            + (f" (differ: {', '.join(differ)})" if differ else "")
+            + f"; over the move limits it varies {o2:.3f} along x2 and {o1:.3f} along x1 (Eq. 17: {p2:.3f} / "
+            f"{p1:.3f}), so it is {'more' if o2 > o1 else 'less'} sensitive to the outboard flap "
+            f"({'as in' if (o2 > o1) == (p2 > p1) else 'unlike'} the paper's Sec. VII conclusion 2); {curv(o)} along x2 "
+            f"(A22 {o['A22']:+.4f}; Eq. 17 {p['A22']:+.4f}, {curv(p)}).")
+    return lines
+
+
 def _config_table(s: dict, paper: dict, key: str = "configurations") -> str:
     rows = []
     for lab, c in s[key].items():
@@ -131,6 +162,8 @@ def write_report(s: dict, out: Path) -> Path:
                   + ("" if pc is None else f", T-matrix {pc['rsm'][nm]['error_mean_percent']:.2f} / "
                                            f"{pc['rsm'][nm]['error_std_percent']:.2f}") for nm in NAMES)
               + " (paper Sec. VI.A: F_v 0.01 / 2.44, F_p 0.03 / 2.18).", "",
+              "Differences from Eq. 17 (computed from the coefficients above):", "",
+              *coefficient_discussion(s["rsm"], paper["eq17"]), "",
               "## Stationary points and the true model's Hessian (central differences)", "",
               _stationary_table(s, paper), "",
               f"## Configurations A, B, C re-evaluated with the true model ({ctl})", "", _config_table(s, paper), ""]
