@@ -8,7 +8,8 @@ Rotor: N = 4, σ = 0.1, C_T = 0.005 (Table H.1's rotor at its baseline C_W), Γ 
 blade's loading, as in tests/test_wake_model.py) or uniform; 15° steps, 4 revolutions unless stated.
 
 Usage: python scripts/wake_hover_checks.py [--quick] [--out results]
-Writes results/wake/hover_checks.md and .json.
+Writes results/wake/hover_checks.md and .json.  ``--coupled``: instead the coupled rotor in hover
+(:func:`coupled_hover`, results/wake/hover_coupled.json).
 
 Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) = 0.0705; CPU s beside):
 
@@ -34,6 +35,16 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   0.712, κ 0.997 / 1.012 (BEMT 1.082).  So a realistic loading narrows the k2 gap (0.67 → 0.77) and
   fixes k1, but neither k2 nor κ reaches the acceptance: the wake's κ stays ~1.0, 8 % under BEMT's
   (cause not established: the distributed inboard trailers below did not raise it either).
+* the coupled rotor in hover (--coupled: the Ch. 8 rotor trimmed at μ = 0, C_T 0.0070, Γ from the
+  blade's lift, 15°, 6 rev; 27 s): the inflow converges (change 1.2e-5 after 18 updates) to a state
+  that is not physical.  The root vortex is released at the centroid of the inboard trailing, 0.60 R,
+  and in hover it stays under the disk: it induces upwash inboard of it (λ_i −0.04 at 0.1–0.4 R) and
+  strong downwash just outboard (0.09–0.10 at 0.66–0.86 R), the loading dips to 6–10 % of its peak
+  there, which keeps the centroid at 0.6 R.  k2 1.03 of Landgrebe's, but k1 1.87×, contraction 12 %
+  short (0.91 vs 0.81 at 2π), κ 0.32.  No root vortex, or 8 free inboard trailers, diverge (the latter
+  not converged after 400 relaxation steps); a root vortex at the axis converges to λ̄ = 2.4 λ_h.
+  The release rule is a forward-flight rule (the wake leaves the disk); hover needs another root
+  model (e.g. a distributed inboard sheet that stays stable) — not built.
 * κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
   0.992 at 8 rev, 0.998 with a 12-rev rigid tail — the truncated wake's deficit — and 1.047 / 1.072
   (with the tail) with a 0.02 R near-wake core, which the μ = 0.3 check cannot take (Glauert +37 %
@@ -116,11 +127,60 @@ def landgrebe_geometry(fw, gam, length_revs: float):
     return dict(length_revs=length_revs, w_over_k2=w, fixed_point_k2_ratio=float(np.sqrt(w)), kappa=kappa(fw, gam, lam))
 
 
+def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: int = 18) -> dict:
+    """The Ch. 8 rotor (problems/ch8_baseline_fw.toml) trimmed at μ = 0 with the free wake, Γ from the
+    blade's sectional lift: tip-vortex k1, k2 and contraction against Landgrebe's (θ_tw = 0, σ = 0.1,
+    Table H.1), κ, the span loading and the release radii.  In hover the 4/rev hub loads vanish, so the
+    outer iteration's relative hub-load test cannot pass: it runs ``max_outer`` updates and reports the
+    inflow change; the wake is then relaxed to its tolerances for the final Γ."""
+    import dataclasses
+
+    from periodic_ocp.config import load_problem
+    from periodic_ocp.rotor.wake.coupling import _panel_circulation, couple_free_wake
+    from periodic_ocp.studies.rotor import build_rotor, read_problem
+
+    t0, c0 = time.perf_counter(), time.process_time()
+    cr = build_rotor(read_problem(load_problem(ROOT / "problems" / "ch8_baseline_fw.toml")), 0.0)
+    cr.inflow.settings = dataclasses.replace(cr.inflow.settings, step_deg=step_deg, length_revs=length_revs,
+                                             near_wake_step_deg=2.5, inflow_substeps=6, max_iter=400)
+    co = dict(cr.inflow.coupling, max_outer=max_outer)
+    c = couple_free_wake(cr, raise_on_failure=False, **co)
+    fw = FreeWake(cr.N, cr.inflow.settings)
+    gam = _panel_circulation(cr, c.result.solution, fw)
+    sol = fw.relax(gam, 0.0, float(c.result.trim["alpha_s"]), initial=c.wake, raise_on_failure=False)
+    n, sigma, ct = cr.N, 0.1, float(fw.thrust_coefficient(gam, 0.0))
+    zeta, tip = fw.age, sol.tip[0]
+    z, r = tip[:, 2], np.hypot(tip[:, 0], tip[:, 1])
+    zb = 2 * np.pi / n
+    m1, m2 = zeta <= zb + 1e-9, (zeta > zb + 1e-9) & (zeta <= 2 * np.pi + 1e-9)
+    r_l, _ = landgrebe_tip(zeta, ct, sigma, n)
+    dx = np.diff(fw.edges)[:, None]
+    kap = float(n / np.pi * np.mean(np.sum(sol.inflow * gam * fw.stations[:, None] * dx, axis=0)) / (ct**1.5 / np.sqrt(2)))
+    load = np.mean(gam, axis=1)
+    return dict(step_deg=step_deg, length_revs=length_revs, outer_iterations=c.outer_iterations,
+                inflow_change=c.history[-1]["inflow_change"], wake_converged=bool(sol.converged), C_T=ct,
+                k1_ratio=float(-np.polyfit(zeta[m1], z[m1], 1)[0] / (0.25 * ct / sigma)),
+                k2_ratio=float(-np.polyfit(zeta[m2], z[m2], 1)[0] / (1.41 * np.sqrt(ct / 2))),
+                contraction_error=float(np.max(np.abs(r[m1 | m2] / r_l[m1 | m2] - 1))), kappa=kap,
+                inflow_vs_momentum=float(sol.mean_inflow / np.sqrt(ct / 2)),
+                loading=[round(float(v), 3) for v in load / load.max()], stations=[round(float(v), 3) for v in fw.stations],
+                x_tip=float(np.mean(sol.x_v)), x_root=None if sol.x_root is None else float(np.mean(sol.x_root)),
+                inflow=[round(float(v), 4) for v in np.mean(sol.inflow, axis=1)],
+                wall_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="only the shipped wake, the references and Landgrebe's geometry")
     ap.add_argument("--out", type=Path, default=ROOT / "results")
+    ap.add_argument("--coupled", action="store_true", help="only the coupled rotor in hover (Γ from the blade)")
     a = ap.parse_args(argv)
+    if a.coupled:
+        res = coupled_hover()
+        print(json.dumps(res, indent=1))
+        (a.out / "wake").mkdir(parents=True, exist_ok=True)
+        (a.out / "wake" / "hover_coupled.json").write_text(json.dumps(res, indent=1))
+        return
     variants = [("shipped (tip + rigid root vortex)", "linear", {}),
                 ("uniform Γ", "uniform", {}),
                 ("8 revolutions", "linear", dict(length_revs=8.0)),
