@@ -41,8 +41,9 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   and in hover it stays under the disk: it induces upwash inboard of it (λ_i −0.04 at 0.1–0.4 R) and
   strong downwash just outboard (0.09–0.10 at 0.66–0.86 R), the loading dips to 6–10 % of its peak
   there, which keeps the centroid at 0.6 R.  k2 1.03 of Landgrebe's, but k1 1.87×, contraction 12 %
-  short (0.91 vs 0.81 at 2π), κ 0.32.  No root vortex, or 8 free inboard trailers, diverge (the latter
-  not converged after 400 relaxation steps); a root vortex at the axis converges to λ̄ = 2.4 λ_h.
+  short (0.91 vs 0.81 at 2π), κ 0.32.  Without a root vortex it settles on an expanding wake (r 1.14 at
+  2π, k2 2.3×) with negative lift inboard; 8 free inboard trailers do not converge (400 relaxation
+  steps, change 0.55 R); a root vortex on the axis gives λ̄ = 2.4 λ_h (θ0 16°).
   The release rule is a forward-flight rule (the wake leaves the disk); hover needs another root
   model (e.g. a distributed inboard sheet that stays stable) — not built.
 * κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
