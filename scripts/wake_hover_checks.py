@@ -43,7 +43,8 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   there, which keeps the centroid at 0.6 R.  k2 1.03 of Landgrebe's, but k1 1.87×, contraction 12 %
   short (0.91 vs 0.81 at 2π), κ 0.32.  Without a root vortex it settles on an expanding wake (r 1.14 at
   2π, k2 2.3×) with negative lift inboard; 8 free inboard trailers do not converge (400 relaxation
-  steps, change 0.55 R); a root vortex on the axis gives λ̄ = 2.4 λ_h (θ0 16°).
+  steps, change 0.55 R), nor 4 rigid ones (inflow change 3.3 after 18 updates, 357 s); a root vortex
+  on the axis gives λ̄ = 2.4 λ_h (θ0 16°).
   The release rule is a forward-flight rule (the wake leaves the disk); hover needs another root
   model (e.g. a distributed inboard sheet that stays stable) — not built.
 * κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
