@@ -6,7 +6,8 @@ The paper's controller is unconstrained: J = Zᵀ W_Z Z + Σ_j β_j u_jᵀu_j wi
     u*(β) = −(Tᵀ W_Z T + β I)⁻¹ Tᵀ W_Z Z0.
 
 β sets how far the flaps move; the paper gives no value and reports that its optimum uses about
-the complete actuator authority (Sec. VI.C).  Rule (ours, stated in the problem file): the smallest β
+the complete actuator authority (Sec. VI.C).  The authority rule (ours, shipped until the reduction rule
+below replaced it; :func:`smallest_beta`): the smallest β
 of a fixed 1-2-5 ladder for which u*(β) keeps every flap's peak |δ(ψ)| within the authority at every
 design point — no hard bound is then needed at the design points, and J*(x) has no active-set kinks.
 
@@ -25,7 +26,6 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
-
 from scipy.optimize import brentq
 
 from ..control.tmatrix import grid_peak, optimal_input
