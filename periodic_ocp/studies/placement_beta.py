@@ -6,10 +6,10 @@ The paper's controller is unconstrained: J = Zᵀ W_Z Z + Σ_j β_j u_jᵀu_j wi
     u*(β) = −(Tᵀ W_Z T + β I)⁻¹ Tᵀ W_Z Z0.
 
 β sets how far the flaps move; the paper gives no value and reports that its optimum uses about
-the complete actuator authority (Sec. VI.C).  The authority rule (ours, shipped until the reduction rule
-below replaced it; :func:`smallest_beta`): the smallest β
-of a fixed 1-2-5 ladder for which u*(β) keeps every flap's peak |δ(ψ)| within the authority at every
-design point — no hard bound is then needed at the design points, and J*(x) has no active-set kinks.
+the complete actuator authority (Sec. VI.C).  The authority rule (ours, shipped until the reduction
+rule below replaced it; :func:`smallest_beta`): the smallest β of a fixed 1-2-5 ladder for which u*(β)
+keeps every flap's peak |δ(ψ)| within the authority at every design point — no hard bound is then
+needed at the design points, and J*(x) has no active-set kinks.
 
 A second rule, the one the shipped problem file uses (:func:`beta_for_reduction`): the β whose Eq. 13
 optimum at the *initial* configuration leaves the fraction of the uncontrolled Jv that the paper's does.
