@@ -11,6 +11,13 @@ periodic_ocp.studies.placement_diagnosis).  Writes OUT/diagnosis.json and OUT/di
     OMP_NUM_THREADS=1 python scripts/placement_rsm_diagnosis.py [--problem P] [--out DIR]
         [--grid 5 | --grid 0 (CCD only)] [--workers 2] [--set control.delta_limit_deg=20]
 
+Measured with the shipped beta = 6.86e-4 (the reduction rule; --grid 5, --workers 2):
+
+* No answer at a limit (0 of 25 grid points).  The CCD quadratic misses F_v by 4.20 % and F_p by 5.43 %
+  (OCP; T-matrix 4.20 / 5.45 %).  On the 5x5 grid even the best quadratic misses F_p by 6.32 %
+  (F_v 3.63 %), a cubic fits F_p within 0.75 % (R^2 0.9992; F_v 0.58 %): F_p's miss is the surface's
+  cubic content along x2, not noise; F_J is quadratic to 0.93 %.
+
 Measured with the former authority-rule beta = 5e-5 (problems/flap_placement.toml otherwise as shipped:
 4F/4L/2T, 24x3, linear actuator, mu = 0.30, the unconstrained Eq. 9 controller, delta_bound = false;
 the shipped beta is now the reduction rule's 6.86e-4, see that file's header):
