@@ -297,10 +297,9 @@ def _inboard_centroids(gamma: np.ndarray, edges: np.ndarray, n: int, band: float
         k = np.arange(gamma.shape[0])[:, None]
         w = np.where(k <= kmax[None, :], np.maximum(dG, 0.0), 0.0)   # (n_panels, n_psi)
     else:
-        from .release import soft_peak_weights
+        from .release import soft_inboard_weights
 
-        inboard = np.cumsum(soft_peak_weights(gamma, band)[::-1], axis=0)[::-1]   # P(peak at or outboard of k)
-        w = inboard * np.maximum(dG, 0.0)
+        w = soft_inboard_weights(gamma, band)
     wsum = w.sum(axis=0)
     safe = np.where(wsum > 0, wsum, 1.0)
     if n == 1:   # the root vortex: the plain centroid (the shipped default, bit for bit)

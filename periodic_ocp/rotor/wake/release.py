@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["soft_peak_weights", "soft_peak_and_centroid", "soft_root_centroid"]
+__all__ = ["soft_peak_weights", "soft_inboard_weights", "soft_peak_and_centroid", "soft_root_centroid"]
 
 
 def soft_peak_weights(gamma: np.ndarray, band: float) -> np.ndarray:
@@ -48,12 +48,18 @@ def soft_peak_and_centroid(gamma: np.ndarray, edges: np.ndarray, band: float = 0
     return g.max(axis=0), xv
 
 
+def soft_inboard_weights(gamma: np.ndarray, band: float = 0.02) -> np.ndarray:
+    """Trailed circulation Γ_k − Γ_k−1 > 0 at the inner edge k of each panel, weighted by the soft
+    indicator "panel k is inboard of the peak" (panels × azimuths): the mass the root vortex (or the
+    model's inboard trailers) is released from."""
+    g = np.asarray(gamma, float)
+    H = np.cumsum(soft_peak_weights(g, band)[::-1], axis=0)[::-1]   # weight of "panel k is inboard of the peak"
+    dG = g - np.vstack([np.zeros((1, g.shape[1])), g[:-1]])         # Γ_k − Γ_k−1 at edge k
+    return H * np.maximum(dG, 0.0)
+
+
 def soft_root_centroid(gamma: np.ndarray, edges: np.ndarray, band: float = 0.02) -> np.ndarray:
     """Soft centroid of the trailed circulation inboard of the peak (:func:`.model._root_centroid`)."""
-    g = np.asarray(gamma, float)
-    p = soft_peak_weights(g, band)
-    H = np.cumsum(p[::-1], axis=0)[::-1]                            # weight of "panel k is inboard of the peak"
-    dG = g - np.vstack([np.zeros((1, g.shape[1])), g[:-1]])         # Γ_k − Γ_k−1 at edge k
-    w = H * np.maximum(dG, 0.0)
+    w = soft_inboard_weights(gamma, band)
     wsum = w.sum(axis=0)
     return np.where(wsum > 0, (w * edges[:-1, None]).sum(axis=0) / np.where(wsum > 0, wsum, 1.0), edges[0])
