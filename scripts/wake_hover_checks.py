@@ -84,21 +84,33 @@ def hover_rotor(shape: str = "linear", **kw):
     return fw, gam * CT / fw.thrust_coefficient(gam, 0.0)
 
 
-def kappa(fw, gam, inflow) -> float:
+def kappa(fw, gam, inflow, n_blades: int = N, ct: float = CT) -> float:
+    """Induced-power factor ∫λ dC_T / (C_T^{3/2}/√2) of the wake's inflow on the panels."""
     dx = np.diff(fw.edges)[:, None]
-    return float(N / np.pi * np.mean(np.sum(inflow * gam * fw.stations[:, None] * dx, axis=0)) / (CT**1.5 / np.sqrt(2)))
+    return float(n_blades / np.pi * np.mean(np.sum(inflow * gam * fw.stations[:, None] * dx, axis=0))
+                 / (ct**1.5 / np.sqrt(2)))
+
+
+def tip_descent(fw, sol, n_blades: int = N, ct: float = CT, sigma: float = SIGMA) -> dict:
+    """Blade 0's tip vortex: descent rates k1 (to the first blade passage) and k2 (from there to 2π)
+    per radian of age by least squares, and the largest contraction error against Landgrebe's over
+    the first revolution."""
+    zeta, tip = fw.age, sol.tip[0]
+    z, r = tip[:, 2], np.hypot(tip[:, 0], tip[:, 1])
+    zb = 2 * np.pi / n_blades
+    m1, m2 = zeta <= zb + 1e-9, (zeta > zb + 1e-9) & (zeta <= 2 * np.pi + 1e-9)
+    r_l, _ = landgrebe_tip(zeta, ct, sigma, n_blades)
+    first = zeta <= 2 * np.pi + 1e-9
+    return dict(k1=float(-np.polyfit(zeta[m1], z[m1], 1)[0]), k2=float(-np.polyfit(zeta[m2], z[m2], 1)[0]),
+                contraction_error=float(np.max(np.abs(r[first] / r_l[first] - 1))))
 
 
 def metrics(fw, gam, sol) -> dict:
     zeta, tip, n = fw.age, sol.tip[0], fw.s.n_psi
     z, r = tip[:, 2], np.hypot(tip[:, 0], tip[:, 1])
-    zb = 2 * np.pi / N
-    m1, m2 = zeta <= zb + 1e-9, (zeta > zb + 1e-9) & (zeta <= 2 * np.pi + 1e-9)
-    r_l, _ = landgrebe_tip(zeta, CT, SIGMA, N)
-    first = zeta <= 2 * np.pi + 1e-9
+    td = tip_descent(fw, sol)
     out = dict(converged=sol.converged, iterations=sol.iterations,
-               k1=float(-np.polyfit(zeta[m1], z[m1], 1)[0]), k2_ratio=float(-np.polyfit(zeta[m2], z[m2], 1)[0] / K2_L),
-               contraction_error=float(np.max(np.abs(r[first] / r_l[first] - 1))),
+               k1=td["k1"], k2_ratio=td["k2"] / K2_L, contraction_error=td["contraction_error"],
                kappa=kappa(fw, gam, sol.inflow), inflow_vs_momentum=float(sol.mean_inflow / np.sqrt(CT / 2)))
     revs = int(fw.s.length_revs)
     if revs >= 6:   # developed descent in the middle of the wake against the vortex cylinder
@@ -151,19 +163,12 @@ def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: i
     gam = _panel_circulation(cr, c.result.solution, fw)
     sol = fw.relax(gam, 0.0, float(c.result.trim["alpha_s"]), initial=c.wake, raise_on_failure=False)
     n, sigma, ct = cr.N, 0.1, float(fw.thrust_coefficient(gam, 0.0))
-    zeta, tip = fw.age, sol.tip[0]
-    z, r = tip[:, 2], np.hypot(tip[:, 0], tip[:, 1])
-    zb = 2 * np.pi / n
-    m1, m2 = zeta <= zb + 1e-9, (zeta > zb + 1e-9) & (zeta <= 2 * np.pi + 1e-9)
-    r_l, _ = landgrebe_tip(zeta, ct, sigma, n)
-    dx = np.diff(fw.edges)[:, None]
-    kap = float(n / np.pi * np.mean(np.sum(sol.inflow * gam * fw.stations[:, None] * dx, axis=0)) / (ct**1.5 / np.sqrt(2)))
+    td = tip_descent(fw, sol, n, ct, sigma)
     load = np.mean(gam, axis=1)
     return dict(step_deg=step_deg, length_revs=length_revs, outer_iterations=c.outer_iterations,
                 inflow_change=c.history[-1]["inflow_change"], wake_converged=bool(sol.converged), C_T=ct,
-                k1_ratio=float(-np.polyfit(zeta[m1], z[m1], 1)[0] / (0.25 * ct / sigma)),
-                k2_ratio=float(-np.polyfit(zeta[m2], z[m2], 1)[0] / (1.41 * np.sqrt(ct / 2))),
-                contraction_error=float(np.max(np.abs(r[m1 | m2] / r_l[m1 | m2] - 1))), kappa=kap,
+                k1_ratio=td["k1"] / (0.25 * ct / sigma), k2_ratio=td["k2"] / (1.41 * np.sqrt(ct / 2)),
+                contraction_error=td["contraction_error"], kappa=kappa(fw, gam, sol.inflow, n, ct),
                 inflow_vs_momentum=float(sol.mean_inflow / np.sqrt(ct / 2)),
                 loading=[round(float(v), 3) for v in load / load.max()], stations=[round(float(v), 3) for v in fw.stations],
                 x_tip=float(np.mean(sol.x_v)), x_root=None if sol.x_root is None else float(np.mean(sol.x_root)),
