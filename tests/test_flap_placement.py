@@ -206,6 +206,7 @@ def test_acceptance_items_from_a_summary():
     assert a["rsm_max_error_percent_F_p"] == 3.0 and a["rsm_within_band_F_p"]
     assert a["direct_le_best_ccd"] and a["direct_le_A"] and a["best_ccd_F_J"] == 0.8
     assert (a["front_points"], a["front_verified"], a["front_undominated"]) == (2, 1, 1)
+    assert a["front_all_verified_undominated"] is False and a["ccd_within_time"] is True      # 90 s < 10 min
 
 
 def test_coefficient_discussion_by_hand():

@@ -377,6 +377,8 @@ def speed_trend(rows: dict) -> list[dict]:
 
 #: the placement issue's RSM error band at the nine points (Tables 3-4: |error| <= 5 %)
 RSM_BAND_PERCENT = 5.0
+#: the placement issue's time target for the nine-point design (the paper's 9 x 48 min): 10 min
+CCD_TIME_LIMIT_S = 600.0
 
 
 def acceptance(summary: dict) -> dict:
@@ -384,7 +386,9 @@ def acceptance(summary: dict) -> dict:
     at the CCD points against ±5 %; the direct optimum's J (re-solved by the FE fixed-placement OCP)
     against the best CCD point's and configuration A's (F_J, same J of Eq. 9, same bounds); every
     ε-front point verified and undominated by a CCD point; the nine-point design's wall time."""
-    out = dict(band_percent=RSM_BAND_PERCENT, ccd_wall_time_s=summary.get("ccd_wall_time_s"))
+    t = summary.get("ccd_wall_time_s")
+    out = dict(band_percent=RSM_BAND_PERCENT, ccd_wall_time_s=t,
+               ccd_within_time=None if t is None else bool(t < CCD_TIME_LIMIT_S))
     for nm in ("F_v", "F_p"):
         e = max(abs(c["error_percent"][nm]) for c in summary["ccd"])
         out[f"rsm_max_error_percent_{nm}"] = float(e)
@@ -399,8 +403,9 @@ def acceptance(summary: dict) -> dict:
     front = (summary.get("pareto") or []) + (summary.get("pareto_below_direct") or [])
     if front:
         ok = [p for p in front if p.get("status") != "failed" and (p.get("verification") or {}).get("F_v") is not None]
-        out.update(front_points=len(front), front_verified=len(ok),
-                   front_undominated=sum(1 for p in ok if p.get("dominated_by_ccd") is False))
+        undominated = sum(1 for p in ok if p.get("dominated_by_ccd") is False)
+        out.update(front_points=len(front), front_verified=len(ok), front_undominated=undominated,
+                   front_all_verified_undominated=len(front) == len(ok) == undominated)
     return out
 
 

@@ -233,9 +233,10 @@ def _acceptance_lines(s: dict) -> list:
     if "front_points" in a:
         rows.append(["ε-front points verified / undominated by a CCD point",
                      f"{a['front_verified']} / {a['front_undominated']} of {a['front_points']}",
-                     a["front_verified"] == a["front_undominated"] == a["front_points"]])
-    if a.get("ccd_wall_time_s") is not None:
-        rows.append(["nine-point design under 10 min (this run; resumed points count 0)", f"{a['ccd_wall_time_s']:.0f} s wall", a["ccd_wall_time_s"] < 600])
+                     a["front_all_verified_undominated"]])
+    if a.get("ccd_within_time") is not None:
+        rows.append(["nine-point design under 10 min (this run; resumed points count 0)",
+                     f"{a['ccd_wall_time_s']:.0f} s wall", a["ccd_within_time"]])
     return ["## Acceptance (placement issue), as measured", "", _t(["item", "measured", "met"], rows), ""]
 
 
