@@ -68,6 +68,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from periodic_ocp.rotor.hub_loads import HUB_COMPONENTS  # noqa: E402
 from periodic_ocp.rotor.inflow import DreesInflow  # noqa: E402
 from periodic_ocp.studies.report import save_figure  # noqa: E402
 
@@ -181,9 +182,6 @@ def sweep_point(point: dict) -> dict:
     return out
 
 
-COMPONENTS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
-
-
 def trend_rows(rows, inflow: str, threshold: float = LOW_MU_THRESHOLD) -> list[dict]:
     """The rows of one inflow's trend in μ order: each μ's row from its own problem file
     (:func:`sweep_problem`), i.e. without the cross-check point."""
@@ -198,7 +196,7 @@ def setting_difference(rows, threshold: float = LOW_MU_THRESHOLD) -> tuple[float
     for r in low:
         ref = [q for q in trend_rows(rows, "free_wake", threshold) if float(q["mu"]) == float(r["mu"]) and not q.get("error")]
         if ref:
-            return float(r["mu"]), {c: 100.0 * (float(r[f"{c}_pct"]) / float(ref[0][f"{c}_pct"]) - 1.0) for c in COMPONENTS}
+            return float(r["mu"]), {c: 100.0 * (float(r[f"{c}_pct"]) / float(ref[0][f"{c}_pct"]) - 1.0) for c in HUB_COMPONENTS}
     return None
 
 
@@ -206,7 +204,7 @@ def print_table(rows, threshold: float = LOW_MU_THRESHOLD) -> None:
     """The 4/rev hub loads per μ, Drees beside the free wake (its outer iterations; * the low-speed
     setting), then the two settings' difference at the cross-check μ."""
     by = {(inflow, round(float(r["mu"]), 3)): r for inflow in ("drees", "free_wake") for r in trend_rows(rows, inflow, threshold)}
-    print("mu    | " + " ".join(f"{c:>6}" for c in COMPONENTS) + " | Drees [% Fz0, % Mz0]  || free wake, outer it. "
+    print("mu    | " + " ".join(f"{c:>6}" for c in HUB_COMPONENTS) + " | Drees [% Fz0, % Mz0]  || free wake, outer it. "
           "(* low-speed setting)")
     for mu in sorted({k[1] for k in by}):
         cells = []
@@ -217,7 +215,7 @@ def print_table(rows, threshold: float = LOW_MU_THRESHOLD) -> None:
             else:
                 it = f" ({int(float(r['outer_iterations']))})" if r.get("outer_iterations") not in (None, "") else ""
                 star = "*" if r["problem"] == LOW_MU_PROBLEM else ""
-                cells.append(" ".join(f"{float(r[c + '_pct']):6.2f}" for c in COMPONENTS) + it + star)
+                cells.append(" ".join(f"{float(r[c + '_pct']):6.2f}" for c in HUB_COMPONENTS) + it + star)
         print(f"{mu:.2f}  | {cells[0]} || {cells[1]}")
     d = setting_difference(rows, threshold)
     if d is not None:
@@ -243,9 +241,9 @@ def sweep(results: Path, mus, threshold: float = LOW_MU_THRESHOLD) -> None:
         return
     diff = setting_difference(rows, threshold)
     fig, ax = plt.subplots(2, 3, figsize=(12, 6.5), sharex=True)
-    for a_, c in zip(ax.ravel(), COMPONENTS):
+    for a_, c in zip(ax.ravel(), HUB_COMPONENTS):
         for inflow, style in (("drees", "s--"), ("free_wake", "o-")):
-            rr = [r for r in trend_rows(ok, inflow, threshold)]
+            rr = trend_rows(ok, inflow, threshold)
             a_.plot([float(r["mu"]) for r in rr], [float(r[f"{c}_pct"]) for r in rr], style, label=inflow)
         low = [r for r in trend_rows(ok, "free_wake", threshold) if r["problem"] == LOW_MU_PROBLEM]
         if low:   # the low-speed setting's points, error bar = the settings' difference at the cross-check μ
