@@ -276,7 +276,7 @@ def reduced_sqp(fns: dict, w0, p, inputs, lbx, ubx, lbg, ubg, cache: dict, *, to
     W[I, np.arange(nI)] = 1.0
     lam = np.zeros(lbg.size)
     mu_c = np.zeros(nI) if lam_x0 is None else np.asarray(lam_x0, float)[I].copy()
-    Hr = None
+    Hr = Hinv = None   # the last reduced Hessian and its inverse (none before the first QP)
     last_step = np.inf
     # a warm start (multipliers given) from the solution of the last solve of this structure: its
     # factors and reduced Hessian serve the first iteration (a re-solve after a small change of a

@@ -282,8 +282,7 @@ class FlapRotor(CoupledRotor):
 
     def _limit_groups(self) -> tuple:
         return ("flap_power_budget",) + (("flap_delta_mean",) if getattr(self.actuator, "zero_mean_delta", False)
-                                         else ()) + (("flap_limits",) if self.delta_limit is not None and
-                                                     self._limit_constraint() is not None else ())
+                                         else ()) + (("flap_limits",) if self._limit_constraint() is not None else ())
 
     def _limit_constraint(self):
         """The actuator's linear |δ| ≤ δ_max constraint (G, lb, ub), or None (no bound, or a stateful actuator)."""
