@@ -101,7 +101,9 @@ def tip_descent(fw, sol, n_blades: int = N, ct: float = CT, sigma: float = SIGMA
     m1, m2 = zeta <= zb + 1e-9, (zeta > zb + 1e-9) & (zeta <= 2 * np.pi + 1e-9)
     r_l, _ = landgrebe_tip(zeta, ct, sigma, n_blades)
     first = zeta <= 2 * np.pi + 1e-9
+    mf = m1 & (zeta >= fw.s.near_wake_deg * np.pi / 180 - 1e-9)      # k1 of the free part (beyond the rigid near wake)
     return dict(k1=float(-np.polyfit(zeta[m1], z[m1], 1)[0]), k2=float(-np.polyfit(zeta[m2], z[m2], 1)[0]),
+                k1_free=float(-np.polyfit(zeta[mf], z[mf], 1)[0]),
                 contraction_error=float(np.max(np.abs(r[first] / r_l[first] - 1))))
 
 
@@ -141,12 +143,20 @@ def landgrebe_geometry(fw, gam, length_revs: float):
     return dict(length_revs=length_revs, w_over_k2=w, fixed_point_k2_ratio=float(np.sqrt(w)), kappa=kappa(fw, gam, lam))
 
 
-def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: int = 18) -> dict:
+#: the outer iteration of the coupled hover with the prescribed sheet: fixed ω = 0.5 and 40 warm wake steps
+#: per update (Aitken's factor diverged: inflow change 3.7 after 18 updates, measured)
+SHEET_COUPLING = dict(aitken=False, relaxation=0.5, wake_steps=40)
+
+
+def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: int = 18, coupling: dict | None = None,
+                  **wake) -> dict:
     """The Ch. 8 rotor (problems/ch8_baseline_fw.toml) trimmed at μ = 0 with the free wake, Γ from the
     blade's sectional lift: tip-vortex k1, k2 and contraction against Landgrebe's (θ_tw = 0, σ = 0.1,
     Table H.1), κ, the span loading and the release radii.  In hover the 4/rev hub loads vanish, so the
     outer iteration's relative hub-load test cannot pass: it runs ``max_outer`` updates and reports the
-    inflow change; the wake is then relaxed to its tolerances for the final Γ."""
+    inflow change; the wake is then relaxed to its tolerances for the final Γ.  ``wake``: further
+    WakeSettings (e.g. inboard_sheet="prescribed", sheet_descent="linear"); ``coupling``: further
+    couple_free_wake arguments (e.g. :data:`SHEET_COUPLING`)."""
     import dataclasses
 
     from periodic_ocp.config import load_problem
@@ -156,8 +166,9 @@ def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: i
     t0, c0 = time.perf_counter(), time.process_time()
     cr = build_rotor(read_problem(load_problem(ROOT / "problems" / "ch8_baseline_fw.toml")), 0.0)
     cr.inflow.settings = dataclasses.replace(cr.inflow.settings, step_deg=step_deg, length_revs=length_revs,
-                                             near_wake_step_deg=2.5, inflow_substeps=6, max_iter=400)
-    co = dict(cr.inflow.coupling, max_outer=max_outer)
+                                             near_wake_step_deg=2.5, inflow_substeps=6, max_iter=400,
+                                             **wake)
+    co = dict(cr.inflow.coupling, max_outer=max_outer, **(coupling or {}))
     c = couple_free_wake(cr, raise_on_failure=False, **co)
     fw = FreeWake(cr.N, cr.inflow.settings)
     gam = _panel_circulation(cr, c.result.solution, fw)
@@ -165,14 +176,20 @@ def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: i
     n, sigma, ct = cr.N, 0.1, float(fw.thrust_coefficient(gam, 0.0))
     td = tip_descent(fw, sol, n, ct, sigma)
     load = np.mean(gam, axis=1)
-    return dict(step_deg=step_deg, length_revs=length_revs, outer_iterations=c.outer_iterations,
+    return dict(step_deg=step_deg, length_revs=length_revs, wake=wake, coupling=coupling or {},
+                outer_iterations=c.outer_iterations, inflow_change_history=[h["inflow_change"] for h in c.history],
                 inflow_change=c.history[-1]["inflow_change"], wake_converged=bool(sol.converged), C_T=ct,
-                k1_ratio=td["k1"] / (0.25 * ct / sigma), k2_ratio=td["k2"] / (1.41 * np.sqrt(ct / 2)),
+                k1_ratio=td["k1"] / (0.25 * ct / sigma), k1_free_ratio=td["k1_free"] / (0.25 * ct / sigma),
+                k2_ratio=td["k2"] / (1.41 * np.sqrt(ct / 2)),
                 contraction_error=td["contraction_error"], kappa=kappa(fw, gam, sol.inflow, n, ct),
+                bemt_kappa=bemt_kappa(lambda x: np.interp(x, fw.stations, np.maximum(np.mean(gam, axis=1), 0.0)),
+                                      fw.edges[0], n, ct),
+                cylinder_bound_k2_ratio=float(np.sqrt(n * gam.max() / (4 * np.pi)) / (1.41 * np.sqrt(ct / 2))),
                 inflow_vs_momentum=float(sol.mean_inflow / np.sqrt(ct / 2)),
                 loading=[round(float(v), 3) for v in load / load.max()], stations=[round(float(v), 3) for v in fw.stations],
                 x_tip=float(np.mean(sol.x_v)), x_root=None if sol.x_root is None else float(np.mean(sol.x_root)),
-                inflow=[round(float(v), 4) for v in np.mean(sol.inflow, axis=1)],
+                inflow=[round(float(v), 4) for v in np.mean(sol.inflow, axis=1)], sheet_floored=bool(sol.sheet_floored),
+                theta0_deg=float(np.degrees(c.result.trim["theta0"])),
                 wall_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
 
 
@@ -181,12 +198,16 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="only the shipped wake, the references and Landgrebe's geometry")
     ap.add_argument("--out", type=Path, default=ROOT / "results")
     ap.add_argument("--coupled", action="store_true", help="only the coupled rotor in hover (Γ from the blade)")
+    ap.add_argument("--sheet", choices=("momentum", "continuity", "linear", "landgrebe"), default=None,
+                    help="with --coupled: the prescribed inboard sheet with this descent (hover_sheet)")
     a = ap.parse_args(argv)
     if a.coupled:
-        res = coupled_hover()
+        wake = {} if a.sheet is None else dict(inboard_sheet="prescribed", sheet_descent=a.sheet)
+        res = coupled_hover(coupling=None if a.sheet is None else SHEET_COUPLING, **wake)
         print(json.dumps(res, indent=1))
         (a.out / "wake").mkdir(parents=True, exist_ok=True)
-        (a.out / "wake" / "hover_coupled.json").write_text(json.dumps(res, indent=1))
+        name = "hover_coupled.json" if a.sheet is None else f"hover_coupled_sheet_{a.sheet}.json"
+        (a.out / "wake" / name).write_text(json.dumps(res, indent=1))
         return
     variants = [("shipped (tip + rigid root vortex)", "linear", {}),
                 ("uniform Γ", "uniform", {}),

@@ -6,7 +6,9 @@ divide 360° and 360°/N), ``length_revs`` (2, ≥ 1), ``core_radius`` (0.05 R, 
 ``tol_geometry`` (1e-4 R), ``tol_inflow`` (1e-3), ``max_iter`` (200), ``far_smoothing`` (0 passes)
 and ``smoothing_age_revs`` (1.0), ``tail_revs`` (0: no rigid tail), ``near_wake_step_deg`` (the near
 wake's age step, default ``step_deg``), ``inflow_substeps`` (1: lifting-line inflow samples per wake
-step), ``inboard_trailers`` (1: the root vortex) and ``inboard_free`` (false), ``release_band`` (absent:
+step), ``inboard_trailers`` (1: the root vortex) and ``inboard_free`` (false), ``inboard_sheet`` ("rolled";
+"prescribed": the hover far wake of :mod:`.hover_sheet`, μ = 0 only) with ``sheet_descent``
+("momentum", "continuity", "linear" or "landgrebe"), ``release_band`` (absent:
 App. C.2's arg-max release; ε: the soft release of :mod:`.release`), ``n_harmonics`` (6: the inflow
 field's harmonics in ψ — assumption: the 3–5/rev blade loads behind the 4/rev hub loads need the
 inflow to 5/rev and its products with the 1/rev velocities to 6/rev), and the outer iteration's
@@ -18,6 +20,7 @@ from __future__ import annotations
 from ...config import Table
 from ..inflow import InflowField
 from .coupling import free_wake_inflow
+from .hover_sheet import DESCENT_MODES
 from .model import KINEMATIC_VISCOSITY_FT2_S, FreeWake, WakeError, WakeSettings
 
 __all__ = ["read_free_wake"]
@@ -35,7 +38,9 @@ def read_free_wake(t: Table, rotor, root_cutout: float) -> InflowField:
               smoothing_age_revs=t.float("smoothing_age_revs", d.smoothing_age_revs),
               tail_revs=t.float("tail_revs", d.tail_revs), inflow_substeps=t.int("inflow_substeps", d.inflow_substeps),
               inboard_trailers=t.int("inboard_trailers", d.inboard_trailers),
-              inboard_free=t.bool("inboard_free", d.inboard_free))
+              inboard_free=t.bool("inboard_free", d.inboard_free),
+              inboard_sheet=t.str("inboard_sheet", d.inboard_sheet, choices=("rolled", "prescribed")),
+              sheet_descent=t.str("sheet_descent", d.sheet_descent, choices=DESCENT_MODES))
     if "release_band" in t:
         kw["release_band"] = t.float("release_band")
     if "near_wake_step_deg" in t:

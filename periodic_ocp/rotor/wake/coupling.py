@@ -38,7 +38,8 @@ import numpy as np
 from ...core.solver import SolveError, SolverStats
 from ..inflow import InflowField
 from .anderson import AndersonMixer
-from .model import FreeWake, WakeNotConverged, WakeSettings, WakeSolution
+from .hover_sheet import SHEET_MU_MAX
+from .model import FreeWake, WakeError, WakeNotConverged, WakeSettings, WakeSolution
 
 __all__ = ["free_wake_inflow", "couple_free_wake", "relax_anderson", "FreeWakeCoupling", "CouplingNotConverged"]
 
@@ -191,6 +192,8 @@ def couple_free_wake(cr, solve: Callable | None = None, *, initial=None, initial
     # (WakeSettings validates the band: a WakeError, a ValueError naming release_band)
     settings = inflow.settings if release_band is None else replace(inflow.settings, release_band=release_band)
     fw = FreeWake(cr.N, settings)
+    if settings.inboard_sheet == "prescribed" and abs(cr.mu) > SHEET_MU_MAX:   # before any solve
+        raise WakeError("inboard_sheet", f"the prescribed sheet is a hover wake (|mu| <= {SHEET_MU_MAX:g}), got mu = {cr.mu:g}")
     grid_x, grid_psi = fw.stations[:, None], fw.psi[None, :]
 
     def field_samples(z):

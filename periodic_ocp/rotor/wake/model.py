@@ -38,6 +38,7 @@ import numpy as np
 from ...core.solver import SolveError, SolverStats
 from ..inflow import free_stream, momentum_inflow
 from .biot_savart import core_radius, segment_velocity
+from .hover_sheet import DESCENT_MODES, SHEET_MU_MAX, landgrebe_sheet_descent, linear_descent, sheet_geometry, sheet_strengths
 
 __all__ = ["WakeSettings", "WakeSolution", "FreeWake", "WakeError", "WakeNotConverged", "KINEMATIC_VISCOSITY_FT2_S"]
 
@@ -117,6 +118,14 @@ class WakeSettings:
     inboard_free : convect the inboard trailers freely like the tip vortex (default False, see
         ``root_vortex``); in hover k2 0.70 (n = 1), 0.65 (4), 0.61 (8) of Landgrebe's, κ 0.90–0.96;
         at μ = 0.3 (prescribed Γ) 1.07 / 0.98 (n = 1), 1.07 / 1.07 (n = 4) of Glauert
+    inboard_sheet : "rolled" (default: the root vortex / ``inboard_trailers`` above) or "prescribed":
+        the hover far wake of :mod:`.hover_sheet` — the inboard trailed vorticity as one trailer per
+        panel edge inboard of the peak (signed dΓ), its geometry prescribed from the free tip vortex's
+        contraction and the current disk inflow, updated every relaxation step.  Hover only
+        (|μ| ≤ hover_sheet.SHEET_MU_MAX, a WakeError naming this key beyond); needs ``root_vortex``,
+        one ``inboard_trailers`` and ``inboard_free`` false (the sheet replaces them)
+    sheet_descent : the prescribed sheet's axial descent, "momentum" (2 λ̄(e_k), default) or
+        "continuity" (λ̄(e_k) x_v²/ρ_tip²), :mod:`.hover_sheet`
     """
 
     step_deg: float = 10.0
@@ -141,8 +150,19 @@ class WakeSettings:
     tail_revs: float = 0.0
     near_wake_step_deg: float | None = None
     inflow_substeps: int = 1
+    inboard_sheet: str = "rolled"
+    sheet_descent: str = "momentum"
 
     def __post_init__(self):
+        if self.inboard_sheet not in ("rolled", "prescribed"):
+            raise WakeError("inboard_sheet", f"must be 'rolled' or 'prescribed', got {self.inboard_sheet!r}")
+        if self.sheet_descent not in DESCENT_MODES:
+            raise WakeError("sheet_descent", f"must be one of {', '.join(map(repr, DESCENT_MODES))}, "
+                                             f"got {self.sheet_descent!r}")
+        if self.inboard_sheet == "prescribed" and not (self.root_vortex and self.inboard_trailers == 1
+                                                        and not self.inboard_free):
+            raise WakeError("inboard_sheet", "the prescribed sheet replaces the root vortex: it needs "
+                                             "root_vortex = true, inboard_trailers = 1, inboard_free = false")
         if not self.tail_revs >= 0:
             raise WakeError("tail_revs", f"must be >= 0, got {self.tail_revs}")
         if not 0 <= self.far_smoothing <= 20:
@@ -239,6 +259,7 @@ class WakeSolution:
     x_root: np.ndarray | None = None
     chains: np.ndarray | None = None  # (C, n_psi, n_age + 1, 3) all free-vortex markers
     inflow_fine: np.ndarray | None = None  # (n_panels, n_psi · inflow_substeps) at ψ_i + qΔψ/m
+    sheet_floored: bool = False     # the prescribed sheet's descent floor acted (hover_sheet.DESCENT_FLOOR)
 
     def field_samples(self) -> np.ndarray:
         """The lifting-line inflow on the finest uniform azimuth grid there is (what a field is fitted to)."""
@@ -408,12 +429,14 @@ class FreeWake:
         return (np.concatenate(A, axis=1), np.concatenate(B, axis=1), np.concatenate(G, axis=1),
                 np.concatenate(Rc, axis=1))
 
-    def _velocities(self, chains, strengths, nw):
-        """Induced velocity at the markers (C, n_psi, n_age+1, 3) and at blade 0's stations
-        (n_psi, n_panels, 3)."""
+    def _velocities(self, chains, strengths, nw, at=None):
+        """Induced velocity at the markers (C, n_psi, n_age+1, 3) — of the chains ``at`` only if given
+        (the prescribed sheet needs none) — and at blade 0's stations (n_psi, n_panels, 3)."""
         a, b, g, r = self._segments(chains, strengths, nw)
         lifting_line = self._blade_point(self.stations[None, :], self.psi[:, None])
         chains = chains[:, :, :self.s.n_free + 1]                       # the rigid tail needs none
+        if at is not None:
+            chains = chains[at]
         C, npsi, nm = chains.shape[0], chains.shape[1], chains.shape[2]
         pts = np.concatenate([chains.transpose(1, 0, 2, 3).reshape(npsi, C * nm, 3), lifting_line], axis=1)
         v = segment_velocity(pts, a, b, g, r)
@@ -500,11 +523,31 @@ class FreeWake:
         band = s.release_band
         gamma_v, x_v = _peak_and_centroid(gamma, self.edges, band)
         x_rel, strengths = [x_v], [gamma_v]
-        if s.root_vortex:
+        if s.inboard_sheet == "prescribed":
+            if abs(mu) > SHEET_MU_MAX:
+                raise WakeError("inboard_sheet", f"the prescribed sheet is a hover wake (|mu| <= {SHEET_MU_MAX:g}), "
+                                                 f"got mu = {mu:g}")
+            self._sheet_ct = C_T
+            x_rel.extend(np.broadcast_to(e, (s.n_psi,)) for e in self.edges[:-1])
+            strengths.extend(sheet_strengths(gamma, band))
+        elif s.root_vortex:
             n_in = s.inboard_trailers
             x_rel.extend(_inboard_centroids(gamma, self.edges, n_in, band))
             strengths.extend([-gamma_v / n_in] * n_in)
         return gamma, Vinf, C_T, V0, gamma_v, x_v, x_rel, np.array(strengths)
+
+    def _sheet(self, tip, x_v, lam, lam_h):
+        """The prescribed inboard sheet (:func:`.hover_sheet.sheet_geometry`) for blade 0's tip-vortex
+        markers ``tip`` and the lifting-line inflow ``lam`` (n_panels, n_psi): its azimuth mean at the
+        inner panel edges is the disk inflow of each trailer."""
+        if self.s.sheet_descent == "landgrebe":
+            lam_edges = landgrebe_sheet_descent(self.edges[:-1], self.age, self._sheet_ct, self.N)
+        elif self.s.sheet_descent == "linear":
+            lam_edges = linear_descent(self.edges[:-1], self.mean_over_disk(lam), self.edges[0], float(np.mean(x_v)))
+        else:
+            lam_edges = np.interp(self.edges[:-1], self.stations, np.mean(lam, axis=1))
+        return sheet_geometry(tip, x_v, self.edges[:-1], lam_edges, self.psi, self.dpsi, self.s.n_near,
+                              lam_h, self.s.sheet_descent)
 
     def prescribed_velocities(self, gamma, chains, mu: float = 0.0, alpha_s: float = 0.0):
         """Induced velocities of a PRESCRIBED far-wake geometry (e.g. Landgrebe's hover wake) with the
@@ -529,6 +572,8 @@ class FreeWake:
         s = self.s
         gamma, Vinf, C_T, V0, gamma_v, x_v, x_rel, strengths = self._setup(gamma, mu, alpha_s)
         free = list(range(len(x_rel))) if (s.root_vortex and s.inboard_free) else [0]
+        sheet = s.inboard_sheet == "prescribed"
+        at = free if sheet else None
         starts = [self._blade_point(x, self.psi) for x in x_rel]
         nw = self._near_wake(gamma, V0)
         shape = (len(starts), s.n_psi, s.n_age + 1, 3)
@@ -541,16 +586,23 @@ class FreeWake:
             chains[free] = initial.chains[free]
         else:  # rigid helix/cycloid at the momentum inflow
             chains = rigid
+        floored = False
+        if sheet:   # the sheet for the start's tip vortex and inflow (the warm start's, else λ_h)
+            lam0 = initial.inflow if initial is not None and initial.inflow.shape == gamma.shape else \
+                np.full(gamma.shape, -V0[2])
+            chains[1:], floored = self._sheet(chains[0], x_v, lam0, -V0[2])
         lam_old = None
         hist = []
         converged = False
         it = 0
         for it in range(1, (max_iter or s.max_iter) + 1):
-            Vm, Vl = self._velocities(chains, strengths, nw)
+            Vm, Vl = self._velocities(chains, strengths, nw, at)
             lam = -Vl[..., 2].T                                          # (n_panels, n_psi)
             new = chains.copy()
-            for c in free:                                               # rigid inboard trailers stay
-                new[c] = self._smooth_far(self._transport(Vm[c] + Vinf, starts[c], V0))
+            for i, c in enumerate(free):                                 # rigid inboard trailers stay
+                new[c] = self._smooth_far(self._transport(Vm[i] + Vinf, starts[c], V0))
+            if sheet:                                                    # the sheet of this tip vortex and λ
+                new[1:], floored = self._sheet(new[0], x_v, lam, -V0[2])
             # geometry change over the first revolution of wake age: the far end of a free wake keeps
             # creeping downstream (measured ~1e-2 R/it on the trimmed rotors) with no effect on the disk
             dgeo = float(np.sqrt(np.mean(np.sum((new - chains)[:, :, :s.n_psi + 1] ** 2, axis=-1))))
@@ -562,14 +614,15 @@ class FreeWake:
             if dgeo < s.tol_geometry and dlam < s.tol_inflow:
                 converged = True
                 break
-        Vm, Vl = self._velocities(chains, strengths, nw)
+        Vm, Vl = self._velocities(chains, strengths, nw, at)
         lam = -Vl[..., 2].T
         fine = self._fine_inflow(chains, strengths, gamma, V0) if s.inflow_substeps > 1 else None
         sol = WakeSolution(settings=s, psi=self.psi, stations=self.stations, inflow=lam, tip=chains[0],
                            gamma_v=gamma_v, x_v=x_v, iterations=it, converged=converged, history=hist,
                            C_T=C_T, mean_inflow=self.mean_over_disk(lam),
-                           root=chains[1] if s.root_vortex else None,
-                           x_root=x_rel[1] if s.root_vortex else None, chains=chains, inflow_fine=fine)
+                           root=chains[1] if s.root_vortex and not sheet else None,
+                           x_root=x_rel[1] if s.root_vortex and not sheet else None, chains=chains,
+                           inflow_fine=fine, sheet_floored=floored)
         if not converged and raise_on_failure:
             raise WakeNotConverged(sol)
         return sol
