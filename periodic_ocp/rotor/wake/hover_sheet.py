@@ -70,7 +70,8 @@ def linear_descent(radii: np.ndarray, lam_mean: float, r0: float, x_v: float) ->
 
 def landgrebe_sheet_descent(radii: np.ndarray, zeta: np.ndarray, C_T: float, n_blades: int) -> np.ndarray:
     """``"landgrebe"`` (the brief's variant (a), a correlation): w = e_k k_s √(C_T/2), k_s = 2.2 up to
-    the first blade passage ζ = 2π/N and 2.7 beyond (:data:`LANDGREBE_SHEET_K`): (K, n_age + 1)."""
+    the first blade passage ζ = 2π/N and 2.7 beyond (:data:`LANDGREBE_SHEET_K`): (K, len(zeta)); the
+    model evaluates it at the segments' mid-ages, so the piecewise-linear descent is integrated exactly."""
     k = np.where(np.asarray(zeta) <= 2 * np.pi / n_blades, *LANDGREBE_SHEET_K)
     return np.asarray(radii, float)[:, None] * k[None, :] * np.sqrt(max(C_T, 0.0) / 2.0)
 
@@ -80,7 +81,7 @@ def sheet_descent(lam_disk: np.ndarray, ratio: np.ndarray, lam_h: float, mode: s
     floor acted: ``lam_disk`` (K,) the disk inflow at the trailers' release radii (``"linear"``: already
     :func:`linear_descent`), ``ratio`` (n_psi, n_age + 1) the tip vortex's contraction ρ_tip/x_v
     (module docstring); ``"landgrebe"``: ``lam_disk`` (K, n_age + 1) the rates of
-    :func:`landgrebe_sheet_descent`, used as they are."""
+    :func:`landgrebe_sheet_descent` at the segments' mid-ages (the last column unused), as they are."""
     if mode == "landgrebe":
         return np.broadcast_to(np.asarray(lam_disk, float)[:, None, :], (len(lam_disk),) + ratio.shape).copy(), False
     if mode not in DESCENT_MODES:
@@ -110,7 +111,8 @@ def sheet_geometry(tip: np.ndarray, x_v: np.ndarray, radii: np.ndarray, lam_disk
     ratio[:, :n_near + 1] = 1.0                                            # the rigid near wake
     w, floored = sheet_descent(lam_disk, ratio, lam_h, mode)
     # z: −λ_h ζ to the near-wake age, then the trapezoidal integral of −w along the age
-    inc = 0.5 * dpsi * (w[:, :, 1:] + w[:, :, :-1])
+    # (the Landgrebe rates are given at the segments' mid-ages: the midpoint rule, exact for them)
+    inc = dpsi * w[:, :, :-1] if mode == "landgrebe" else 0.5 * dpsi * (w[:, :, 1:] + w[:, :, :-1])
     inc[:, :, :n_near] = dpsi * lam_h
     z = -np.concatenate([np.zeros(w.shape[:2] + (1,)), np.cumsum(inc, axis=2)], axis=2)
     phase = psi[:, None] - zeta[None, :]

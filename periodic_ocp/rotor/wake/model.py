@@ -124,8 +124,10 @@ class WakeSettings:
         contraction and the current disk inflow, updated every relaxation step.  Hover only
         (|μ| ≤ hover_sheet.SHEET_MU_MAX, a WakeError naming this key beyond); needs ``root_vortex``,
         one ``inboard_trailers`` and ``inboard_free`` false (the sheet replaces them)
-    sheet_descent : the prescribed sheet's axial descent, "momentum" (2 λ̄(e_k), default) or
-        "continuity" (λ̄(e_k) x_v²/ρ_tip²), :mod:`.hover_sheet`
+    sheet_descent : the prescribed sheet's axial descent (:mod:`.hover_sheet`): "momentum" (2 λ̄(e_k),
+        default), "continuity" (λ̄(e_k) x_v²/ρ_tip²), "linear" (∝ e_k, area mean 2 λ̄) — no correlation,
+        but none of them converges coupled to the trimmed rotor (scripts/wake_hover_checks.py) — or
+        "landgrebe" (Landgrebe's inboard-sheet descent with the current C_T), which does
     """
 
     step_deg: float = 10.0
@@ -527,7 +529,6 @@ class FreeWake:
             if abs(mu) > SHEET_MU_MAX:
                 raise WakeError("inboard_sheet", f"the prescribed sheet is a hover wake (|mu| <= {SHEET_MU_MAX:g}), "
                                                  f"got mu = {mu:g}")
-            self._sheet_ct = C_T
             x_rel.extend(np.broadcast_to(e, (s.n_psi,)) for e in self.edges[:-1])
             strengths.extend(sheet_strengths(gamma, band))
         elif s.root_vortex:
@@ -536,12 +537,12 @@ class FreeWake:
             strengths.extend([-gamma_v / n_in] * n_in)
         return gamma, Vinf, C_T, V0, gamma_v, x_v, x_rel, np.array(strengths)
 
-    def _sheet(self, tip, x_v, lam, lam_h):
+    def _sheet(self, tip, x_v, lam, lam_h, C_T):
         """The prescribed inboard sheet (:func:`.hover_sheet.sheet_geometry`) for blade 0's tip-vortex
         markers ``tip`` and the lifting-line inflow ``lam`` (n_panels, n_psi): its azimuth mean at the
-        inner panel edges is the disk inflow of each trailer."""
+        inner panel edges is the disk inflow of each trailer (``C_T``: for the Landgrebe descent)."""
         if self.s.sheet_descent == "landgrebe":
-            lam_edges = landgrebe_sheet_descent(self.edges[:-1], self.age, self._sheet_ct, self.N)
+            lam_edges = landgrebe_sheet_descent(self.edges[:-1], self.age + 0.5 * self.dpsi, C_T, self.N)
         elif self.s.sheet_descent == "linear":
             lam_edges = linear_descent(self.edges[:-1], self.mean_over_disk(lam), self.edges[0], float(np.mean(x_v)))
         else:
@@ -590,7 +591,7 @@ class FreeWake:
         if sheet:   # the sheet for the start's tip vortex and inflow (the warm start's, else λ_h)
             lam0 = initial.inflow if initial is not None and initial.inflow.shape == gamma.shape else \
                 np.full(gamma.shape, -V0[2])
-            chains[1:], floored = self._sheet(chains[0], x_v, lam0, -V0[2])
+            chains[1:], floored = self._sheet(chains[0], x_v, lam0, -V0[2], C_T)
         lam_old = None
         hist = []
         converged = False
@@ -602,7 +603,7 @@ class FreeWake:
             for i, c in enumerate(free):                                 # rigid inboard trailers stay
                 new[c] = self._smooth_far(self._transport(Vm[i] + Vinf, starts[c], V0))
             if sheet:                                                    # the sheet of this tip vortex and λ
-                new[1:], floored = self._sheet(new[0], x_v, lam, -V0[2])
+                new[1:], floored = self._sheet(new[0], x_v, lam, -V0[2], C_T)
             # geometry change over the first revolution of wake age: the far end of a free wake keeps
             # creeping downstream (measured ~1e-2 R/it on the trimmed rotors) with no effect on the disk
             dgeo = float(np.sqrt(np.mean(np.sum((new - chains)[:, :, :s.n_psi + 1] ** 2, axis=-1))))

@@ -1,0 +1,138 @@
+"""The prescribed inboard sheet of the hover far wake (rotor.wake.hover_sheet): its strengths and
+geometry against their closed forms (or quadrature), the settings' errors, and the relaxed hover with a
+prescribed Γ against blade-element momentum theory's κ.  The coupled Ch. 8 rotor in hover against
+Landgrebe's tip-vortex correlation and momentum theory is the slow test at the end."""
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from periodic_ocp.rotor.wake.hover_references import bemt_kappa, landgrebe_tip
+from periodic_ocp.rotor.wake.hover_sheet import (LANDGREBE_SHEET_K, landgrebe_sheet_descent, linear_descent,
+                                                 sheet_geometry, sheet_strengths)
+from periodic_ocp.rotor.wake.model import FreeWake, WakeError, WakeSettings
+
+N, CT, SIGMA = 4, 0.005, 0.1   # Table H.1 rotor: N = 4, σ = 0.1; C_T ≈ the baseline C_W
+
+
+def test_strengths_conserve_the_circulation_inboard_of_the_peak():
+    # a loading with an inboard dip and its peak at panel 6: the trailers inboard of it (signed, the
+    # dip's rising edge positive) sum to −Γ_peak, outboard of it they are zero (the tip vortex's)
+    g = np.array([0.3, 0.5, 0.4, 0.6, 0.8, 0.9, 1.0, 0.8, 0.5, 0.2])[:, None] * np.ones((1, 3))
+    s = sheet_strengths(g)
+    assert np.allclose(s.sum(axis=0), -1.0, atol=1e-15)
+    assert np.all(s[7:] == 0) and s[2, 0] == pytest.approx(0.1) and s[0, 0] == pytest.approx(-0.3)
+
+
+def _tip_chain(fw, x_v=0.98):
+    """Blade-0 tip markers with Landgrebe's contraction beyond the near wake (radius x_v before)."""
+    zeta, nn = fw.age, fw.s.n_near
+    r_l, z_l = landgrebe_tip(zeta, CT, SIGMA, N)
+    rho = x_v * np.where(np.arange(zeta.size) <= nn, 1.0, r_l / r_l[nn])
+    ph = fw.psi[:, None] - zeta[None, :]
+    return np.stack([rho * np.cos(ph), rho * np.sin(ph), np.broadcast_to(z_l, ph.shape)], -1), rho
+
+
+@pytest.mark.parametrize("mode", ["momentum", "continuity", "landgrebe"])
+def test_geometry_against_its_closed_form(mode):
+    fw = FreeWake(N, WakeSettings(step_deg=5.0, length_revs=2.0))
+    zeta, nn, zn = fw.age, fw.s.n_near, fw.age[fw.s.n_near]
+    tip, rho = _tip_chain(fw)
+    radii = np.array([0.3, 0.6, 0.9])
+    lam_h = np.sqrt(CT / 2)
+    lam = np.array([0.8, 1.0, 1.2]) * lam_h
+    if mode == "landgrebe":
+        rates = landgrebe_sheet_descent(radii, zeta + 0.5 * fw.dpsi, CT, N)
+    else:
+        rates = lam
+    P, floored = sheet_geometry(tip, np.full(fw.psi.size, 0.98), radii, rates, fw.psi, fw.dpsi, nn, lam_h, mode)
+    assert not floored
+    # radial: each trailer contracts with the tip vortex, at the blade azimuth of release
+    assert np.allclose(np.hypot(P[..., 0], P[..., 1]), radii[:, None, None] * rho[None, None, :] / 0.98, atol=1e-12)
+    assert np.allclose(np.arctan2(P[..., 1], P[..., 0]),
+                       np.angle(np.exp(1j * (fw.psi[:, None] - zeta[None, :]))), atol=1e-9)
+    z = P[:, 0, :, 2]
+    assert np.allclose(z[:, :nn + 1], -lam_h * zeta[:nn + 1], atol=1e-15)        # the rigid near wake
+    for k in range(3):
+        for j in (nn + 7, fw.s.n_psi, 2 * fw.s.n_psi):
+            if mode == "momentum":
+                ref = -lam_h * zn - 2 * lam[k] * (zeta[j] - zn)
+            elif mode == "landgrebe":      # piecewise linear, break at the first blade passage
+                zb, (k1, k2) = 2 * np.pi / N, LANDGREBE_SHEET_K
+                ref = -lam_h * zn - radii[k] * np.sqrt(CT / 2) * (k1 * (min(zeta[j], zb) - zn) + k2 * max(zeta[j] - zb, 0))
+            else:                          # continuity: quadrature of λ (x_v/ρ)² on the exact contraction
+                r_l = lambda a: landgrebe_tip(a, CT, SIGMA, N)[0] / landgrebe_tip(zn, CT, SIGMA, N)[0]   # noqa: E731
+                ref = -lam_h * zn - quad(lambda a: lam[k] / r_l(a) ** 2, zn, zeta[j])[0]
+            tol = 1e-12 if mode != "continuity" else 1e-4
+            assert z[k, j] == pytest.approx(ref, rel=tol)
+
+
+def test_linear_descent_has_the_momentum_area_mean():
+    # w = c r on r0 … x_v with the area mean of momentum theory's far wake, 2 λ̄ (quadrature)
+    r0, xv, lam = 0.2, 0.97, 0.05
+    c = linear_descent(np.array([1.0]), lam, r0, xv)[0]
+    mean = quad(lambda r: c * r * 2 * r, r0, xv)[0] / (xv**2 - r0**2)
+    assert mean == pytest.approx(2 * lam, rel=1e-12)
+
+
+@pytest.mark.parametrize("kw", [dict(inboard_sheet="sheet"), dict(inboard_sheet="prescribed", sheet_descent="fast"),
+                                dict(inboard_sheet="prescribed", inboard_trailers=4),
+                                dict(inboard_sheet="prescribed", root_vortex=False)])
+def test_bad_sheet_settings_name_the_key(kw):
+    key = "sheet_descent" if "sheet_descent" in kw else "inboard_sheet"
+    with pytest.raises(WakeError, match=key):
+        WakeSettings(**kw)
+
+
+def test_the_sheet_is_refused_in_forward_flight():
+    s = WakeSettings(step_deg=30.0, near_wake_deg=30.0, length_revs=1.0, inboard_sheet="prescribed")
+    fw = FreeWake(N, s)
+    with pytest.raises(WakeError, match="inboard_sheet.*hover"):
+        fw.relax(np.full((s.n_panels, s.n_psi), 0.008), 0.1, 0.0)
+
+
+def test_hover_with_the_sheet_vs_bemt_kappa():
+    # Γ ∝ x, 15°, 4 rev, Landgrebe's sheet descent: the relaxation converges with the sheet's circulation
+    # balancing the tip vortex's, and κ comes within 5 % of BEMT's for this Γ (1.059; measured 1.025 —
+    # the rolled root vortex gives 0.975, 8 % under)
+    s = WakeSettings(step_deg=15.0, length_revs=4.0, inboard_sheet="prescribed", sheet_descent="landgrebe")
+    fw = FreeWake(N, s)
+    gam = np.tile(fw.stations[:, None], (1, s.n_psi))
+    gam *= CT / fw.thrust_coefficient(gam, 0.0)
+    sol = fw.relax(gam, 0.0, 0.0)
+    assert sol.converged and sol.chains.shape[0] == 1 + s.n_panels
+    assert sheet_strengths(gam).sum(axis=0) == pytest.approx(-sol.gamma_v, rel=1e-12)
+    dx = np.diff(fw.edges)[:, None]
+    kappa = N / np.pi * np.mean(np.sum(sol.inflow * gam * fw.stations[:, None] * dx, axis=0)) / (CT**1.5 / np.sqrt(2))
+    assert kappa == pytest.approx(bemt_kappa(lambda x: x, fw.edges[0], N, CT), rel=0.05)
+
+
+@pytest.fixture(scope="module")
+def coupled():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    from wake_hover_checks import SHEET_COUPLING, coupled_hover
+
+    return coupled_hover(coupling=SHEET_COUPLING, inboard_sheet="prescribed", sheet_descent="landgrebe")
+
+
+@pytest.mark.slow
+def test_coupled_hover_with_the_sheet_meets_the_acceptance(coupled):
+    # the Ch. 8 rotor trimmed at μ = 0 (~60 s): Landgrebe's k2 and contraction within 10 % (issue 11),
+    # κ within 1.05–1.25 of momentum theory, and a loading without the rolled root vortex's dip
+    c = coupled
+    assert c["wake_converged"] and c["inflow_change"] < 5e-3
+    assert c["k2_ratio"] == pytest.approx(1.0, abs=0.10)
+    assert c["contraction_error"] < 0.10
+    assert 1.05 <= c["kappa"] <= 1.25
+    load = np.array(c["loading"])
+    assert np.all(np.diff(load) > 0)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="k1 1.9x Landgrebe's 0.25 C_T/sigma: the first 30 deg of age are the rigid near "
+                   "wake, convected at momentum theory's lambda_h (3.4x Landgrebe's k1); the free part 30-90 deg: see "
+                   "scripts/wake_hover_checks.py")
+def test_coupled_hover_initial_descent_vs_landgrebe(coupled):
+    assert coupled["k1_ratio"] == pytest.approx(1.0, abs=0.10)
