@@ -9,7 +9,8 @@ blade's loading, as in tests/test_wake_model.py) or uniform; 15° steps, 4 revol
 
 Usage: python scripts/wake_hover_checks.py [--quick] [--out results]
 Writes results/wake/hover_checks.md and .json.  ``--coupled``: instead the coupled rotor in hover
-(:func:`coupled_hover`, results/wake/hover_coupled.json).
+(:func:`coupled_hover`, results/wake/hover_coupled.json); ``--coupled --sheet MODE``: with the prescribed
+inboard sheet of rotor.wake.hover_sheet and :data:`SHEET_COUPLING` (hover_coupled_sheet_MODE.json).
 
 Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) = 0.0705; CPU s beside):
 
@@ -47,6 +48,36 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   on the axis gives λ̄ = 2.4 λ_h (θ0 16°).
   The release rule is a forward-flight rule (the wake leaves the disk); hover needs another root
   model (e.g. a distributed inboard sheet that stays stable) — not built.
+* the hybrid hover far wake (WakeSettings.inboard_sheet = "prescribed", rotor.wake.hover_sheet: free tip
+  vortex; one trailer per inboard panel edge with the signed dΓ, contracting with the tip vortex's own
+  ratio, descent prescribed and updated every relaxation step).  Prescribed Γ (Γ ∝ x / untwisted-blade
+  BEMT loading, 15°, 4 rev; all converge in 13–21 iterations, 2–3 CPU s): descent (b) "momentum" 2λ̄(e_k):
+  k2 0.59 / 0.65, κ 0.965 / 0.976; (b') "continuity" λ̄(e_k)(x_v/ρ_tip)²: 0.62 / 0.68, κ 0.926 / 0.930
+  (both floored: the disk inflow at the outer edges 0.96–0.99 R is upwash, from the tip vortex); (b'')
+  "linear" ∝ e_k with the area mean 2λ̄: 0.59 / 0.64, κ 1.034 / 1.062; (a) "landgrebe" (the sheet's
+  outer end at 2.2 → 2.7 √(C_T/2) at the first blade passage, linear in r — constants recalled from
+  Leishman §10, not found in the stored references): 0.59 / 0.65, κ 1.025 / 1.050 (BEMT 1.059 / –).
+  Contraction within 4.4–4.9 % for all; k1 ≈ 0 (the tip vortex barely descends before the first
+  passage).  So with a prescribed Γ the sheet lowers k2 (0.67 → 0.59: the fast sheet leaves the disk and
+  no longer adds the rolled root vortex's downwash at the tip vortex — an interpretation, not isolated) but raises κ toward BEMT's and
+  removes the inboard upwash (λ_i 0.78–0.89 λ_h at 0.26 R, against −0.01 / −0.13 with the root vortex).
+* the coupled hover with the sheet (--coupled --sheet MODE; fixed ω 0.5, 40 warm wake steps per update,
+  SHEET_COUPLING): the correlation-free descents do not converge — "linear" runs away (Γ_max 0.025 →
+  0.069 in 5 updates at the same C_T, the loading ever more tip-concentrated, the inflow 2.7 λ_h; its
+  descent rises with λ̄), "momentum" and "continuity" oscillate (inflow change 2–7 over 6 updates, the
+  loading flipping between negative-root and root-peaked: the local λ̄(e_k) feeds back on itself);
+  stopped.  With Aitken's factor (the default) "linear" and "landgrebe" diverge too (inflow change 2.2 /
+  3.7 after 18).  "landgrebe" with SHEET_COUPLING converges (inflow change < 0.5 % from update 11,
+  1.6e-3 after 18; the wake to its tolerances; 58 CPU s): C_T 0.00694, θ0 10.3°, loading rising
+  monotonically from the root (−0.06, −0.02, 0.03, 0.09, 0.14, 0.20, 0.26, 0.51, 0.87, 1.0 at
+  0.12 … 0.99 R: no dip), λ_i rising from 0.033 at 0.12 R to 0.110 at 0.86 R then 0.003 at the tip.
+  Against the acceptance: k2 0.980 of Landgrebe's (pass), contraction within 6.0 % (pass), κ 1.193
+  (pass, 1.05–1.25; BEMT for this loading 1.37, λ̄ 1.33 λ_h); k1 1.87× (fail: the rigid near wake's
+  30° at λ_h — 3.4× Landgrebe's k1 — dominate the fit; the free part 30°–90° is 1.31×).  The sheet's
+  constants ±18 % ((1.8, 2.2) / (2.6, 3.2)): k2 0.969 / 1.003, contraction 8.3 / 4.3 %, κ 1.087 / 1.256
+  (κ follows the sheet's descent; +18 % is just outside).  The rolled root vortex with SHEET_COUPLING
+  diverges (inflow change 4.5 after 18; with Aitken it converged to the unphysical state above).
+  tests/test_hover_sheet.py holds the formulas and the (slow) coupled acceptance.
 * κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
   0.992 at 8 rev, 0.998 with a 12-rev rigid tail — the truncated wake's deficit — and 1.047 / 1.072
   (with the tail) with a 0.02 R near-wake core, which the μ = 0.3 check cannot take (Glauert +37 %
@@ -227,6 +258,9 @@ def main(argv=None):
                      ("near-wake core 0.02 R", "linear", dict(near_wake_core=0.02)),
                      ("near-wake core 0.02 R, 12-rev rigid tail", "linear", dict(near_wake_core=0.02, tail_revs=12.0)),
                      ("12-rev rigid tail", "linear", dict(tail_revs=12.0))]
+        variants += [(f"prescribed sheet, {m} descent" + (", untwisted blade" if shape == "bemt" else ""), shape,
+                      dict(inboard_sheet="prescribed", sheet_descent=m))
+                     for shape in ("linear", "bemt") for m in ("momentum", "continuity", "linear", "landgrebe")]
     rows = []
     for label, shape, kw in variants:
         fw, gam = hover_rotor(shape, **kw)

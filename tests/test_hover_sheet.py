@@ -136,3 +136,21 @@ def test_coupled_hover_with_the_sheet_meets_the_acceptance(coupled):
                    "scripts/wake_hover_checks.py")
 def test_coupled_hover_initial_descent_vs_landgrebe(coupled):
     assert coupled["k1_ratio"] == pytest.approx(1.0, abs=0.10)
+
+
+@pytest.mark.parametrize("body,code", [('inboard_sheet = "sheet"', 2), ('inboard_sheet = "prescribed"', 2),
+                                       ('inboard_sheet = "prescribed"\nsheet_descent = "fast"', 2)])
+def test_problem_file_sheet_errors_are_one_line_naming_the_key(tmp_path, body, code):
+    # a bad value, and the sheet selected at the Ch. 8 baseline's mu = 0.35 (refused before any solve)
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    p = tmp_path / "p.toml"
+    p.write_text(f'include = ["{root / "problems" / "ch8_baseline_fw.toml"}"]\n[inflow.free_wake]\n{body}\n')
+    r = subprocess.run([sys.executable, "-m", "periodic_ocp.cli", "run", str(p), "--out", str(tmp_path / "o")],
+                       capture_output=True, text=True, cwd=root, timeout=120)
+    key = "sheet_descent" if "fast" in body else "inboard_sheet"
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == code and len(lines) == 1 and f"inflow.free_wake.{key}" in lines[0], r.stderr

@@ -49,7 +49,8 @@ def test_hover_contraction_vs_landgrebe(hover):
                    "vortex cylinder descends at k = √(NΓ F/2π) with F ≤ 1/2 (rotor.wake.hover_references), so k ≤ "
                    "√(NΓ/4π) = 0.87 of Landgrebe's for Γ ∝ x (0.72 uniform); Landgrebe's own geometry induces 0.5 of its "
                    "k2 at its tip vortex (0.49, test below); no inboard-sheet model reaches it (4/8 inboard trailers rigid "
-                   "0.59/0.59, free 0.65/0.61, free root vortex 0.70: scripts/wake_hover_checks.py)")
+                   "0.59/0.59, free 0.65/0.61, free root vortex 0.70, the prescribed hover sheet 0.59: scripts/wake_hover_checks.py; "
+                   "the coupled Ch. 8 hover with the sheet reaches 0.98: tests/test_hover_sheet.py)")
 def test_hover_descent_vs_landgrebe(hover):
     fw, gam, sol = hover
     zeta, z = fw.age, sol.tip[0, :, 2]
@@ -93,7 +94,8 @@ def test_hover_developed_descent_vs_vortex_cylinder():
                    "without tip loss (rotor.wake.hover_references.bemt_kappa): the 4-rev wake's truncation (8 rev 0.992, "
                    "12-rev rigid tail 0.998) and the 0.08 R near-wake core, which removes the tip loss (0.02 R: 1.047, "
                    "1.069 with the tail) but which the μ = 0.3 Glauert check needs (0.02 R: +37 % uniform, +30 % Γ ∝ x; "
-                   "0.04 R: +22/+11 %) — both loadings carry Γ ≠ 0 to the tip, 0.005 R from the tip station")
+                   "0.04 R: +22/+11 %) — both loadings carry Γ ≠ 0 to the tip, 0.005 R from the tip station; the prescribed "
+                   "hover sheet (rotor.wake.hover_sheet, Landgrebe descent) gives 1.025, within 5 % of BEMT but < 1.05")
 def test_hover_induced_power_factor(hover):
     fw, gam, sol = hover
     dx = np.diff(fw.edges)[:, None]
