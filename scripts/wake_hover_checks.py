@@ -57,10 +57,11 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   "linear" ∝ e_k with the area mean 2λ̄: 0.59 / 0.64, κ 1.034 / 1.062; (a) "landgrebe" (the sheet's
   outer end at 2.2 → 2.7 √(C_T/2) at the first blade passage, linear in r — constants recalled from
   Leishman §10, not found in the stored references): 0.59 / 0.65, κ 1.025 / 1.050 (BEMT 1.059 / –).
-  Contraction within 4.4–4.9 % for all; k1 ≈ 0 (the tip vortex barely descends before the first
-  passage).  So with a prescribed Γ the sheet lowers k2 (0.67 → 0.59: the fast sheet leaves the disk and
-  no longer adds the rolled root vortex's downwash at the tip vortex — an interpretation, not isolated) but raises κ toward BEMT's and
-  removes the inboard upwash (λ_i 0.78–0.89 λ_h at 0.26 R, against −0.01 / −0.13 with the root vortex).
+  Contraction within 4.4–4.9 % for all; k1 −0.001 … 0.009 (Landgrebe 0.0125: the tip vortex barely
+  descends before the first passage).  So with a prescribed Γ the sheet lowers k2 (0.67 → 0.59: the fast sheet leaves the disk and
+  no longer adds the rolled root vortex's downwash at the tip vortex — an interpretation, not isolated)
+  but raises κ toward BEMT's ("linear", "landgrebe") and removes the inboard upwash (λ_i 0.29–0.89 λ_h
+  at 0.26 R, against −0.01 / −0.13 with the root vortex).
 * the coupled hover with the sheet (--coupled --sheet MODE; fixed ω 0.5, 40 warm wake steps per update,
   SHEET_COUPLING): the correlation-free descents do not converge — "linear" runs away (Γ_max 0.025 →
   0.069 in 5 updates at the same C_T, the loading ever more tip-concentrated, the inflow 2.7 λ_h; its

@@ -58,7 +58,8 @@ def test_geometry_against_its_closed_form(mode):
                 ref = -lam_h * zn - 2 * lam[k] * (zeta[j] - zn)
             elif mode == "landgrebe":      # piecewise linear, break at the first blade passage
                 zb, (k1, k2) = 2 * np.pi / N, LANDGREBE_SHEET_K
-                ref = -lam_h * zn - radii[k] * np.sqrt(CT / 2) * (k1 * (min(zeta[j], zb) - zn) + k2 * max(zeta[j] - zb, 0))
+                ref = -lam_h * zn - radii[k] * np.sqrt(CT / 2) * (k1 * (min(zeta[j], zb) - zn)
+                                                                  + k2 * max(zeta[j] - zb, 0))
             else:                          # continuity: quadrature of λ (x_v/ρ)² on the exact contraction
                 r_l = lambda a: landgrebe_tip(a, CT, SIGMA, N)[0] / landgrebe_tip(zn, CT, SIGMA, N)[0]   # noqa: E731
                 ref = -lam_h * zn - quad(lambda a: lam[k] / r_l(a) ** 2, zn, zeta[j])[0]

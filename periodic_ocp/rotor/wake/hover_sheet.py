@@ -9,7 +9,7 @@ peak, at the edge radius e_k, carrying the trailed circulation there (signed, so
     Γ_k = −H_k (Γ_k − Γ_k−1),  Γ_−1 = 0,   H_k = 1 for k ≤ k_peak, else 0
 
 (H the soft "inboard of the peak" indicator of :mod:`.release` with ``release_band``).  Its geometry is
-prescribed from the current wake, updated every relaxation step (no correlation):
+prescribed from the current wake, updated every relaxation step:
 
 * radial — streamtube kinematics: every trailer contracts with the free tip vortex's own ratio,
   r_k(ψ, ζ) = e_k ρ_tip(ψ, ζ)/x_v (ρ_tip its distance from the shaft, x_v its release radius), at the
@@ -19,9 +19,18 @@ prescribed from the current wake, updated every relaxation step (no correlation)
   ``"momentum"``: w_k = 2 λ̄(e_k), the far-wake velocity of the annulus by momentum theory (the
   annulus's disk inflow λ̄(e_k): the azimuth mean of the current lifting-line inflow);
   ``"continuity"``: w_k(ζ) = λ̄(e_k) (x_v/ρ_tip(ζ))², the disk inflow accelerated by the contraction of
-  the streamtube (mass conservation; → λ̄/0.78² ≈ 1.64 λ̄ for Landgrebe's A = 0.78).
+  the streamtube (mass conservation; → λ̄/0.78² ≈ 1.64 λ̄ for Landgrebe's A = 0.78);
+  ``"linear"``: w_k ∝ e_k (Landgrebe's shape) with the area mean of momentum theory's far wake, 2 λ̄
+  over the disk (:func:`linear_descent`) — these three use no correlation;
+  ``"landgrebe"``: Landgrebe's inboard-sheet descent with the rotor's current C_T
+  (:func:`landgrebe_sheet_descent`, a correlation).
   λ̄ is floored at ``DESCENT_FLOOR`` λ_h (assumption: a sheet that would rise or stay on the disk
   under an inboard upwash is held just below it; the floor is reported, see :func:`sheet_descent`).
+
+Measured (scripts/wake_hover_checks.py): with a prescribed Γ every mode relaxes (k2 0.59–0.68 of
+Landgrebe's, κ 0.93–1.06); coupled to the trimmed Ch. 8 rotor in hover only ``"landgrebe"`` converges
+(k2 0.98, contraction within 6 %, κ 1.19: tests/test_hover_sheet.py) — the λ̄-driven modes feed back on
+the loading and run away or oscillate.
 
 The sheet ignores the free stream's horizontal convection, so it is valid in hover only:
 |μ| ≤ ``SHEET_MU_MAX`` (an error, :class:`.model.WakeError` naming ``inboard_sheet``, beyond).

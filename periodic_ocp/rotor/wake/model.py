@@ -38,7 +38,8 @@ import numpy as np
 from ...core.solver import SolveError, SolverStats
 from ..inflow import free_stream, momentum_inflow
 from .biot_savart import core_radius, segment_velocity
-from .hover_sheet import DESCENT_MODES, SHEET_MU_MAX, landgrebe_sheet_descent, linear_descent, sheet_geometry, sheet_strengths
+from .hover_sheet import (DESCENT_MODES, SHEET_MU_MAX, landgrebe_sheet_descent, linear_descent, sheet_geometry,
+                          sheet_strengths)
 
 __all__ = ["WakeSettings", "WakeSolution", "FreeWake", "WakeError", "WakeNotConverged", "KINEMATIC_VISCOSITY_FT2_S"]
 
