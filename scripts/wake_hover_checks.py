@@ -54,7 +54,8 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   BEMT loading, 15°, 4 rev; all converge in 13–21 iterations, 2–3 CPU s): descent (b) "momentum" 2λ̄(e_k):
   k2 0.59 / 0.65, κ 0.965 / 0.976; (b') "continuity" λ̄(e_k)(x_v/ρ_tip)²: 0.62 / 0.68, κ 0.926 / 0.930
   (both floored: the disk inflow at the outer edges 0.96–0.99 R is upwash, from the tip vortex); (b'')
-  "linear" ∝ e_k with the area mean 2λ̄: 0.59 / 0.64, κ 1.034 / 1.062; (a) "landgrebe" (the sheet's
+  "linear" ∝ e_k with the area mean 2λ̄: 0.59 / 0.64, κ 1.034 / 1.062; "linear_ct", the same with
+  momentum theory's λ_h = √(C_T/2) for the wake's λ̄: 0.59 / 0.64, κ 1.031 / 1.057; (a) "landgrebe" (the sheet's
   outer end at 2.2 → 2.7 √(C_T/2) at the first blade passage, linear in r — constants recalled from
   Leishman §10, not found in the stored references): 0.59 / 0.65, κ 1.025 / 1.050 (BEMT 1.059 / –).
   Contraction within 4.4–4.9 % for all; k1 −0.001 … 0.009 (Landgrebe 0.0125: the tip vortex barely
@@ -76,7 +77,10 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   (pass, 1.05–1.25; BEMT for this loading 1.37, λ̄ 1.33 λ_h); k1 1.87× (fail: the rigid near wake's
   30° at λ_h — 3.4× Landgrebe's k1 — dominate the fit; the free part 30°–90° is 1.31×).  The sheet's
   constants ±18 % ((1.8, 2.2) / (2.6, 3.2)): k2 0.969 / 1.003, contraction 8.3 / 4.3 %, κ 1.087 / 1.256
-  (κ follows the sheet's descent; +18 % is just outside).  The rolled root vortex with SHEET_COUPLING
+  (κ follows the sheet's descent; +18 % is just outside).  The correlation-free "linear_ct" (w = 2.99 λ_h
+  e_k here, no feedback from the wake's λ̄) converges too (inflow change 7.4e-4 after 18, 53 CPU s; θ0
+  11.1°, the same monotone loading, −0.09 … 1.0): k2 1.030 (pass), contraction within 7.2 % (pass),
+  κ 1.267 (just above 1.25: fail), k1 1.84× (free part 1.25×), λ̄ 1.50 λ_h.  The rolled root vortex with SHEET_COUPLING
   diverges (inflow change 4.5 after 18; with Aitken it converged to the unphysical state above).
   tests/test_hover_sheet.py holds the formulas and the (slow) coupled acceptance.
 * κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
@@ -230,7 +234,7 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="only the shipped wake, the references and Landgrebe's geometry")
     ap.add_argument("--out", type=Path, default=ROOT / "results")
     ap.add_argument("--coupled", action="store_true", help="only the coupled rotor in hover (Γ from the blade)")
-    ap.add_argument("--sheet", choices=("momentum", "continuity", "linear", "landgrebe"), default=None,
+    ap.add_argument("--sheet", choices=("momentum", "continuity", "linear", "linear_ct", "landgrebe"), default=None,
                     help="with --coupled: the prescribed inboard sheet with this descent (hover_sheet)")
     a = ap.parse_args(argv)
     if a.coupled:
@@ -261,7 +265,7 @@ def main(argv=None):
                      ("12-rev rigid tail", "linear", dict(tail_revs=12.0))]
         variants += [(f"prescribed sheet, {m} descent" + (", untwisted blade" if shape == "bemt" else ""), shape,
                       dict(inboard_sheet="prescribed", sheet_descent=m))
-                     for shape in ("linear", "bemt") for m in ("momentum", "continuity", "linear", "landgrebe")]
+                     for shape in ("linear", "bemt") for m in ("momentum", "continuity", "linear", "linear_ct", "landgrebe")]
     rows = []
     for label, shape, kw in variants:
         fw, gam = hover_rotor(shape, **kw)

@@ -75,6 +75,20 @@ def test_linear_descent_has_the_momentum_area_mean():
     assert mean == pytest.approx(2 * lam, rel=1e-12)
 
 
+def test_linear_ct_descent_uses_momentum_thrust_inflow():
+    # "linear_ct": the sheet's outer-end rate is linear_descent with λ_h = √(C_T/2) (hover momentum)
+    s = WakeSettings(step_deg=15.0, length_revs=1.0, inboard_sheet="prescribed", sheet_descent="linear_ct")
+    fw = FreeWake(N, s)
+    gam = np.tile(fw.stations[:, None], (1, s.n_psi))
+    gam *= CT / fw.thrust_coefficient(gam, 0.0)
+    tip, _ = _tip_chain(fw, x_v=1.0)
+    P, _ = fw._sheet(tip, np.ones(s.n_psi), np.zeros_like(gam), np.sqrt(CT / 2), CT)
+    j0, j1 = s.n_near, s.n_psi
+    rate = -(P[:, 0, j1, 2] - P[:, 0, j0, 2]) / (fw.age[j1] - fw.age[j0])
+    c = 2 * np.sqrt(CT / 2) * (1 - fw.edges[0] ** 2) / (2 / 3 * (1 - fw.edges[0] ** 3))
+    assert np.allclose(rate, c * fw.edges[:-1], rtol=1e-12)
+
+
 @pytest.mark.parametrize("kw", [dict(inboard_sheet="sheet"), dict(inboard_sheet="prescribed", sheet_descent="fast"),
                                 dict(inboard_sheet="prescribed", inboard_trailers=4),
                                 dict(inboard_sheet="prescribed", root_vortex=False)])

@@ -21,7 +21,8 @@ prescribed from the current wake, updated every relaxation step:
   ``"continuity"``: w_k(ζ) = λ̄(e_k) (x_v/ρ_tip(ζ))², the disk inflow accelerated by the contraction of
   the streamtube (mass conservation; → λ̄/0.78² ≈ 1.64 λ̄ for Landgrebe's A = 0.78);
   ``"linear"``: w_k ∝ e_k (Landgrebe's shape) with the area mean of momentum theory's far wake, 2 λ̄
-  over the disk (:func:`linear_descent`) — these three use no correlation;
+  over the disk (:func:`linear_descent`); ``"linear_ct"``: the same with momentum theory's λ_h = √(C_T/2)
+  for λ̄ (the current C_T, not the wake's inflow) — these four use no correlation;
   ``"landgrebe"``: Landgrebe's inboard-sheet descent with the rotor's current C_T
   (:func:`landgrebe_sheet_descent`, a correlation).
   λ̄ is floored at ``DESCENT_FLOOR`` λ_h (assumption: a sheet that would rise or stay on the disk
@@ -29,8 +30,9 @@ prescribed from the current wake, updated every relaxation step:
 
 Measured (scripts/wake_hover_checks.py): with a prescribed Γ every mode relaxes (k2 0.59–0.68 of
 Landgrebe's, κ 0.93–1.06); coupled to the trimmed Ch. 8 rotor in hover only ``"landgrebe"`` converges
-(k2 0.98, contraction within 6 %, κ 1.19: tests/test_hover_sheet.py) — the λ̄-driven modes feed back on
-the loading and run away or oscillate.
+(k2 0.98, contraction within 6 %, κ 1.19: tests/test_hover_sheet.py) and ``"linear_ct"`` (k2 1.03,
+contraction 7 %, κ 1.27 — just outside 1.05–1.25) — the λ̄-driven modes feed back on the loading and run
+away or oscillate.
 
 The sheet ignores the free stream's horizontal convection, so it is valid in hover only:
 |μ| ≤ ``SHEET_MU_MAX`` (an error, :class:`.model.WakeError` naming ``inboard_sheet``, beyond).
@@ -48,7 +50,7 @@ SHEET_MU_MAX = 1e-3
 #: floor of the sheet's disk inflow λ̄(e_k) as a fraction of λ_h (assumption, module docstring)
 DESCENT_FLOOR = 0.1
 
-DESCENT_MODES = ("momentum", "continuity", "linear", "landgrebe")
+DESCENT_MODES = ("momentum", "continuity", "linear", "linear_ct", "landgrebe")
 
 #: Landgrebe's inboard-sheet descent constants per √(C_T/2): the sheet's outer end before / after the
 #: first blade passage (Landgrebe 1972 as quoted by Leishman §10 — recalled, the stored references
@@ -97,7 +99,7 @@ def sheet_descent(lam_disk: np.ndarray, ratio: np.ndarray, lam_h: float, mode: s
         raise ValueError(f"sheet_descent: must be one of {DESCENT_MODES}, got {mode!r}")
     lam = np.maximum(np.asarray(lam_disk, float), DESCENT_FLOOR * lam_h)
     floored = bool(np.any(np.asarray(lam_disk) < DESCENT_FLOOR * lam_h))
-    if mode == "linear":
+    if mode in ("linear", "linear_ct"):
         return lam[:, None, None] * np.ones_like(ratio)[None], floored
     if mode == "momentum":
         w = 2.0 * lam[:, None, None] * np.ones_like(ratio)[None]

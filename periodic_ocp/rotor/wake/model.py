@@ -127,8 +127,9 @@ class WakeSettings:
         one ``inboard_trailers`` and ``inboard_free`` false (the sheet replaces them)
     sheet_descent : the prescribed sheet's axial descent (:mod:`.hover_sheet`): "momentum" (2 λ̄(e_k),
         default), "continuity" (λ̄(e_k) x_v²/ρ_tip²), "linear" (∝ e_k, area mean 2 λ̄) — no correlation,
-        but none of them converges coupled to the trimmed rotor (scripts/wake_hover_checks.py) — or
-        "landgrebe" (Landgrebe's inboard-sheet descent with the current C_T), which does
+        but none of them converges coupled to the trimmed rotor (scripts/wake_hover_checks.py) — and
+        "linear_ct" (the same with √(C_T/2) for λ̄) or "landgrebe" (Landgrebe's inboard-sheet descent
+        with the current C_T), which do
     """
 
     step_deg: float = 10.0
@@ -544,8 +545,9 @@ class FreeWake:
         inner panel edges is the disk inflow of each trailer (``C_T``: for the Landgrebe descent)."""
         if self.s.sheet_descent == "landgrebe":
             lam_edges = landgrebe_sheet_descent(self.edges[:-1], self.age + 0.5 * self.dpsi, C_T, self.N)
-        elif self.s.sheet_descent == "linear":
-            lam_edges = linear_descent(self.edges[:-1], self.mean_over_disk(lam), self.edges[0], float(np.mean(x_v)))
+        elif self.s.sheet_descent in ("linear", "linear_ct"):
+            lam_bar = self.mean_over_disk(lam) if self.s.sheet_descent == "linear" else np.sqrt(max(C_T, 0.0) / 2)
+            lam_edges = linear_descent(self.edges[:-1], lam_bar, self.edges[0], float(np.mean(x_v)))
         else:
             lam_edges = np.interp(self.edges[:-1], self.stations, np.mean(lam, axis=1))
         return sheet_geometry(tip, x_v, self.edges[:-1], lam_edges, self.psi, self.dpsi, self.s.n_near,
