@@ -8,7 +8,7 @@ and ``smoothing_age_revs`` (1.0), ``tail_revs`` (0: no rigid tail), ``near_wake_
 wake's age step, default ``step_deg``), ``inflow_substeps`` (1: lifting-line inflow samples per wake
 step), ``inboard_trailers`` (1: the root vortex) and ``inboard_free`` (false), ``inboard_sheet`` ("rolled";
 "prescribed": the hover far wake of :mod:`.hover_sheet`, μ = 0 only) with ``sheet_descent``
-("momentum", "continuity", "linear" or "landgrebe"), ``release_band`` (absent:
+("momentum", "continuity", "linear", "linear_ct" or "landgrebe"), ``release_band`` (absent:
 App. C.2's arg-max release; ε: the soft release of :mod:`.release`), ``n_harmonics`` (6: the inflow
 field's harmonics in ψ — assumption: the 3–5/rev blade loads behind the 4/rev hub loads need the
 inflow to 5/rev and its products with the 1/rev velocities to 6/rev), and the outer iteration's
