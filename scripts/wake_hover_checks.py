@@ -9,7 +9,8 @@ blade's loading, as in tests/test_wake_model.py) or uniform; 15° steps, 4 revol
 
 Usage: python scripts/wake_hover_checks.py [--quick] [--out results]
 Writes results/wake/hover_checks.md and .json.  ``--coupled``: instead the coupled rotor in hover
-(:func:`coupled_hover`, results/wake/hover_coupled.json).
+(:func:`coupled_hover`, results/wake/hover_coupled.json); ``--coupled --sheet MODE``: with the prescribed
+inboard sheet of rotor.wake.hover_sheet and :data:`SHEET_COUPLING` (hover_coupled_sheet_MODE.json).
 
 Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) = 0.0705; CPU s beside):
 
@@ -47,6 +48,41 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   on the axis gives λ̄ = 2.4 λ_h (θ0 16°).
   The release rule is a forward-flight rule (the wake leaves the disk); hover needs another root
   model (e.g. a distributed inboard sheet that stays stable) — not built.
+* the hybrid hover far wake (WakeSettings.inboard_sheet = "prescribed", rotor.wake.hover_sheet: free tip
+  vortex; one trailer per inboard panel edge with the signed dΓ, contracting with the tip vortex's own
+  ratio, descent prescribed and updated every relaxation step).  Prescribed Γ (Γ ∝ x / untwisted-blade
+  BEMT loading, 15°, 4 rev; all converge in 13–21 iterations, 2–3 CPU s): descent (b) "momentum" 2λ̄(e_k):
+  k2 0.59 / 0.65, κ 0.965 / 0.976; (b') "continuity" λ̄(e_k)(x_v/ρ_tip)²: 0.62 / 0.68, κ 0.926 / 0.930
+  (both floored: the disk inflow at the outer edges 0.96–0.99 R is upwash, from the tip vortex); (b'')
+  "linear" ∝ e_k with the area mean 2λ̄: 0.59 / 0.64, κ 1.034 / 1.062; "linear_ct", the same with
+  momentum theory's λ_h = √(C_T/2) for the wake's λ̄: 0.59 / 0.64, κ 1.031 / 1.057; (a) "landgrebe" (the sheet's
+  outer end at 2.2 → 2.7 √(C_T/2) at the first blade passage, linear in r — constants recalled from
+  Leishman §10, not found in the stored references): 0.59 / 0.65, κ 1.025 / 1.050 (BEMT 1.059 / –).
+  Contraction within 4.4–4.9 % for all; k1 −0.001 … 0.009 (Landgrebe 0.0125: the tip vortex barely
+  descends before the first passage).  So with a prescribed Γ the sheet lowers k2 (0.67 → 0.59: the fast sheet leaves the disk and
+  no longer adds the rolled root vortex's downwash at the tip vortex — an interpretation, not isolated)
+  but raises κ toward BEMT's ("linear", "landgrebe") and removes the inboard upwash (λ_i 0.29–0.89 λ_h
+  at 0.26 R, against −0.01 / −0.13 with the root vortex).
+* the coupled hover with the sheet (--coupled --sheet MODE; fixed ω 0.5, 40 warm wake steps per update,
+  SHEET_COUPLING): the correlation-free descents do not converge — "linear" runs away (Γ_max 0.025 →
+  0.069 in 5 updates at the same C_T, the loading ever more tip-concentrated, the inflow 2.7 λ_h; its
+  descent rises with λ̄), "momentum" and "continuity" oscillate (inflow change 2–7 over 6 updates, the
+  loading flipping between negative-root and root-peaked: the local λ̄(e_k) feeds back on itself);
+  stopped.  With Aitken's factor (the default) "linear" and "landgrebe" diverge too (inflow change 2.2 /
+  3.7 after 18).  "landgrebe" with SHEET_COUPLING converges (inflow change < 0.5 % from update 11,
+  1.6e-3 after 18; the wake to its tolerances; 58 CPU s): C_T 0.00694, θ0 10.3°, loading rising
+  monotonically from the root (−0.06, −0.02, 0.03, 0.09, 0.14, 0.20, 0.26, 0.51, 0.87, 1.0 at
+  0.12 … 0.99 R: no dip), λ_i rising from 0.033 at 0.12 R to 0.110 at 0.86 R then 0.003 at the tip.
+  Against the acceptance: k2 0.980 of Landgrebe's (pass), contraction within 6.0 % (pass), κ 1.193
+  (pass, 1.05–1.25; BEMT for this loading 1.37, λ̄ 1.33 λ_h); k1 1.87× (fail: the rigid near wake's
+  30° at λ_h — 3.4× Landgrebe's k1 — dominate the fit; the free part 30°–90° is 1.31×).  The sheet's
+  constants ±18 % ((1.8, 2.2) / (2.6, 3.2)): k2 0.969 / 1.003, contraction 8.3 / 4.3 %, κ 1.087 / 1.256
+  (κ follows the sheet's descent; +18 % is just outside).  The correlation-free "linear_ct" (w = 2.99 λ_h
+  e_k here, no feedback from the wake's λ̄) converges too (inflow change 7.4e-4 after 18, 53 CPU s; θ0
+  11.1°, the same monotone loading, −0.09 … 1.0): k2 1.030 (pass), contraction within 7.2 % (pass),
+  κ 1.267 (just above 1.25: fail), k1 1.84× (free part 1.25×), λ̄ 1.50 λ_h.  The rolled root vortex with SHEET_COUPLING
+  diverges (inflow change 4.5 after 18; with Aitken it converged to the unphysical state above).
+  tests/test_hover_sheet.py holds the formulas and the (slow) coupled acceptance.
 * κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
   0.992 at 8 rev, 0.998 with a 12-rev rigid tail — the truncated wake's deficit — and 1.047 / 1.072
   (with the tail) with a 0.02 R near-wake core, which the μ = 0.3 check cannot take (Glauert +37 %
@@ -101,7 +137,9 @@ def tip_descent(fw, sol, n_blades: int = N, ct: float = CT, sigma: float = SIGMA
     m1, m2 = zeta <= zb + 1e-9, (zeta > zb + 1e-9) & (zeta <= 2 * np.pi + 1e-9)
     r_l, _ = landgrebe_tip(zeta, ct, sigma, n_blades)
     first = zeta <= 2 * np.pi + 1e-9
+    mf = m1 & (zeta >= fw.s.near_wake_deg * np.pi / 180 - 1e-9)      # k1 of the free part (beyond the rigid near wake)
     return dict(k1=float(-np.polyfit(zeta[m1], z[m1], 1)[0]), k2=float(-np.polyfit(zeta[m2], z[m2], 1)[0]),
+                k1_free=float(-np.polyfit(zeta[mf], z[mf], 1)[0]),
                 contraction_error=float(np.max(np.abs(r[first] / r_l[first] - 1))))
 
 
@@ -141,12 +179,20 @@ def landgrebe_geometry(fw, gam, length_revs: float):
     return dict(length_revs=length_revs, w_over_k2=w, fixed_point_k2_ratio=float(np.sqrt(w)), kappa=kappa(fw, gam, lam))
 
 
-def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: int = 18) -> dict:
+#: the outer iteration of the coupled hover with the prescribed sheet: fixed ω = 0.5 and 40 warm wake steps
+#: per update (Aitken's factor diverged: inflow change 3.7 after 18 updates, measured)
+SHEET_COUPLING = dict(aitken=False, relaxation=0.5, wake_steps=40)
+
+
+def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: int = 18, coupling: dict | None = None,
+                  **wake) -> dict:
     """The Ch. 8 rotor (problems/ch8_baseline_fw.toml) trimmed at μ = 0 with the free wake, Γ from the
     blade's sectional lift: tip-vortex k1, k2 and contraction against Landgrebe's (θ_tw = 0, σ = 0.1,
     Table H.1), κ, the span loading and the release radii.  In hover the 4/rev hub loads vanish, so the
     outer iteration's relative hub-load test cannot pass: it runs ``max_outer`` updates and reports the
-    inflow change; the wake is then relaxed to its tolerances for the final Γ."""
+    inflow change; the wake is then relaxed to its tolerances for the final Γ.  ``wake``: further
+    WakeSettings (e.g. inboard_sheet="prescribed", sheet_descent="linear"); ``coupling``: further
+    couple_free_wake arguments (e.g. :data:`SHEET_COUPLING`)."""
     import dataclasses
 
     from periodic_ocp.config import load_problem
@@ -156,8 +202,9 @@ def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: i
     t0, c0 = time.perf_counter(), time.process_time()
     cr = build_rotor(read_problem(load_problem(ROOT / "problems" / "ch8_baseline_fw.toml")), 0.0)
     cr.inflow.settings = dataclasses.replace(cr.inflow.settings, step_deg=step_deg, length_revs=length_revs,
-                                             near_wake_step_deg=2.5, inflow_substeps=6, max_iter=400)
-    co = dict(cr.inflow.coupling, max_outer=max_outer)
+                                             near_wake_step_deg=2.5, inflow_substeps=6, max_iter=400,
+                                             **wake)
+    co = dict(cr.inflow.coupling, max_outer=max_outer, **(coupling or {}))
     c = couple_free_wake(cr, raise_on_failure=False, **co)
     fw = FreeWake(cr.N, cr.inflow.settings)
     gam = _panel_circulation(cr, c.result.solution, fw)
@@ -165,14 +212,20 @@ def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: i
     n, sigma, ct = cr.N, 0.1, float(fw.thrust_coefficient(gam, 0.0))
     td = tip_descent(fw, sol, n, ct, sigma)
     load = np.mean(gam, axis=1)
-    return dict(step_deg=step_deg, length_revs=length_revs, outer_iterations=c.outer_iterations,
+    return dict(step_deg=step_deg, length_revs=length_revs, wake=wake, coupling=coupling or {},
+                outer_iterations=c.outer_iterations, inflow_change_history=[h["inflow_change"] for h in c.history],
                 inflow_change=c.history[-1]["inflow_change"], wake_converged=bool(sol.converged), C_T=ct,
-                k1_ratio=td["k1"] / (0.25 * ct / sigma), k2_ratio=td["k2"] / (1.41 * np.sqrt(ct / 2)),
+                k1_ratio=td["k1"] / (0.25 * ct / sigma), k1_free_ratio=td["k1_free"] / (0.25 * ct / sigma),
+                k2_ratio=td["k2"] / (1.41 * np.sqrt(ct / 2)),
                 contraction_error=td["contraction_error"], kappa=kappa(fw, gam, sol.inflow, n, ct),
+                bemt_kappa=bemt_kappa(lambda x: np.interp(x, fw.stations, np.maximum(np.mean(gam, axis=1), 0.0)),
+                                      fw.edges[0], n, ct),
+                cylinder_bound_k2_ratio=float(np.sqrt(n * gam.max() / (4 * np.pi)) / (1.41 * np.sqrt(ct / 2))),
                 inflow_vs_momentum=float(sol.mean_inflow / np.sqrt(ct / 2)),
                 loading=[round(float(v), 3) for v in load / load.max()], stations=[round(float(v), 3) for v in fw.stations],
                 x_tip=float(np.mean(sol.x_v)), x_root=None if sol.x_root is None else float(np.mean(sol.x_root)),
-                inflow=[round(float(v), 4) for v in np.mean(sol.inflow, axis=1)],
+                inflow=[round(float(v), 4) for v in np.mean(sol.inflow, axis=1)], sheet_floored=bool(sol.sheet_floored),
+                theta0_deg=float(np.degrees(c.result.trim["theta0"])),
                 wall_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
 
 
@@ -181,12 +234,16 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="only the shipped wake, the references and Landgrebe's geometry")
     ap.add_argument("--out", type=Path, default=ROOT / "results")
     ap.add_argument("--coupled", action="store_true", help="only the coupled rotor in hover (Γ from the blade)")
+    ap.add_argument("--sheet", choices=("momentum", "continuity", "linear", "linear_ct", "landgrebe"), default=None,
+                    help="with --coupled: the prescribed inboard sheet with this descent (hover_sheet)")
     a = ap.parse_args(argv)
     if a.coupled:
-        res = coupled_hover()
+        wake = {} if a.sheet is None else dict(inboard_sheet="prescribed", sheet_descent=a.sheet)
+        res = coupled_hover(coupling=None if a.sheet is None else SHEET_COUPLING, **wake)
         print(json.dumps(res, indent=1))
         (a.out / "wake").mkdir(parents=True, exist_ok=True)
-        (a.out / "wake" / "hover_coupled.json").write_text(json.dumps(res, indent=1))
+        name = "hover_coupled.json" if a.sheet is None else f"hover_coupled_sheet_{a.sheet}.json"
+        (a.out / "wake" / name).write_text(json.dumps(res, indent=1))
         return
     variants = [("shipped (tip + rigid root vortex)", "linear", {}),
                 ("uniform Γ", "uniform", {}),
@@ -206,6 +263,9 @@ def main(argv=None):
                      ("near-wake core 0.02 R", "linear", dict(near_wake_core=0.02)),
                      ("near-wake core 0.02 R, 12-rev rigid tail", "linear", dict(near_wake_core=0.02, tail_revs=12.0)),
                      ("12-rev rigid tail", "linear", dict(tail_revs=12.0))]
+        variants += [(f"prescribed sheet, {m} descent" + (", untwisted blade" if shape == "bemt" else ""), shape,
+                      dict(inboard_sheet="prescribed", sheet_descent=m))
+                     for shape in ("linear", "bemt") for m in ("momentum", "continuity", "linear", "linear_ct", "landgrebe")]
     rows = []
     for label, shape, kw in variants:
         fw, gam = hover_rotor(shape, **kw)
