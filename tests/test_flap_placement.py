@@ -38,7 +38,7 @@ def test_problem_file_reads_and_rejects_bad_keys(small):
         small.with_overrides({"flaps.inboard.station": 0.66})
     with pytest.raises(ConfigError, match="study.workers"):
         small.with_overrides({"study.workers": 0})
-    with pytest.raises(ConfigError, match="model.inflow"):         # no stale wake per placement
+    with pytest.raises(ConfigError, match="study.hessian_check"):  # the free wake runs the paper's CCD only
         small.with_overrides({"model.inflow": "free_wake"})
 
 

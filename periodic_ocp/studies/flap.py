@@ -39,7 +39,8 @@ from .rotor import read_rotor_model
 
 ROOT = Path(__file__).resolve().parents[2]
 
-__all__ = ["read_problem", "FlapStudy", "FlapAdapter", "ADAPTER", "flap_case_record", "run"]
+__all__ = ["read_problem", "FlapStudy", "FlapAdapter", "ADAPTER", "flap_case_record", "free_wake_details",
+           "tmatrix_on_own_wake", "run"]
 
 
 def read_problem(problem: Table) -> dict:
@@ -130,14 +131,30 @@ class FlapStudy:
         if not self.rotor.free_wake:
             return tm
         if self._tmatrix_own is None:
-            from ..rotor.flap_wake import evaluate_own_wake
-
-            own = evaluate_own_wake(self.rotor, tm.inputs, tm)
-            own.info = {**tm.info, "free_wake": own.info["free_wake"], "status": own.info["status"],
-                        "iterations": own.info["iterations"]}
-            own.wall_time_s += tm.wall_time_s
-            self._tmatrix_own = own
+            self._tmatrix_own = tmatrix_on_own_wake(self.rotor, tm)
         return self._tmatrix_own
+
+
+def tmatrix_on_own_wake(fr, tm):
+    """The T-matrix answer ``tm`` (identified on the baseline's frozen wake) re-evaluated on its own
+    converged wake (:func:`~periodic_ocp.rotor.flap_wake.evaluate_own_wake`): the reported answer with
+    the free wake (``info["free_wake"]`` keeps Jv on the frozen wake; wall time includes ``tm``'s)."""
+    from ..rotor.flap_wake import evaluate_own_wake
+
+    own = evaluate_own_wake(fr, tm.inputs, tm)
+    own.info = {**tm.info, "free_wake": own.info["free_wake"], "status": own.info["status"],
+                "iterations": own.info["iterations"]}
+    own.wall_time_s += tm.wall_time_s
+    return own
+
+
+def free_wake_details(fr, r) -> dict:
+    """A record's ``details`` with the free wake: the outer wake ↔ solve iterations of the method
+    (``r.info["free_wake"]``) and of the baseline (its summary, Jv_baseline there)."""
+    fw = r.info.get("free_wake")
+    return dict(free_wake=dict(method=fw, baseline=fr.wake_info.get("baseline"),
+                               outer_iterations=(fw or {}).get("outer_iterations"),
+                               baseline_outer_iterations=fr.wake_info["baseline"]["outer_iterations"]))
 
 
 def flap_case_record(fr, case: Case, r, verification: dict | None = None) -> CaseRecord:
@@ -154,12 +171,8 @@ def flap_case_record(fr, case: Case, r, verification: dict | None = None) -> Cas
         info=dict(Jv_ratio=d["Jv_ratio"], Z=d["Z"], units=d["units"]))
     if "scale" in r.info:
         rec.scale = r.info["scale"]
-    if fr.free_wake:
-        # outer wake ↔ solve iterations of this method and of the baseline (Jv_baseline there)
-        fw = r.info.get("free_wake")
-        rec.details = dict(free_wake=dict(method=fw, baseline=fr.wake_info.get("baseline"),
-                                          outer_iterations=(fw or {}).get("outer_iterations"),
-                                          baseline_outer_iterations=fr.wake_info["baseline"]["outer_iterations"]))
+    if fr.free_wake:   # outer wake ↔ solve iterations of this method and of the baseline
+        rec.details = free_wake_details(fr, r)
     return rec
 
 

@@ -55,13 +55,14 @@ from ..config import Table
 from ..rotor.flap_cases import build_flap_rotor
 from ..rotor.flap_config import read_control, read_flaps
 from .case import Case
-from .flap import _read_actuator
+from .flap import _read_actuator, free_wake_details, tmatrix_on_own_wake
 from .placement_config import read_placement
 from .placement_rsm import run_placement_rsm
 from .record import CaseRecord
 from .rotor import read_rotor_model
 
-__all__ = ["read_problem", "ADAPTER", "PlacementPoints", "placement_cases", "run", "ACTUATORS"]
+__all__ = ["read_problem", "ADAPTER", "PlacementPoints", "placement_cases", "run", "ACTUATORS", "FREE_WAKE_REFUSED",
+           "free_wake_iterations"]
 
 KIND = "flap_placement"
 #: actuator switch of ``[study] actuator``: the deflection, or the voltage through the dynamic Preisach model
@@ -79,11 +80,7 @@ def read_problem(problem: Table) -> dict:
     problem.str("kind", choices=(KIND,))
     title = problem.str("title", "flap placement")
     model = read_rotor_model(problem)
-    if model["model"]["inflow"].name == "free_wake":
-        # Each placement would need its own converged wake; the study's points, free-station NLP and
-        # epsilon front are built on a fixed inflow model. Refused rather than run on a stale wake.
-        raise problem.error("model.inflow", "the placement study runs with Drees inflow; the free wake is "
-                                            "available for single flap layouts (kind = \"flap_control\")")
+    free_wake = model["model"]["inflow"].name == "free_wake"
     flaps = read_flaps(problem.table("flaps"))
     control = read_control(problem.table("control", {}), len(flaps))
     fl = problem.table("flight", {})
@@ -100,12 +97,15 @@ def read_problem(problem: Table) -> dict:
     act_table = _read_actuator(problem, control) if "actuator" in problem.keys() else None
     st = problem.table("study", {})
     actuator = st.str("actuator", "linear", choices=ACTUATORS)
-    study = dict(actuator=actuator, hessian_check=st.bool("hessian_check", True),
-                 direct=st.bool("direct", actuator == "linear"),
-                 epsilon_front=st.bool("epsilon_front", actuator == "linear"),
+    fixed = actuator == "linear" and not free_wake   # the free-station NLP's defaults (fixed inflow model)
+    study = dict(actuator=actuator, hessian_check=st.bool("hessian_check", not free_wake),
+                 direct=st.bool("direct", fixed), epsilon_front=st.bool("epsilon_front", fixed),
                  epsilon_points=st.int("epsilon_points", 3, ge=2, le=50),
                  speeds=st.floats("speeds", [], ge=0.0, lt=0.5), workers=st.int("workers", 2, ge=1, le=64),
-                 controllers=tuple(st.strs("controllers", list(CONTROLLERS), choices=CONTROLLERS)))
+                 controllers=tuple(st.strs("controllers", ["tmatrix"] if free_wake else list(CONTROLLERS),
+                                           choices=CONTROLLERS)))
+    if free_wake:
+        _refuse_on_free_wake(st, study)
     if not study["controllers"]:
         raise st.error("controllers", "at least one of 'tmatrix', 'ocp' needed")
     if actuator == "hysteresis":
@@ -125,6 +125,26 @@ def read_problem(problem: Table) -> dict:
     problem.done()
     return dict(title=title, model=model, flaps=sorted(flaps, key=lambda f: f.station), control=control, mu=mu,
                 placement=pl, study=study, actuator=act_table, cases=[])
+
+
+#: what the free-wake placement runs: the paper's part (nine-point CCD with the T-matrix controller,
+#: surfaces, A/B/C re-evaluated); each of these needs a converged wake per OCP or per station step
+FREE_WAKE_REFUSED = ("direct", "epsilon_front", "hessian_check")
+
+
+def _refuse_on_free_wake(st: Table, study: dict) -> None:
+    """``[model] inflow = "free_wake"``: every point is the T-matrix controller on its own converged
+    wake (as :meth:`.flap.FlapStudy.tmatrix_reported`); the rest of the study is refused by key."""
+    why = "is not available with [model] inflow = \"free_wake\" (the placement runs the paper's CCD with the T-matrix)"
+    if study["actuator"] != "linear":
+        raise st.error("actuator", f"{study['actuator']!r} {why}: the free wake takes the deflection input")
+    for key in FREE_WAKE_REFUSED:
+        if study[key]:
+            raise st.error(key, f"{why}: set it false")
+    if study["speeds"]:
+        raise st.error("speeds", f"a speed sweep {why}: set speeds = []")
+    if "ocp" in study["controllers"]:
+        raise st.error("controllers", f"'ocp' {why}: set controllers = [\"tmatrix\"]")
 
 
 # -- the model adapter (studies.runner) -----------------------------------------------------------
@@ -181,12 +201,19 @@ class FlapPlacementAdapter:
             return self._run_voltage(fr, case)
         t0 = time.perf_counter()
         c = problem.config["control"]
+        if fr.free_wake:
+            fr.log = log   # the outer wake iterations
         tm = getattr(fr, "_placement_tmatrix", None)   # one T-matrix answer per rotor, seeding its OCP
-        if tm is None:
+        if tm is None:   # with the free wake identified on the baseline's frozen wake (FlapRotor.evaluate)
             tm = fr._placement_tmatrix = fr.tmatrix(delta=c["perturbation"], iterations=c["iterations"])
-        r = tm if case.method == "tmatrix" else fr.solve_ocp(seed=tm.inputs)
+        if case.method == "tmatrix":   # the free wake: reported on its own converged wake, as FlapStudy
+            r = tmatrix_on_own_wake(fr, tm) if fr.free_wake else tm
+        elif fr.free_wake:
+            raise ValueError(f"case {case.name!r}: the free-wake placement runs the T-matrix controller only")
+        else:
+            r = fr.solve_ocp(seed=tm.inputs)
         b = fr.baseline()
-        return CaseRecord(
+        rec = CaseRecord(
             name=case.name, kind=KIND, method=case.method, Jv=r.Jv, Jv_baseline=b.Jv,
             flap_power=r.flap_power["P_t"],
             flaps=[dict(name=f.name, station=f.station, delta_peak_deg=pk, delta_harmonics=h)
@@ -198,6 +225,9 @@ class FlapPlacementAdapter:
             wall_time_s=r.wall_time_s, case_wall_time_s=time.perf_counter() - t0,
             response_solves=r.response_solves,
             trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
+        if fr.free_wake:   # outer wake iterations of the baseline and of the answer (Jv on the frozen wake)
+            rec.details = free_wake_details(fr, r)
+        return rec
 
     @staticmethod
     def _run_voltage(vs, case: Case) -> CaseRecord:
@@ -223,8 +253,11 @@ class FlapPlacementAdapter:
     @staticmethod
     def progress(rec: CaseRecord) -> str:
         st = [f["station"] for f in rec.flaps]
+        fw = (rec.details or {}).get("free_wake")
+        extra = "" if not fw else (f", free wake: {fw['outer_iterations']} outer iterations "
+                                   f"(baseline {fw['baseline_outer_iterations']})")
         return (f"{rec.method} at x = ({st[0]:.4f}, {st[1]:.4f}): Jv/Jv0 = {rec.Jv / rec.Jv_baseline:.4f}, "
-                f"P_t = {rec.solver['P_t_W']:.3f} W ({rec.case_wall_time_s:.1f} s)")
+                f"P_t = {rec.solver['P_t_W']:.3f} W{extra} ({rec.case_wall_time_s:.1f} s)")
 
 
 ADAPTER = FlapPlacementAdapter()
@@ -242,6 +275,7 @@ class PlacementPoints:
         self.mu = problem.config["mu"] if mu is None else mu
         self.actuator = problem.config["study"]["actuator"] if actuator is None else actuator
         self.controllers = tuple(problem.config["study"]["controllers"])
+        self.free_wake = problem.config["model"]["model"]["inflow"].name == "free_wake"
         self.records: dict = {}   # (stations, mu) -> {method: CaseRecord}
 
     def batch(self, stations_list, mu: float | None = None, errors: str = "raise") -> list[dict]:
@@ -302,6 +336,7 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
         # J of Eq. 9 with the deflection's β (the voltage's β is in V⁻²: the hysteresis study has no J ratio)
         summary["ccd_objective"] = [_objective(cfg, g["ocp"]) / free.ref["J"] for g in ccd] if free else None
         summary["ccd_actuation"] = [{m: _actuation(g[m]) for m in g} for g in ccd]
+        summary["ccd_free_wake"] = [free_wake_iterations(g) for g in ccd] if pts.free_wake else None
         # per point: model setup + T-matrix + OCP, as recorded when it was computed (a resumed run's
         # ccd_wall_time_s only counts what it computed itself)
         summary["ccd_point_time_s"] = [sum((r.setup_s or 0.0) + (r.case_wall_time_s or 0.0) for r in g.values())
@@ -312,10 +347,12 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
             paper = run_placement_rsm(_never, pl.limits, map=pts.map_for("tmatrix"), fd_step=None, **kw)
             summary["paper_controller"] = {k: paper[k] for k in ("ccd", "rsm", "configurations", "front_gap")}
         summary["speed_sweep"] = speed_sweep(pts, summary, st["speeds"], pl.limits) if st["speeds"] else None
-        if free is not None:
-            cf = pts.batch([c["stations"] for c in summary["configurations"].values()])
-            for c, g in zip(summary["configurations"].values(), cf):
+        cf = pts.batch([c["stations"] for c in summary["configurations"].values()]) if free or pts.free_wake else []
+        for c, g in zip(summary["configurations"].values(), cf):
+            if free is not None:
                 c["F_J"] = _objective(cfg, g["ocp"]) / free.ref["J"]
+            if pts.free_wake:
+                c["free_wake"] = free_wake_iterations(g)
         summary["acceptance"] = acceptance(summary)
     finally:
         if pool is not None:
@@ -326,6 +363,7 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
     summary["control"] = dict(beta=list(c["beta"]), delta_bound=bool(c.get("delta_bound", True)),
                               delta_limit_deg=c["delta_limit_deg"])
     summary.update(title=cfg["title"], mu=cfg["mu"], actuator=st["actuator"], workers=n,
+                   inflow=cfg["model"]["model"]["inflow"].name,
                    model=dict(mode_set=cfg["model"]["model"]["mode_set"], n_elements=cfg["model"]["grid"].n_elements,
                               degree=cfg["model"]["grid"].degree),
                    study_wall_time_s=time.perf_counter() - t0)
@@ -333,6 +371,21 @@ def run(problem: Table, out: Path, log, workers: int | None = None) -> dict:
 
     write_report(summary, out)
     return summary
+
+
+def free_wake_iterations(point: dict) -> dict:
+    """Per controller of a placement point (``{method: CaseRecord}``): the outer wake ↔ trim
+    iterations of its baseline and of its answer on its own wake, and Jv/Jv0 of the answer on the
+    baseline's frozen wake (where the T-matrix was identified) beside its own wake's."""
+    out = {}
+    for m, rec in point.items():
+        fw = (rec.details or {}).get("free_wake") or {}
+        jf = (fw.get("method") or {}).get("Jv_baseline_wake")
+        out[m] = dict(baseline_outer_iterations=fw.get("baseline_outer_iterations"),
+                      outer_iterations=fw.get("outer_iterations"),
+                      Jv_ratio_frozen_wake=None if jf is None else float(jf / rec.Jv_baseline),
+                      Jv_ratio_own_wake=float(rec.Jv / rec.Jv_baseline))
+    return out
 
 
 def speed_sweep(pts: PlacementPoints, summary: dict, speeds, limits) -> dict:

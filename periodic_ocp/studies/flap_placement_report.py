@@ -143,6 +143,10 @@ def write_report(s: dict, out: Path) -> Path:
              + (" and the joint OCP seeded by it" if pc is not None else "") + f"; the surfaces below are the {ctl}'s.  "
              "F_v = Jv/Jv(initial), F_p = P_t/P_t(initial) "
              "(Eq. 7), each with its own controller's initial-configuration values.", "",
+             f"Inflow: {s.get('inflow', 'drees')}"
+             + (" (the paper's, Sec. III.B): per point the converged wake ↔ trim baseline (Jv0 on its own wake), "
+                "T0 identified on that frozen wake, the answer's Jv and P_t on its own converged wake."
+                if s.get("inflow") == "free_wake" else "."), "",
              f"**Timing**: the {n_ccd}-point CCD took {s['ccd_wall_time_s']:.0f} s wall on {s['workers']} worker(s) "
              f"(the paper: 9 × 48 min); the response-surface study {s['wall_time_s']:.0f} s with "
              f"{s['evaluations']} placement evaluations"
@@ -155,7 +159,7 @@ def write_report(s: dict, out: Path) -> Path:
     if pc is not None:
         lines += ["## The paper's controller (T-matrix): Table 3–4 layout", "",
                   _ccd_table(pc, paper, "F_v", "table3"), "", _ccd_table(pc, paper, "F_p", "table4"), ""]
-    lines += _acceptance_lines(s) + _authority_lines(s)
+    lines += _acceptance_lines(s) + _authority_lines(s) + _free_wake_lines(s)
     lines += ["## Surface coefficients beside Eq. 17", "", _coef_table(s, paper), "",
               "Fit errors over the nine points (mean / std, %): " + "; ".join(
                   f"{nm} {ctl} {s['rsm'][nm]['error_mean_percent']:.2f} / {s['rsm'][nm]['error_std_percent']:.2f}"
@@ -273,6 +277,25 @@ def _authority_lines(s: dict) -> list:
                  + ["OCP: smooth-max P_t / Eq. 7", f"vs {lim}°"], rows), ""]
 
 
+def _free_wake_lines(s: dict) -> list:
+    """Outer wake ↔ trim iterations per CCD point and configuration (free wake only), with Jv/Jv0 of
+    the answer on the baseline's frozen wake (where T0 was identified) beside its own wake's."""
+    fw = s.get("ccd_free_wake")
+    if not fw:
+        return []
+    rows = [[i + 1] + _fw_cells(p) for i, p in enumerate(fw)]
+    rows += [[k] + _fw_cells(c["free_wake"]) for k, c in s.get("configurations", {}).items() if c.get("free_wake")]
+    return ["## Free wake: outer iterations per point (baseline / answer on its own wake)", "",
+            _t(["point", "controller", "baseline outer", "answer outer", "Jv/Jv0 frozen baseline wake",
+                "Jv/Jv0 own wake"], rows), ""]
+
+
+def _fw_cells(p: dict) -> list:
+    m, d = next(iter(p.items()))
+    return [m, d["baseline_outer_iterations"], d["outer_iterations"], _f(d["Jv_ratio_frozen_wake"]),
+            _f(d["Jv_ratio_own_wake"])]
+
+
 def _direct_lines(s: dict) -> list:
     d = s["direct"]
     v = d.get("verification") or {}
@@ -317,7 +340,8 @@ def figures(s: dict, out: Path) -> None:
     St = lim.to_physical(X)
     for nm, fname in (("F_v", "fig6_Fv.png"), ("F_p", "fig7_Fp.png")):
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-        for ax, (lab, coefs) in zip(axes, (("ours (OCP)", s["rsm"][nm]), ("paper Eq. 17", paper["eq17"][nm]))):
+        ours = "ours (OCP)" if s.get("controller", "ocp") == "ocp" else "ours (T-matrix)"
+        for ax, (lab, coefs) in zip(axes, ((ours, s["rsm"][nm]), ("paper Eq. 17", paper["eq17"][nm]))):
             q = QuadraticSurface.from_dict({k: coefs[k] for k in coefficient_names(2)})
             cs = ax.contourf(R[..., 0], R[..., 1], q(P), levels=20, cmap="viridis")
             fig.colorbar(cs, ax=ax)
@@ -332,7 +356,8 @@ def figures(s: dict, out: Path) -> None:
         save_figure(fig, out / fname, dpi=110)
     fig, ax = plt.subplots(figsize=(6, 5))
     fr = s["front"]
-    ax.plot([p["F_v"] for p in fr], [p["F_p"] for p in fr], "r.", ms=2, label="RSM Pareto front (OCP surfaces)")
+    ctl = "OCP" if s.get("controller", "ocp") == "ocp" else "T-matrix"
+    ax.plot([p["F_v"] for p in fr], [p["F_p"] for p in fr], "r.", ms=2, label=f"RSM Pareto front ({ctl} surfaces)")
     ax.plot([c["F_v"] for c in s["ccd"]], [c["F_p"] for c in s["ccd"]], "ks", ms=5, label="CCD points (true model)")
     for k, c in s["configurations"].items():
         if "F_v" in c:

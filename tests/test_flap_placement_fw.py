@@ -1,0 +1,116 @@
+"""The flap-placement study on the free wake (studies.flap_placement with ``[model] inflow = "free_wake"``).
+
+Independent references:
+* the refusals: a problem file with a refused key gives exit 2 and one line naming it (the CLI);
+* the records: a Drees point and a free-wake point never share a stored record (case fingerprint);
+* a free-wake placement point's record against a second code path, the flap_control study's
+  T-matrix case (:meth:`~periodic_ocp.studies.flap.FlapStudy.tmatrix_reported`) for the same layout
+  and wake, built from its own problem kind (slow: a coarse wake, a small model).
+"""
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from periodic_ocp.studies.flap_placement import placement_cases, points_problem
+from periodic_ocp.studies.problem import RotorProblem
+from periodic_ocp.studies.record import CaseRecord
+from periodic_ocp.studies.runner import _read_done, case_fingerprint, run_cases
+
+ROOT = Path(__file__).resolve().parents[1]
+FW = ROOT / "problems" / "flap_placement_fw.toml"
+DREES = ROOT / "problems" / "flap_placement.toml"
+
+
+def _variant(tmp_path, old: str, new: str) -> Path:
+    """The free-wake placement file with ``old`` replaced by ``new``, its includes made absolute."""
+    text = FW.read_text()
+    assert old in text
+    text = text.replace(old, new).replace('"data/', f'"{FW.parent}/data/')
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    return p
+
+
+def test_free_wake_placement_file_reads():
+    cfg = RotorProblem.load(FW).config
+    inflow = cfg["model"]["model"]["inflow"]
+    assert inflow.name == "free_wake" and inflow.settings.step_deg == 7.5        # flap_control_fw.toml's wake
+    assert inflow.coupling["max_outer"] == 30
+    st = cfg["study"]
+    assert st["controllers"] == ("tmatrix",) and not (st["direct"] or st["epsilon_front"] or st["hessian_check"])
+    assert [f.station for f in cfg["flaps"]] == [0.65, 0.83]                     # Table 2 initial layout
+
+
+@pytest.mark.parametrize("old, new, key", [
+    ("direct = false", "direct = true", "study.direct"),
+    ("epsilon_front = false", "epsilon_front = true", "study.epsilon_front"),
+    ("hessian_check = false", "hessian_check = true", "study.hessian_check"),
+    ("speeds = []", "speeds = [0.2, 0.3]", "study.speeds"),
+    ('controllers = ["tmatrix"]', 'controllers = ["tmatrix", "ocp"]', "study.controllers"),
+    ('controllers = ["tmatrix"]', 'actuator = "hysteresis"', "study.actuator"),
+])
+def test_refused_free_wake_keys_exit_2_naming_the_key(tmp_path, capsys, old, new, key):
+    from periodic_ocp.cli import main
+
+    rc = main(["run", str(_variant(tmp_path, old, new)), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1
+    assert re.search(re.escape(key), err) and "free_wake" in err, err
+
+
+def test_free_wake_defaults_are_the_papers_part_only():
+    """Without a [study] table the free-wake placement runs the T-matrix CCD only (nothing refused)."""
+    cfg = RotorProblem.load(FW).with_overrides({"study": None}).config
+    st = cfg["study"]
+    assert st["controllers"] == ("tmatrix",) and not (st["direct"] or st["epsilon_front"] or st["hessian_check"])
+
+
+def test_drees_and_free_wake_points_never_share_a_record(tmp_path):
+    fw = points_problem(RotorProblem.load(FW))
+    drees = points_problem(RotorProblem.load(FW, {"model.inflow": "drees", "inflow": None}))
+    case = placement_cases([0.65, 0.83], 0.3, controllers=("tmatrix",))[0]
+    assert case_fingerprint(fw, case) != case_fingerprint(drees, case)
+    # a stored Drees record under the same case name is not resumed by the free-wake problem
+    cdir = tmp_path / "cases"
+    cdir.mkdir()
+    rec = CaseRecord(name=case.name, kind="flap_placement", method="tmatrix", Jv=1.0, Jv_baseline=2.0,
+                     fingerprint=case_fingerprint(drees, case))
+    (cdir / f"{case.name}.json").write_text(json.dumps(rec.to_dict()))
+    assert _read_done(cdir, drees, case) is not None
+    assert _read_done(cdir, fw, case) is None
+
+
+#: a coarse free wake and a small blade model for the second-path test (speed, not accuracy)
+SMALL_FW = {"model.mode_set": "2F/1L/1T", "grid.n_elements": 12, "inflow.free_wake.step_deg": 30.0,
+            "inflow.free_wake.length_revs": 1.0, "inflow.free_wake.n_harmonics": 4,
+            "inflow.free_wake.near_wake_step_deg": None, "inflow.free_wake.inflow_substeps": None,
+            "inflow.free_wake.max_outer": 15}
+
+
+@pytest.mark.slow
+def test_free_wake_point_equals_the_flap_control_tmatrix_case():
+    """One placement point (baseline wake, T0 on it, the answer on its own wake) through the
+    placement adapter, against the flap_control study's T-matrix case for the same layout."""
+    from periodic_ocp.studies.flap import FlapStudy
+
+    rp = RotorProblem.load(FW, SMALL_FW)
+    stations = [0.62, 0.86]                      # off-centre: the flaps moved, as a CCD point
+    case = placement_cases(stations, 0.3, controllers=("tmatrix",))[0]
+    rec = run_cases(points_problem(rp), [case], errors="raise", log=lambda m: None)[case.name]
+    fw = rec.details["free_wake"]
+    assert fw["baseline"]["converged"] and fw["method"]["converged"]
+    assert fw["outer_iterations"] >= 1 and fw["baseline_outer_iterations"] >= 1
+
+    d = {k: v for k, v in rp.data.items() if k not in ("placement", "study")}
+    d.update(kind="flap_control", cases={"tmatrix": {"method": "tmatrix"}})
+    d["flaps"]["inboard"]["station"], d["flaps"]["outboard"]["station"] = stations
+    cfg = RotorProblem.from_dict(d, "flap_control twin").config
+    fs = FlapStudy(cfg)
+    fcase = cfg["cases"][0]
+    ref = fs.tmatrix_reported(fcase)
+    assert rec.Jv_baseline == pytest.approx(fs.rotor.baseline().Jv, rel=1e-9)
+    assert rec.Jv == pytest.approx(ref.Jv, rel=1e-9)
+    assert rec.flap_power == pytest.approx(ref.flap_power["P_t"], rel=1e-9)
+    assert rec.details["free_wake"]["outer_iterations"] == ref.info["free_wake"]["outer_iterations"]
