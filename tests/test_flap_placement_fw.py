@@ -114,3 +114,19 @@ def test_free_wake_point_equals_the_flap_control_tmatrix_case():
     assert rec.Jv == pytest.approx(ref.Jv, rel=1e-9)
     assert rec.flap_power == pytest.approx(ref.flap_power["P_t"], rel=1e-9)
     assert rec.details["free_wake"]["outer_iterations"] == ref.info["free_wake"]["outer_iterations"]
+
+
+def test_a_wake_coupling_failure_reaches_the_parent_process_as_a_solve_error():
+    """A point that fails in a pool worker (e.g. the wake coupling not converged) is pickled back:
+    the message, status and iterations survive (the CLI's exit 3), the unpicklable coupling does not."""
+    import pickle
+    from types import SimpleNamespace
+
+    from periodic_ocp.core.solver import SolveError
+    from periodic_ocp.rotor.wake.coupling import CouplingNotConverged
+
+    c = SimpleNamespace(history=[dict(inflow_change=0.05, hub_4p_change=1e-3)], outer_iterations=30,
+                        wall_time_s=1.0, trim_eq=lambda: None)      # a local function: not picklable
+    err = pickle.loads(pickle.dumps(CouplingNotConverged(c)))
+    assert isinstance(err, SolveError) and err.stats.iterations == 30
+    assert err.stats.status == "Free_Wake_Coupling_Not_Converged" and "after 30 outer iterations" in str(err)

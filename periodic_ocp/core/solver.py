@@ -162,6 +162,18 @@ class SolveError(RuntimeError):
             for s in self.attempts)
         super().__init__(f"{what}: {tries}")
 
+    def __reduce__(self):
+        """Picklable (a failed case in a worker process reaches the parent as this error): the
+        message, ``stats`` and ``attempts``; the last iterate and a subclass's other fields are dropped."""
+        return _restore_solve_error, (type(self), self.args, self.stats, self.attempts)
+
+
+def _restore_solve_error(cls, args, stats, attempts) -> SolveError:
+    err = RuntimeError.__new__(cls)
+    RuntimeError.__init__(err, *args)
+    err.stats, err.attempts, err.x = stats, attempts, None
+    return err
+
 
 class NlpSolver:
     """A CasADi NLP with cached IPOPT instances (one per linear solver).

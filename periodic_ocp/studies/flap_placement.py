@@ -31,6 +31,14 @@ configuration = the centre of the move limits, ``[control]``, ``[flight]``), ``[
 ``epsilon_points``  its budgets, between F_p(B) and F_p(A) (3: each a free-station OCP; the
                     ``[placement] epsilon_points`` is the surfaces' front of scripts/flap_placement_rsm.py)
 
+With ``[model] inflow = "free_wake"`` (``problems/flap_placement_fw.toml``) the study is the paper's part
+only: the CCD with the T-matrix controller, the surfaces and A/B/C re-evaluated.  Every point's rotor
+couples its own baseline wake (Jv0 on it); T0 is identified on that frozen wake and the answer's Jv, P_t
+are reported on its own converged wake (:func:`.flap.tmatrix_on_own_wake`, as
+:meth:`.flap.FlapStudy.tmatrix_reported`); the outer iterations are in each record's ``details`` and the
+summary's ``ccd_free_wake``.  ``direct``, ``epsilon_front``, ``hessian_check``, ``speeds``, an "ocp"
+controller and the hysteresis actuator are refused with the free wake (one line naming the key).
+
 Summary (the placement issue's CLI contract): ``ccd``, ``rsm``, ``configurations``, ``front``,
 ``hessian_check``, ``paper_controller`` (the same study with the T-matrix), ``speed_sweep``,
 ``direct``, ``pareto``, ``wall_time_s``.  F_v = J_v/J_v(initial), F_p = P_t/P_t(initial), each
