@@ -76,6 +76,7 @@ def comparison(runs: dict, paper: dict) -> dict:
                                                                   "F_p_rsm", "F_p", "F_p_error_percent")}
                                         for k, c in s["configurations"].items()},
                         ccd_wall_time_s=s.get("ccd_wall_time_s"), study_wall_time_s=s.get("study_wall_time_s"),
+                        ccd_point_time_s=s.get("ccd_point_time_s"),
                         ccd_free_wake=s.get("ccd_free_wake"),
                         peaks_deg=[a["tmatrix"]["delta_peak_deg"] for a in s["ccd_actuation"]])
     return out
@@ -124,8 +125,10 @@ def markdown(c: dict, paper: dict) -> str:
             lines.append(f"| {i + 1} | {d['baseline_outer_iterations']} | {d['outer_iterations']} | "
                          f"{d['Jv_ratio_frozen_wake']:.4f} | {d['Jv_ratio_own_wake']:.4f} |")
         lines.append("")
-    lines += ["Timing (nine-point CCD / whole run, s wall): " + ", ".join(
-        f"{k} {c[k]['ccd_wall_time_s']:.0f} / {c[k]['study_wall_time_s']:.0f}" for k in labs) + "."]
+    lines += ["Timing, per CCD point as recorded when computed (setup + controller, s wall; summed / largest): "
+              + ", ".join(f"{k} {sum(c[k]['ccd_point_time_s']):.0f} / {max(c[k]['ccd_point_time_s']):.0f}" for k in labs)
+              + "; this run's nine-point design (resumed points count 0): "
+              + ", ".join(f"{k} {c[k]['ccd_wall_time_s']:.0f} s" for k in labs) + "."]
     return "\n".join(lines) + "\n"
 
 

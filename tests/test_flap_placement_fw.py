@@ -5,7 +5,7 @@ Independent references:
 * the records: a Drees point and a free-wake point never share a stored record (case fingerprint);
 * a free-wake placement point's record against a second code path, the flap_control study's
   T-matrix case (:meth:`~periodic_ocp.studies.flap.FlapStudy.tmatrix_reported`) for the same layout
-  and wake, built from its own problem kind (slow: a coarse wake, a small model).
+  and wake, built from its own problem kind (a coarse wake, a small model).
 """
 import json
 import re
@@ -89,10 +89,10 @@ SMALL_FW = {"model.mode_set": "2F/1L/1T", "grid.n_elements": 12, "inflow.free_wa
             "inflow.free_wake.max_outer": 15}
 
 
-@pytest.mark.slow
 def test_free_wake_point_equals_the_flap_control_tmatrix_case():
     """One placement point (baseline wake, T0 on it, the answer on its own wake) through the
-    placement adapter, against the flap_control study's T-matrix case for the same layout."""
+    placement adapter, against the flap_control study's T-matrix case for the same layout
+    (14 s wall on the 2-core machine: a 30 deg / 1-revolution wake, 2F/1L/1T, 12 elements)."""
     from periodic_ocp.studies.flap import FlapStudy
 
     rp = RotorProblem.load(FW, SMALL_FW)
