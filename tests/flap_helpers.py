@@ -31,10 +31,10 @@ class ConstantDeflection:
 
 def problem_variant(problem: Path, tmp_path: Path, old: str, new: str) -> Path:
     """``problem`` with ``old`` replaced by ``new`` (which must occur), written to ``tmp_path/bad.toml``
-    with its includes made absolute."""
+    with its paths under ``data/`` (every include, an actuator's data file) made absolute."""
     text = problem.read_text()
     assert old in text
-    text = text.replace(old, new).replace('include = ["data/', f'include = ["{problem.parent}/data/')
+    text = text.replace(old, new).replace('"data/', f'"{problem.parent}/data/')
     p = tmp_path / "bad.toml"
     p.write_text(text)
     return p

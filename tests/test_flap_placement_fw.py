@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from flap_helpers import problem_variant
 from periodic_ocp.studies.flap_placement import placement_cases, points_problem
 from periodic_ocp.studies.problem import RotorProblem
 from periodic_ocp.studies.record import CaseRecord
@@ -24,13 +25,8 @@ DREES = ROOT / "problems" / "flap_placement.toml"
 
 
 def _variant(tmp_path, old: str, new: str) -> Path:
-    """The free-wake placement file with ``old`` replaced by ``new``, its includes made absolute."""
-    text = FW.read_text()
-    assert old in text
-    text = text.replace(old, new).replace('"data/', f'"{FW.parent}/data/')
-    p = tmp_path / "bad.toml"
-    p.write_text(text)
-    return p
+    """The free-wake placement file with ``old`` replaced by ``new`` (:func:`problem_variant`)."""
+    return problem_variant(FW, tmp_path, old, new)
 
 
 def test_free_wake_placement_file_reads():
