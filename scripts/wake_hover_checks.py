@@ -99,7 +99,8 @@ from pathlib import Path
 
 import numpy as np
 
-from periodic_ocp.rotor.wake.hover_references import bemt_kappa, cylinder_descent, landgrebe_tip, untwisted_bemt_loading
+from periodic_ocp.rotor.wake.hover_references import (bemt_kappa, cylinder_descent, kocurek_tangler_k, landgrebe_tip,
+                                                      untwisted_bemt_loading)
 from periodic_ocp.rotor.wake.model import FreeWake, WakeSettings, _inboard_centroids, _peak_and_centroid
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -217,6 +218,8 @@ def coupled_hover(step_deg: float = 15.0, length_revs: float = 6.0, max_outer: i
                 inflow_change=c.history[-1]["inflow_change"], wake_converged=bool(sol.converged), C_T=ct,
                 k1_ratio=td["k1"] / (0.25 * ct / sigma), k1_free_ratio=td["k1_free"] / (0.25 * ct / sigma),
                 k2_ratio=td["k2"] / (1.41 * np.sqrt(ct / 2)),
+                k1_kt_ratio=td["k1"] / kocurek_tangler_k(ct, n)[0], k1_free_kt_ratio=td["k1_free"] / kocurek_tangler_k(ct, n)[0],
+                k2_kt_ratio=td["k2"] / kocurek_tangler_k(ct, n)[1],
                 contraction_error=td["contraction_error"], kappa=kappa(fw, gam, sol.inflow, n, ct),
                 bemt_kappa=bemt_kappa(lambda x: np.interp(x, fw.stations, np.maximum(np.mean(gam, axis=1), 0.0)),
                                       fw.edges[0], n, ct),
@@ -236,13 +239,19 @@ def main(argv=None):
     ap.add_argument("--coupled", action="store_true", help="only the coupled rotor in hover (Γ from the blade)")
     ap.add_argument("--sheet", choices=("momentum", "continuity", "linear", "linear_ct", "landgrebe"), default=None,
                     help="with --coupled: the prescribed inboard sheet with this descent (hover_sheet)")
+    ap.add_argument("--near-wake", choices=("mean", "local", "local_lagged"), default="mean",
+                    help="with --sheet: WakeSettings.near_wake_convection")
     a = ap.parse_args(argv)
     if a.coupled:
         wake = {} if a.sheet is None else dict(inboard_sheet="prescribed", sheet_descent=a.sheet)
+        if a.near_wake != "mean":
+            wake["near_wake_convection"] = a.near_wake
         res = coupled_hover(coupling=None if a.sheet is None else SHEET_COUPLING, **wake)
         print(json.dumps(res, indent=1))
         (a.out / "wake").mkdir(parents=True, exist_ok=True)
         name = "hover_coupled.json" if a.sheet is None else f"hover_coupled_sheet_{a.sheet}.json"
+        if a.near_wake != "mean":
+            name = name.replace(".json", f"_nw_{a.near_wake}.json")
         (a.out / "wake" / name).write_text(json.dumps(res, indent=1))
         return
     variants = [("shipped (tip + rigid root vortex)", "linear", {}),

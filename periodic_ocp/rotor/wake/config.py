@@ -8,7 +8,9 @@ and ``smoothing_age_revs`` (1.0), ``tail_revs`` (0: no rigid tail), ``near_wake_
 wake's age step, default ``step_deg``), ``inflow_substeps`` (1: lifting-line inflow samples per wake
 step), ``inboard_trailers`` (1: the root vortex) and ``inboard_free`` (false), ``inboard_sheet`` ("rolled";
 "prescribed": the hover far wake of :mod:`.hover_sheet`, μ = 0 only) with ``sheet_descent``
-("momentum", "continuity", "linear", "linear_ct" or "landgrebe"), ``release_band`` (absent:
+("momentum", "continuity", "linear", "linear_ct" or "landgrebe") and ``near_wake_convection`` ("mean";
+"local" / "local_lagged": the near wake convected by the local lifting-line inflow, with the prescribed
+sheet only), ``release_band`` (absent:
 App. C.2's arg-max release; ε: the soft release of :mod:`.release`), ``n_harmonics`` (6: the inflow
 field's harmonics in ψ — assumption: the 3–5/rev blade loads behind the 4/rev hub loads need the
 inflow to 5/rev and its products with the 1/rev velocities to 6/rev), and the outer iteration's
@@ -21,7 +23,7 @@ from ...config import Table
 from ..inflow import InflowField
 from .coupling import free_wake_inflow
 from .hover_sheet import DESCENT_MODES
-from .model import KINEMATIC_VISCOSITY_FT2_S, FreeWake, WakeError, WakeSettings
+from .model import KINEMATIC_VISCOSITY_FT2_S, NEAR_WAKE_CONVECTION, FreeWake, WakeError, WakeSettings
 
 __all__ = ["read_free_wake"]
 
@@ -40,7 +42,8 @@ def read_free_wake(t: Table, rotor, root_cutout: float) -> InflowField:
               inboard_trailers=t.int("inboard_trailers", d.inboard_trailers),
               inboard_free=t.bool("inboard_free", d.inboard_free),
               inboard_sheet=t.str("inboard_sheet", d.inboard_sheet, choices=("rolled", "prescribed")),
-              sheet_descent=t.str("sheet_descent", d.sheet_descent, choices=DESCENT_MODES))
+              sheet_descent=t.str("sheet_descent", d.sheet_descent, choices=DESCENT_MODES),
+              near_wake_convection=t.str("near_wake_convection", d.near_wake_convection, choices=NEAR_WAKE_CONVECTION))
     if "release_band" in t:
         kw["release_band"] = t.float("release_band")
     if "near_wake_step_deg" in t:

@@ -6,6 +6,15 @@ induced-power factor.  Lengths /R, velocities /ΩR, wake age ζ in rad.
   r = A + (1 − A) e^{−Λζ}, A = 0.78, Λ = 0.145 + 27 C_T; descent z = −k1 ζ up to the first blade
   passage ζ_b = 2π/N, then −k1 ζ_b − k2 (ζ − ζ_b), k1 = 0.25 (C_T/σ + 0.001 θ_tw),
   k2 = (1.41 + 0.0141 θ_tw) √(C_T/2) (θ_tw in degrees; 0 for an untwisted blade).
+* Kocurek & Tangler (1977), "A prescribed wake lifting surface hover performance analysis", JAHS 22(1)
+  — FROM MEMORY, UNVERIFIED (no stored source held the formula; searched the stored pages and code):
+  the same two-slope descent with k1 = B + C C_T^m / N^n, B = −0.000729 θ_tw, C = −2.3 + 0.206 θ_tw,
+  m = 1 − 0.25 e^{0.040 θ_tw}, n = 0.5 − 0.0172 θ_tw (θ_tw in degrees, negative for nose-down twist),
+  so k1 = 2.3 C_T^0.75/√N (as a descent, > 0) for an untwisted blade; k2 = √C_T for an untwisted
+  blade (within 0.3 % of Landgrebe's 1.41 √(C_T/2)) — its twist term is not recalled, so
+  :func:`kocurek_tangler_k` refuses θ_tw ≠ 0 for k2; contraction A = 0.78, Λ = 4 √C_T (recalled
+  likewise, not used in the acceptance).  For the Ch. 8 rotor (N = 4, σ = 0.1, C_T ≈ 0.0069) its k1 is
+  1.59× Landgrebe's 0.25 C_T/σ: "k1 within 10 %" depends on which correlation is meant.
 * Vortex cylinder: N helical tip vortices of strength Γ and axial pitch k per radian of age form a
   sheet of strength γ = NΓ/(2πk).  On the sheet, d1 below the start of a cylinder of radius a and d2
   above its end, the axial velocity is γ F with F the integral over the sheet of the ring's on-surface
@@ -27,7 +36,7 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.special import ellipe, ellipk
 
-__all__ = ["landgrebe_tip", "cylinder_sheet_factor", "cylinder_descent", "bemt_kappa", "untwisted_bemt_loading"]
+__all__ = ["landgrebe_tip", "kocurek_tangler_k", "cylinder_sheet_factor", "cylinder_descent", "bemt_kappa", "untwisted_bemt_loading"]
 
 
 def landgrebe_tip(zeta, C_T: float, sigma: float, n_blades: int, twist_deg: float = 0.0):
@@ -40,6 +49,19 @@ def landgrebe_tip(zeta, C_T: float, sigma: float, n_blades: int, twist_deg: floa
     zb = 2.0 * np.pi / n_blades
     z = -np.where(zeta <= zb, k1 * zeta, k1 * zb + k2 * (zeta - zb))
     return r, z
+
+
+def kocurek_tangler_k(C_T: float, n_blades: int, twist_deg: float = 0.0) -> tuple[float, float]:
+    """Kocurek–Tangler's tip-vortex descent rates (k1, k2) per radian of age, positive down (module
+    docstring: from memory, unverified); k2 only for an untwisted blade (ValueError naming twist_deg)."""
+    if not C_T > 0 or n_blades < 1:
+        raise ValueError(f"C_T: must be > 0 with n_blades >= 1, got C_T = {C_T}, n_blades = {n_blades}")
+    if twist_deg != 0.0:
+        raise ValueError(f"twist_deg: Kocurek-Tangler's k2 twist term is not recalled; only 0 is supported, got {twist_deg}")
+    B, C = -0.000729 * twist_deg, -2.3 + 0.206 * twist_deg
+    m, n = 1.0 - 0.25 * np.exp(0.040 * twist_deg), 0.5 - 0.0172 * twist_deg
+    k1 = -(B + C * C_T**m / n_blades**n)
+    return float(k1), float(np.sqrt(C_T))
 
 
 def cylinder_sheet_factor(d1: float, d2: float, a: float) -> float:

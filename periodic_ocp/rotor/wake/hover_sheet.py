@@ -109,11 +109,13 @@ def sheet_descent(lam_disk: np.ndarray, ratio: np.ndarray, lam_h: float, mode: s
 
 
 def sheet_geometry(tip: np.ndarray, x_v: np.ndarray, radii: np.ndarray, lam_disk: np.ndarray, psi: np.ndarray,
-                   dpsi: float, n_near: int, lam_h: float, mode: str) -> tuple[np.ndarray, bool]:
+                   dpsi: float, n_near: int, lam_h: float, mode: str,
+                   lam_near: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
     """Markers (K, n_psi, n_age + 1, 3) of the sheet's trailers released at ``radii`` (K,) for blade 0's
     tip-vortex markers ``tip`` (n_psi, n_age + 1, 3) at the times ``psi`` (ages jΔψ), released at
     ``x_v`` (n_psi,) by release azimuth; ``lam_disk`` (K,) the disk inflow at ``radii``; ``lam_h`` the
-    rigid near wake's descent.  Returns the markers and whether the descent floor acted."""
+    rigid near wake's descent, or ``lam_near`` (K,) each trailer's own (the model's
+    ``near_wake_convection = "local"``).  Returns the markers and whether the descent floor acted."""
     npsi, nm = tip.shape[0], tip.shape[1]
     j = np.arange(nm)
     zeta = dpsi * j
@@ -124,7 +126,7 @@ def sheet_geometry(tip: np.ndarray, x_v: np.ndarray, radii: np.ndarray, lam_disk
     # z: −λ_h ζ to the near-wake age, then the trapezoidal integral of −w along the age
     # (the Landgrebe rates are given at the segments' mid-ages: the midpoint rule, exact for them)
     inc = dpsi * w[:, :, :-1] if mode == "landgrebe" else 0.5 * dpsi * (w[:, :, 1:] + w[:, :, :-1])
-    inc[:, :, :n_near] = dpsi * lam_h
+    inc[:, :, :n_near] = dpsi * (lam_h if lam_near is None else np.asarray(lam_near, float)[:, None, None])
     z = -np.concatenate([np.zeros(w.shape[:2] + (1,)), np.cumsum(inc, axis=2)], axis=2)
     phase = psi[:, None] - zeta[None, :]
     rad = np.asarray(radii, float)[:, None, None] * ratio[None]

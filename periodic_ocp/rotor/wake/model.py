@@ -38,10 +38,13 @@ import numpy as np
 from ...core.solver import SolveError, SolverStats
 from ..inflow import free_stream, momentum_inflow
 from .biot_savart import core_radius, segment_velocity
-from .hover_sheet import (DESCENT_MODES, SHEET_MU_MAX, landgrebe_sheet_descent, linear_descent, sheet_geometry,
+from .hover_sheet import (DESCENT_FLOOR, DESCENT_MODES, SHEET_MU_MAX, landgrebe_sheet_descent, linear_descent, sheet_geometry,
                           sheet_strengths)
 
 __all__ = ["WakeSettings", "WakeSolution", "FreeWake", "WakeError", "WakeNotConverged", "KINEMATIC_VISCOSITY_FT2_S"]
+
+#: the near wake's convection velocity (WakeSettings.near_wake_convection)
+NEAR_WAKE_CONVECTION = ("mean", "local", "local_lagged")
 
 #: kinematic viscosity of sea-level air, ft²/s (ISA 1.46e-5 m²/s) — for ν̂ = ν/(ΩR²)
 KINEMATIC_VISCOSITY_FT2_S = 1.572e-4
@@ -130,6 +133,17 @@ class WakeSettings:
         but none of them converges coupled to the trimmed rotor (scripts/wake_hover_checks.py) — and
         "linear_ct" (the same with √(C_T/2) for λ̄) or "landgrebe" (Landgrebe's inboard-sheet descent
         with the current C_T), which do
+    near_wake_convection : "mean" (default: the near-wake lattice and the tip vortex's first ζ_nw of
+        age convected by V∞ and momentum theory's mean inflow, as above) or "local": each near-wake
+        trailer (panel edge e_k) — and the tip vortex from x_v, the sheet's trailers from their edges —
+        convected by V∞ and the LOCAL lifting-line inflow λ̄(e_k) of the current wake (its azimuth mean,
+        interpolated to the edges, floored at hover_sheet.DESCENT_FLOOR λ_h), updated every relaxation
+        step (under-relaxed with ``relaxation``).  Physics: in hover the tip of the near wake lies at
+        the slipstream's edge, where the induced velocity is far below λ_h.  Hover only: it needs
+        ``inboard_sheet = "prescribed"`` (itself refused at |μ| > SHEET_MU_MAX), a WakeError naming
+        this key otherwise (assumption: the azimuth mean stands for λ(e_k, ψ), exact only in hover);
+        "local_lagged": the same with the inflow of the warm start (the previous outer update's wake,
+        else λ_h) held fixed through the relaxation, so the coupling's outer iteration closes the loop
     """
 
     step_deg: float = 10.0
@@ -156,6 +170,7 @@ class WakeSettings:
     inflow_substeps: int = 1
     inboard_sheet: str = "rolled"
     sheet_descent: str = "momentum"
+    near_wake_convection: str = "mean"
 
     def __post_init__(self):
         if self.inboard_sheet not in ("rolled", "prescribed"):
@@ -163,6 +178,12 @@ class WakeSettings:
         if self.sheet_descent not in DESCENT_MODES:
             raise WakeError("sheet_descent", f"must be one of {', '.join(map(repr, DESCENT_MODES))}, "
                                              f"got {self.sheet_descent!r}")
+        if self.near_wake_convection not in NEAR_WAKE_CONVECTION:
+            raise WakeError("near_wake_convection", f"must be one of {', '.join(map(repr, NEAR_WAKE_CONVECTION))}, "
+                                                    f"got {self.near_wake_convection!r}")
+        if self.near_wake_convection != "mean" and self.inboard_sheet != "prescribed":
+            raise WakeError("near_wake_convection", f"{self.near_wake_convection!r} is a hover option: it needs "
+                                                    "inboard_sheet = 'prescribed'")
         if self.inboard_sheet == "prescribed" and not (self.root_vortex and self.inboard_trailers == 1
                                                         and not self.inboard_free):
             raise WakeError("inboard_sheet", "the prescribed sheet replaces the root vortex: it needs "
@@ -374,7 +395,8 @@ class FreeWake:
         """Near-wake segments of blade 0 at every time ψ_i + ``offset``: (n_psi, S, 3) ends, (n_psi, S) Γ.
 
         Ages ζ_j = j Δψ/m (m = ``near_substeps``); ring (k, j) carries Γ_k(ψ − ζ_j), interpolated
-        (:func:`periodic_interpolant`) unless ψ − ζ_j is a wake azimuth."""
+        (:func:`periodic_interpolant`) unless ψ − ζ_j is a wake azimuth.  ``V0``: the convection
+        velocity (3,) or one per panel edge (n_panels + 1, 3) (``near_wake_convection = "local"``)."""
         s = self.s
         npan, npsi, m = s.n_panels, s.n_psi, s.near_substeps
         nn = s.n_near * m
@@ -383,7 +405,8 @@ class FreeWake:
         t = self.psi + offset
         # points P[i, k, j] at edge k, age ζ_j: blade point at azimuth ψ_i − ζ_j, convected by V0 ζ_j
         P = self._blade_point(self.edges[None, :, None], t[:, None, None] - zeta[None, None, :])
-        P = P + zeta[None, None, :, None] * V0[None, None, None, :]
+        V0e = np.broadcast_to(np.asarray(V0, float), (npan + 1, 3))
+        P = P + zeta[None, None, :, None] * V0e[None, :, None, :]
         # ring (k, j) strength: Γ_k at the release time ψ_i − ζ_j (rows j = 0 … nn−1)
         if m == 1 and offset == 0.0:
             rel = (np.arange(npsi)[:, None] - j[None, :nn]) % npsi          # (npsi, nn)
@@ -487,7 +510,8 @@ class FreeWake:
         W = V[(c + jf[None, :]) % npsi, jf[None, :]]                  # W[c, j]: release c, age j
         inc = np.empty((npsi, nm - 1, 3))
         inc[:, :nf - 1] = 0.5 * self.dpsi * (W[:, 1:] + W[:, :-1])
-        inc[:, :nn] = self.dpsi * V0                                   # ages 0 … ζ_nw: rigid
+        V0 = np.asarray(V0, float)                                     # (3,) or per release (n_psi, 3)
+        inc[:, :nn] = self.dpsi * (V0[:, None, :] if V0.ndim == 2 else V0)   # ages 0 … ζ_nw: rigid
         inc[:, nf - 1:] = self.dpsi * V[:, max(nf - 1 - npsi, 0):].mean(axis=(0, 1))   # the tail
         Rc = start[:, None, :] + np.concatenate([np.zeros((npsi, 1, 3)), np.cumsum(inc, axis=1)], axis=1)
         i = np.arange(npsi)[:, None]
@@ -539,7 +563,20 @@ class FreeWake:
             strengths.extend([-gamma_v / n_in] * n_in)
         return gamma, Vinf, C_T, V0, gamma_v, x_v, x_rel, np.array(strengths)
 
-    def _sheet(self, tip, x_v, lam, lam_h, C_T):
+    def _local_convection(self, lam, x_v, Vinf, lam_h):
+        """``near_wake_convection = "local"``: from the lifting-line inflow ``lam`` (n_panels, n_psi),
+        its azimuth mean λ̄ at the panel edges (np.interp, held at the end stations beyond them),
+        floored at DESCENT_FLOOR λ_h.  Returns the near wake's edge velocities (n_panels + 1, 3), the
+        tip vortex's near-wake velocity by release azimuth (n_psi, 3; λ̄ at x_v) and the sheet
+        trailers' near-wake descent (n_panels,; λ̄ at the inner edges)."""
+        lam_bar = np.mean(lam, axis=1)
+        floor = DESCENT_FLOOR * lam_h
+        lam_e = np.maximum(np.interp(self.edges, self.stations, lam_bar), floor)
+        lam_v = np.maximum(np.interp(x_v, self.stations, lam_bar), floor)
+        ez = np.array([0.0, 0.0, 1.0])
+        return Vinf - lam_e[:, None] * ez, Vinf - lam_v[:, None] * ez, lam_e[:-1]
+
+    def _sheet(self, tip, x_v, lam, lam_h, C_T, lam_near=None):
         """The prescribed inboard sheet (:func:`.hover_sheet.sheet_geometry`) for blade 0's tip-vortex
         markers ``tip`` and the lifting-line inflow ``lam`` (n_panels, n_psi): its azimuth mean at the
         inner panel edges is the disk inflow of each trailer (``C_T``: for the Landgrebe descent)."""
@@ -551,7 +588,7 @@ class FreeWake:
         else:
             lam_edges = np.interp(self.edges[:-1], self.stations, np.mean(lam, axis=1))
         return sheet_geometry(tip, x_v, self.edges[:-1], lam_edges, self.psi, self.dpsi, self.s.n_near,
-                              lam_h, self.s.sheet_descent)
+                              lam_h, self.s.sheet_descent, lam_near)
 
     def prescribed_velocities(self, gamma, chains, mu: float = 0.0, alpha_s: float = 0.0):
         """Induced velocities of a PRESCRIBED far-wake geometry (e.g. Landgrebe's hover wake) with the
@@ -579,7 +616,12 @@ class FreeWake:
         sheet = s.inboard_sheet == "prescribed"
         at = free if sheet else None
         starts = [self._blade_point(x, self.psi) for x in x_rel]
-        nw = self._near_wake(gamma, V0)
+        local = s.near_wake_convection != "mean"
+        lam_h = -V0[2]
+        lam_nw = initial.inflow if initial is not None and initial.inflow.shape == gamma.shape else \
+            np.full(gamma.shape, lam_h)
+        Vn, Vtip, lam_near = self._local_convection(lam_nw, x_v, Vinf, lam_h) if local else (V0, V0, None)
+        nw = self._near_wake(gamma, Vn)
         shape = (len(starts), s.n_psi, s.n_age + 1, 3)
         rigid = np.array([self._transport(np.broadcast_to(V0, shape[1:]), st, V0) for st in starts])
         if initial is not None and initial.chains is not None and initial.chains.shape == shape:
@@ -592,9 +634,7 @@ class FreeWake:
             chains = rigid
         floored = False
         if sheet:   # the sheet for the start's tip vortex and inflow (the warm start's, else λ_h)
-            lam0 = initial.inflow if initial is not None and initial.inflow.shape == gamma.shape else \
-                np.full(gamma.shape, -V0[2])
-            chains[1:], floored = self._sheet(chains[0], x_v, lam0, -V0[2], C_T)
+            chains[1:], floored = self._sheet(chains[0], x_v, lam_nw, lam_h, C_T, lam_near)
         lam_old = None
         hist = []
         converged = False
@@ -604,9 +644,9 @@ class FreeWake:
             lam = -Vl[..., 2].T                                          # (n_panels, n_psi)
             new = chains.copy()
             for i, c in enumerate(free):                                 # rigid inboard trailers stay
-                new[c] = self._smooth_far(self._transport(Vm[i] + Vinf, starts[c], V0))
+                new[c] = self._smooth_far(self._transport(Vm[i] + Vinf, starts[c], Vtip if c == 0 else V0))
             if sheet:                                                    # the sheet of this tip vortex and λ
-                new[1:], floored = self._sheet(new[0], x_v, lam, -V0[2], C_T)
+                new[1:], floored = self._sheet(new[0], x_v, lam, lam_h, C_T, lam_near)
             # geometry change over the first revolution of wake age: the far end of a free wake keeps
             # creeping downstream (measured ~1e-2 R/it on the trimmed rotors) with no effect on the disk
             dgeo = float(np.sqrt(np.mean(np.sum((new - chains)[:, :, :s.n_psi + 1] ** 2, axis=-1))))
@@ -615,12 +655,16 @@ class FreeWake:
             hist.append((dgeo, dlam))
             chains = chains + s.relaxation * (new - chains)
             lam_old = lam
+            if s.near_wake_convection == "local":   # the near wake for the next step, convected by the (under-relaxed) current inflow
+                lam_nw = lam_nw + s.relaxation * (lam - lam_nw)
+                Vn, Vtip, lam_near = self._local_convection(lam_nw, x_v, Vinf, lam_h)
+                nw = self._near_wake(gamma, Vn)
             if dgeo < s.tol_geometry and dlam < s.tol_inflow:
                 converged = True
                 break
         Vm, Vl = self._velocities(chains, strengths, nw, at)
         lam = -Vl[..., 2].T
-        fine = self._fine_inflow(chains, strengths, gamma, V0) if s.inflow_substeps > 1 else None
+        fine = self._fine_inflow(chains, strengths, gamma, Vn) if s.inflow_substeps > 1 else None
         sol = WakeSolution(settings=s, psi=self.psi, stations=self.stations, inflow=lam, tip=chains[0],
                            gamma_v=gamma_v, x_v=x_v, iterations=it, converged=converged, history=hist,
                            C_T=C_T, mean_inflow=self.mean_over_disk(lam),
