@@ -83,6 +83,25 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   κ 1.267 (just above 1.25: fail), k1 1.84× (free part 1.25×), λ̄ 1.50 λ_h.  The rolled root vortex with SHEET_COUPLING
   diverges (inflow change 4.5 after 18; with Aitken it converged to the unphysical state above).
   tests/test_hover_sheet.py holds the formulas and the (slow) coupled acceptance.
+* k1 against both correlations (hover_references.kocurek_tangler_k, from memory, unverified: untwisted
+  k1 = 2.3 C_T^0.75/√N, 1.59× Landgrebe's 0.25 C_T/σ at C_T 0.0069, N 4, σ 0.1; k2 = √C_T, Landgrebe's
+  to 0.3 %): the "landgrebe" coupled hover above has k1 1.87× Landgrebe = 1.17× Kocurek–Tangler (free
+  part 30°–90°: 1.31× / 0.82×) — outside 10 % of either; "within 10 %" is a 1.6× wide choice.
+* the near wake at the LOCAL lifting-line inflow (--near-wake local / local_lagged:
+  WakeSettings.near_wake_convection; every near-wake trailer at λ̄(e_k), the tip vortex at λ̄(x_v), the
+  sheet's trailers at λ̄(e_k) over ζ ≤ 30°), coupled, "landgrebe" sheet, SHEET_COUPLING.  The lifting
+  line's λ̄ at the tip is upwash (−0.012 … −0.0002 over the updates), so the tip vortex's first 30° is
+  set by the floor 0.1 λ_h (z(30°) = −0.0031 R, against −0.031 R at λ_h); the free vortex then falls to
+  z(90°) = −0.033 R: z(90°)/90° = 1.24× Landgrebe's k1 = 0.78× Kocurek–Tangler's (update 7, 0.0321 R
+  at 90° in "linear_ct": 1.18× / 0.74×).  But the coupling does not converge: the inflow change falls
+  1.57 → 0.036 over 8 updates ("local"; "local_lagged", the start's inflow held through each
+  relaxation: 1.59 → 0.068 over 7), then a 40-step wake relaxation at the same Γ diverges (RMS marker
+  change 4e-4 → 0.15 R; Γ_max grown 0.026 → 0.051, released at the tip, x_v 1.0) and the inflow change
+  stays 2–5 to update 18; final relaxation not converged in 400 steps (≈ 300 CPU s each).  "linear_ct"
+  the same (diverges at update 8).  Interpretation (not isolated): the vortex left in the disk plane
+  meets the following blade at 90° only 0.033 R below it, inside its 0.05 R core — the
+  blade–vortex interaction the λ_h near wake (0.055 R miss) avoided.  So no variant passes k1;
+  the xfail of tests/test_hover_sheet.py holds these numbers.
 * κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
   0.992 at 8 rev, 0.998 with a 12-rev rigid tail — the truncated wake's deficit — and 1.047 / 1.072
   (with the tail) with a 0.02 R near-wake core, which the μ = 0.3 check cannot take (Glauert +37 %

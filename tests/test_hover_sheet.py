@@ -146,9 +146,12 @@ def test_coupled_hover_with_the_sheet_meets_the_acceptance(coupled):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="k1 1.9x Landgrebe's 0.25 C_T/sigma: the first 30 deg of age are the rigid near "
-                   "wake, convected at momentum theory's lambda_h (3.4x Landgrebe's k1); the free part 30-90 deg: see "
-                   "scripts/wake_hover_checks.py")
+@pytest.mark.xfail(strict=True, reason="k1 1.87x Landgrebe's 0.25 C_T/sigma (1.17x Kocurek-Tangler's 2.3 C_T^0.75/sqrt(N)): "
+                   "the first 30 deg of age are the rigid near wake at momentum theory's lambda_h (3.4x Landgrebe's k1), "
+                   "the free part 30-90 deg 1.31x (0.82x K-T).  near_wake_convection = 'local' / 'local_lagged' (the "
+                   "near wake at the local lifting-line inflow, floored at 0.1 lambda_h at the tip) lowers z(90 deg)/90 deg "
+                   "to 1.24x Landgrebe / 0.78x K-T in the intermediate states, but the coupled iteration diverges "
+                   "(wake relaxation unstable from update 9 / 8): scripts/wake_hover_checks.py")
 def test_coupled_hover_initial_descent_vs_landgrebe(coupled):
     assert coupled["k1_ratio"] == pytest.approx(1.0, abs=0.10)
 

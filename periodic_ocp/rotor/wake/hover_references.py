@@ -57,7 +57,8 @@ def kocurek_tangler_k(C_T: float, n_blades: int, twist_deg: float = 0.0) -> tupl
     if not C_T > 0 or n_blades < 1:
         raise ValueError(f"C_T: must be > 0 with n_blades >= 1, got C_T = {C_T}, n_blades = {n_blades}")
     if twist_deg != 0.0:
-        raise ValueError(f"twist_deg: Kocurek-Tangler's k2 twist term is not recalled; only 0 is supported, got {twist_deg}")
+        raise ValueError(f"twist_deg: Kocurek-Tangler's k2 twist term is not recalled; only 0 is supported, "
+                         f"got {twist_deg}")
     B, C = -0.000729 * twist_deg, -2.3 + 0.206 * twist_deg
     m, n = 1.0 - 0.25 * np.exp(0.040 * twist_deg), 0.5 - 0.0172 * twist_deg
     k1 = -(B + C * C_T**m / n_blades**n)

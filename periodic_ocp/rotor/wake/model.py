@@ -38,8 +38,8 @@ import numpy as np
 from ...core.solver import SolveError, SolverStats
 from ..inflow import free_stream, momentum_inflow
 from .biot_savart import core_radius, segment_velocity
-from .hover_sheet import (DESCENT_FLOOR, DESCENT_MODES, SHEET_MU_MAX, landgrebe_sheet_descent, linear_descent, sheet_geometry,
-                          sheet_strengths)
+from .hover_sheet import (DESCENT_FLOOR, DESCENT_MODES, SHEET_MU_MAX, landgrebe_sheet_descent, linear_descent,
+                          sheet_geometry, sheet_strengths)
 
 __all__ = ["WakeSettings", "WakeSolution", "FreeWake", "WakeError", "WakeNotConverged", "KINEMATIC_VISCOSITY_FT2_S"]
 
@@ -655,7 +655,7 @@ class FreeWake:
             hist.append((dgeo, dlam))
             chains = chains + s.relaxation * (new - chains)
             lam_old = lam
-            if s.near_wake_convection == "local":   # the near wake for the next step, convected by the (under-relaxed) current inflow
+            if s.near_wake_convection == "local":   # next step's near wake: the (under-relaxed) current inflow
                 lam_nw = lam_nw + s.relaxation * (lam - lam_nw)
                 Vn, Vtip, lam_near = self._local_convection(lam_nw, x_v, Vinf, lam_h)
                 nw = self._near_wake(gamma, Vn)
