@@ -89,19 +89,24 @@ Measured (this script; k2, "developed" as ratios to Landgrebe's 1.41 √(C_T/2) 
   part 30°–90°: 1.31× / 0.82×) — outside 10 % of either; "within 10 %" is a 1.6× wide choice.
 * the near wake at the LOCAL lifting-line inflow (--near-wake local / local_lagged:
   WakeSettings.near_wake_convection; every near-wake trailer at λ̄(e_k), the tip vortex at λ̄(x_v), the
-  sheet's trailers at λ̄(e_k) over ζ ≤ 30°), coupled, "landgrebe" sheet, SHEET_COUPLING.  The lifting
-  line's λ̄ at the tip is upwash (−0.012 … −0.0002 over the updates), so the tip vortex's first 30° is
-  set by the floor 0.1 λ_h (z(30°) = −0.0031 R, against −0.031 R at λ_h); the free vortex then falls to
-  z(90°) = −0.033 R: z(90°)/90° = 1.24× Landgrebe's k1 = 0.78× Kocurek–Tangler's (update 7, 0.0321 R
-  at 90° in "linear_ct": 1.18× / 0.74×).  But the coupling does not converge: the inflow change falls
-  1.57 → 0.036 over 8 updates ("local"; "local_lagged", the start's inflow held through each
-  relaxation: 1.59 → 0.068 over 7), then a 40-step wake relaxation at the same Γ diverges (RMS marker
-  change 4e-4 → 0.15 R; Γ_max grown 0.026 → 0.051, released at the tip, x_v 1.0) and the inflow change
-  stays 2–5 to update 18; final relaxation not converged in 400 steps (≈ 300 CPU s each).  "linear_ct"
-  the same (diverges at update 8).  Interpretation (not isolated): the vortex left in the disk plane
-  meets the following blade at 90° only 0.033 R below it, inside its 0.05 R core — the
-  blade–vortex interaction the λ_h near wake (0.055 R miss) avoided.  So no variant passes k1;
-  the xfail of tests/test_hover_sheet.py holds these numbers.
+  sheet's trailers at λ̄(e_k) over ζ ≤ 30°), coupled, SHEET_COUPLING.  The lifting line's λ̄ at the tip
+  is upwash (−0.012 … −0.0004 over the updates), so the tip vortex's first 30° is set by the floor
+  0.1 λ_h (z(30°) = −0.0031 R, against −0.031 R at λ_h: an assumption that sets k1).  With the problem
+  file's wake relaxation ω 0.3 the coupling diverges: inflow change 1.57 → 0.036 over 8 updates
+  ("local"; "local_lagged", the start's inflow held through each relaxation: 1.59 → 0.068 over 7;
+  "linear_ct": over 7), then a 40-step relaxation at that Γ diverges (RMS marker change 4e-4 → 0.15 R,
+  Γ_max 0.051 released at the tip) and the inflow change stays 2–5 to update 18 (≈ 300 CPU s each).
+  With ω 0.15 (--wake-relaxation 0.15; the "mean" control at 0.15 reproduces the 0.3 result to 3
+  digits: k1 1.865, k2 0.981, contraction 6.0 %, κ 1.193, 71 CPU s) "landgrebe" converges (inflow change
+  1.9e-3 after 18, wake converged, 78 CPU s; θ0 11.1°, λ̄ 1.49 λ_h): k1 1.23× Landgrebe = 0.77×
+  Kocurek–Tangler (free part 30°–90°: 1.64× / 1.03×), k2 1.06 (pass), contraction within 10.9 %
+  (fail, just), κ 1.31 (fail; BEMT for its loading 1.40) — the slow near wake at the tip concentrates
+  the loading there (0.46, 0.85, 1.0 at 0.92–0.99 R) and raises the induced power.  "linear_ct" with
+  ω 0.15 does not converge in 18 updates (inflow change 0.11; k1 1.21× / 0.76×, k2 1.11, contraction
+  12 %, κ 1.37 at the last update — not a result).  So no variant passes all four: local convection
+  moves k1 from above both correlations (1.87× / 1.17×) to between them (1.23× / 0.77×), within 10 % of
+  neither, and costs contraction and κ; tests/test_hover_sheet.py keeps k1 as a strict xfail with these
+  numbers and asserts the local variant's convergence and k2 (slow).
 * κ: BEMT for the same Γ (no tip loss) 1.059 (Γ ∝ x), 1.021 (uniform); the wake 0.975 at 4 rev,
   0.992 at 8 rev, 0.998 with a 12-rev rigid tail — the truncated wake's deficit — and 1.047 / 1.072
   (with the tail) with a 0.02 R near-wake core, which the μ = 0.3 check cannot take (Glauert +37 %
@@ -260,17 +265,23 @@ def main(argv=None):
                     help="with --coupled: the prescribed inboard sheet with this descent (hover_sheet)")
     ap.add_argument("--near-wake", choices=("mean", "local", "local_lagged"), default="mean",
                     help="with --sheet: WakeSettings.near_wake_convection")
+    ap.add_argument("--wake-relaxation", type=float, default=None,
+                    help="with --coupled: WakeSettings.relaxation (default the problem file's 0.3)")
     a = ap.parse_args(argv)
     if a.coupled:
         wake = {} if a.sheet is None else dict(inboard_sheet="prescribed", sheet_descent=a.sheet)
         if a.near_wake != "mean":
             wake["near_wake_convection"] = a.near_wake
+        if a.wake_relaxation is not None:
+            wake["relaxation"] = a.wake_relaxation
         res = coupled_hover(coupling=None if a.sheet is None else SHEET_COUPLING, **wake)
         print(json.dumps(res, indent=1))
         (a.out / "wake").mkdir(parents=True, exist_ok=True)
         name = "hover_coupled.json" if a.sheet is None else f"hover_coupled_sheet_{a.sheet}.json"
         if a.near_wake != "mean":
             name = name.replace(".json", f"_nw_{a.near_wake}.json")
+        if a.wake_relaxation is not None:
+            name = name.replace(".json", f"_w{a.wake_relaxation:g}.json")
         (a.out / "wake" / name).write_text(json.dumps(res, indent=1))
         return
     variants = [("shipped (tip + rigid root vortex)", "linear", {}),

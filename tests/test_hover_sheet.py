@@ -147,13 +147,36 @@ def test_coupled_hover_with_the_sheet_meets_the_acceptance(coupled):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="k1 1.87x Landgrebe's 0.25 C_T/sigma (1.17x Kocurek-Tangler's 2.3 C_T^0.75/sqrt(N)): "
-                   "the first 30 deg of age are the rigid near wake at momentum theory's lambda_h (3.4x Landgrebe's k1), "
-                   "the free part 30-90 deg 1.31x (0.82x K-T).  near_wake_convection = 'local' / 'local_lagged' (the "
-                   "near wake at the local lifting-line inflow, floored at 0.1 lambda_h at the tip) lowers z(90 deg)/90 deg "
-                   "to 1.24x Landgrebe / 0.78x K-T in the intermediate states, but the coupled iteration diverges "
-                   "(wake relaxation unstable from update 9 / 8): scripts/wake_hover_checks.py")
+                   "the first 30 deg of age are the rigid near wake at momentum theory's lambda_h (3.4x Landgrebe's "
+                   "k1), the free part 30-90 deg 1.31x (0.82x K-T).  near_wake_convection = 'local' (wake relaxation "
+                   "0.15) gives 1.23x Landgrebe / 0.77x K-T, contraction 10.9 %, kappa 1.31: no variant passes all "
+                   "four (scripts/wake_hover_checks.py)")
 def test_coupled_hover_initial_descent_vs_landgrebe(coupled):
     assert coupled["k1_ratio"] == pytest.approx(1.0, abs=0.10)
+
+
+@pytest.fixture(scope="module")
+def coupled_local():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    from wake_hover_checks import SHEET_COUPLING, coupled_hover
+
+    return coupled_hover(coupling=SHEET_COUPLING, inboard_sheet="prescribed", sheet_descent="landgrebe",
+                         near_wake_convection="local", relaxation=0.15)
+
+
+@pytest.mark.slow
+def test_coupled_hover_with_the_local_near_wake_converges(coupled_local):
+    # the near wake at the local lifting-line inflow (~80 s; wake relaxation 0.15 — at 0.3 it diverges
+    # after 8 updates): converged, Landgrebe's k2 within 10 %, and the tip vortex's initial descent
+    # slower than at momentum theory's λ_h (k1 1.87x Landgrebe's there) but still above Landgrebe's
+    # 0.25 C_T/σ and below Kocurek–Tangler's 2.3 C_T^0.75/√N (measured 1.23x / 0.77x)
+    c = coupled_local
+    assert c["wake_converged"] and c["inflow_change"] < 5e-3
+    assert c["k2_ratio"] == pytest.approx(1.0, abs=0.10)
+    assert 1.0 < c["k1_ratio"] and c["k1_kt_ratio"] < 1.0
 
 
 @pytest.mark.parametrize("body,code", [('inboard_sheet = "sheet"', 2), ('inboard_sheet = "prescribed"', 2),

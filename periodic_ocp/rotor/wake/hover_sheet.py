@@ -34,7 +34,8 @@ Landgrebe's, κ 0.93–1.06); coupled to the trimmed Ch. 8 rotor in hover only `
 contraction 7 %, κ 1.27 — just outside 1.05–1.25) — the λ̄-driven modes feed back on the loading and run
 away or oscillate.  With the near wake at the local lifting-line inflow (``WakeSettings.near_wake_convection``,
 whose sheet trailers leave the near wake at λ̄(e_k): ``lam_near`` of :func:`sheet_geometry`) the coupled
-hover diverges after 7–8 updates (scripts/wake_hover_checks.py).
+hover diverges after 7–8 updates at the wake relaxation 0.3, and at 0.15 converges with k1 1.23× Landgrebe's,
+contraction 10.9 %, κ 1.31 (scripts/wake_hover_checks.py).
 
 The sheet ignores the free stream's horizontal convection, so it is valid in hover only:
 |μ| ≤ ``SHEET_MU_MAX`` (an error, :class:`.model.WakeError` naming ``inboard_sheet``, beyond).

@@ -144,6 +144,9 @@ class WakeSettings:
         this key otherwise (assumption: the azimuth mean stands for λ(e_k, ψ), exact only in hover);
         "local_lagged": the same with the inflow of the warm start (the previous outer update's wake,
         else λ_h) held fixed through the relaxation, so the coupling's outer iteration closes the loop
+        Measured (coupled Ch. 8 rotor in hover, "landgrebe" sheet, scripts/wake_hover_checks.py): with
+        ``relaxation`` 0.3 both diverge after 7–8 outer updates; with 0.15 "local" converges, tip-vortex
+        k1 1.87 → 1.23× Landgrebe's (0.77× Kocurek–Tangler's), k2 1.06, but contraction 10.9 % and κ 1.31
     """
 
     step_deg: float = 10.0
