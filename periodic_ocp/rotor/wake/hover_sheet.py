@@ -32,7 +32,10 @@ Measured (scripts/wake_hover_checks.py): with a prescribed Γ every mode relaxes
 Landgrebe's, κ 0.93–1.06); coupled to the trimmed Ch. 8 rotor in hover only ``"landgrebe"`` converges
 (k2 0.98, contraction within 6 %, κ 1.19: tests/test_hover_sheet.py) and ``"linear_ct"`` (k2 1.03,
 contraction 7 %, κ 1.27 — just outside 1.05–1.25) — the λ̄-driven modes feed back on the loading and run
-away or oscillate.
+away or oscillate.  With the near wake at the local lifting-line inflow (``WakeSettings.near_wake_convection``,
+whose sheet trailers leave the near wake at λ̄(e_k): ``lam_near`` of :func:`sheet_geometry`) the coupled
+hover diverges after 7–8 updates at the wake relaxation 0.3, and at 0.15 converges with k1 1.23× Landgrebe's,
+contraction 10.9 %, κ 1.31 (scripts/wake_hover_checks.py).
 
 The sheet ignores the free stream's horizontal convection, so it is valid in hover only:
 |μ| ≤ ``SHEET_MU_MAX`` (an error, :class:`.model.WakeError` naming ``inboard_sheet``, beyond).
@@ -109,11 +112,13 @@ def sheet_descent(lam_disk: np.ndarray, ratio: np.ndarray, lam_h: float, mode: s
 
 
 def sheet_geometry(tip: np.ndarray, x_v: np.ndarray, radii: np.ndarray, lam_disk: np.ndarray, psi: np.ndarray,
-                   dpsi: float, n_near: int, lam_h: float, mode: str) -> tuple[np.ndarray, bool]:
+                   dpsi: float, n_near: int, lam_h: float, mode: str,
+                   lam_near: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
     """Markers (K, n_psi, n_age + 1, 3) of the sheet's trailers released at ``radii`` (K,) for blade 0's
     tip-vortex markers ``tip`` (n_psi, n_age + 1, 3) at the times ``psi`` (ages jΔψ), released at
     ``x_v`` (n_psi,) by release azimuth; ``lam_disk`` (K,) the disk inflow at ``radii``; ``lam_h`` the
-    rigid near wake's descent.  Returns the markers and whether the descent floor acted."""
+    rigid near wake's descent, or ``lam_near`` (K,) each trailer's own (the model's
+    ``near_wake_convection = "local"``).  Returns the markers and whether the descent floor acted."""
     npsi, nm = tip.shape[0], tip.shape[1]
     j = np.arange(nm)
     zeta = dpsi * j
@@ -124,7 +129,7 @@ def sheet_geometry(tip: np.ndarray, x_v: np.ndarray, radii: np.ndarray, lam_disk
     # z: −λ_h ζ to the near-wake age, then the trapezoidal integral of −w along the age
     # (the Landgrebe rates are given at the segments' mid-ages: the midpoint rule, exact for them)
     inc = dpsi * w[:, :, :-1] if mode == "landgrebe" else 0.5 * dpsi * (w[:, :, 1:] + w[:, :, :-1])
-    inc[:, :, :n_near] = dpsi * lam_h
+    inc[:, :, :n_near] = dpsi * (lam_h if lam_near is None else np.asarray(lam_near, float)[:, None, None])
     z = -np.concatenate([np.zeros(w.shape[:2] + (1,)), np.cumsum(inc, axis=2)], axis=2)
     phase = psi[:, None] - zeta[None, :]
     rad = np.asarray(radii, float)[:, None, None] * ratio[None]
