@@ -245,9 +245,12 @@ class FlapRotor(CoupledRotor):
             raise ValueError(f"flap inputs: expected {self.n_inputs} values, got {u.size}")
         return {"flap": u} if self.station_bounds is None else {"flap": u, "flap_station": self.stations}
 
-    def baseline(self) -> FlapResult:
+    def baseline(self, warm=None) -> FlapResult:
         """The trimmed rotor with the flaps at δ = 0 (their mass still on the blade); with the free
-        wake the converged wake ↔ trim iteration, whose field is kept as the controllers' frozen wake."""
+        wake the converged wake ↔ trim iteration, whose field is kept as the controllers' frozen wake.
+        ``warm`` (free wake, first call only): a converged baseline of a neighbouring rotor to start
+        the iteration from, with ``field`` (inflow coefficients), ``wake`` (WakeSolution) and
+        ``solution`` (the trimmed Solution: the first solve's initial guess) instead of Drees's field."""
         if self._baseline is None:
             t0 = time.perf_counter()
             z = np.zeros(self.n_inputs)
@@ -255,9 +258,15 @@ class FlapRotor(CoupledRotor):
                 from .wake.coupling import couple_free_wake
 
                 fix, off = self._fixed(z), self._limit_groups()
-                c = couple_free_wake(self, lambda init: self.solve_trim(initial=init, fix_params=fix, disable=off,
-                                                                        options=self.response_options),
-                                     log=self.log, **self.wake_coupling)
+
+                def solve(init):
+                    return self.solve_trim(initial=init, fix_params=fix, disable=off, options=self.response_options)
+
+                start = {}
+                if warm is not None:
+                    self.set_inflow_field(warm.field)
+                    start = dict(initial=solve(warm.solution), initial_wake=warm.wake)
+                c = couple_free_wake(self, solve, log=self.log, **start, **self.wake_coupling)
                 res = c.result
                 self._baseline_field, self._baseline_wake = self.inflow.data.copy(), c.wake
                 self.wake_info["baseline"] = c.summary()

@@ -23,6 +23,9 @@ configuration = the centre of the move limits, ``[control]``, ``[flight]``), ``[
 ``hessian_check``   the true model's finite-difference Hessian at the surfaces' stationary points (true)
 ``speeds``          forward-speed sweep μ for the initial configuration and A, B, C (Fig. 14; [] = off)
 ``workers``         process-pool size (2; the CLI's ``--workers`` overrides it)
+``warm_start``      free wake only (default true there): the centre point first, every other point's
+                    baseline wake <-> trim coupling started from the centre's converged baseline
+                    (:mod:`.placement_warm`; false: every point from the Drees field, as before)
 ``controllers``     ["tmatrix", "ocp"] (default both: the summary's RSM is the OCP's, the T-matrix's is
                     ``paper_controller``); ["tmatrix"]: the paper's controller only (``controller``
                     in the summary says which RSM it is)
@@ -110,10 +113,13 @@ def read_problem(problem: Table) -> dict:
                  direct=st.bool("direct", fixed), epsilon_front=st.bool("epsilon_front", fixed),
                  epsilon_points=st.int("epsilon_points", 3, ge=2, le=50),
                  speeds=st.floats("speeds", [], ge=0.0, lt=0.5), workers=st.int("workers", 2, ge=1, le=64),
+                 warm_start=st.bool("warm_start", free_wake),
                  controllers=tuple(st.strs("controllers", ["tmatrix"] if free_wake else list(CONTROLLERS),
                                            choices=CONTROLLERS)))
     if free_wake:
         _refuse_on_free_wake(st, study)
+    elif study["warm_start"]:
+        raise st.error("warm_start", "warm starts are of the free-wake baseline coupling: needs [model] inflow = \"free_wake\"")
     if not study["controllers"]:
         raise st.error("controllers", "at least one of 'tmatrix', 'ocp' needed")
     if actuator == "hysteresis":
@@ -161,12 +167,21 @@ def round_stations(stations) -> tuple:
     return tuple(round(float(v), STATION_DECIMALS) for v in stations)
 
 
-def placement_cases(stations, mu: float, actuator: str = "linear", controllers=CONTROLLERS) -> list[Case]:
+def placement_cases(stations, mu: float, actuator: str = "linear", controllers=CONTROLLERS,
+                    warm: dict | None = None) -> list[Case]:
     """The cases of one placement point: the paper's T-matrix controller, then the OCP (seeded by
-    it), of ``controllers``; ``actuator`` is part of the case (name and fingerprint)."""
+    it), of ``controllers``; ``actuator`` is part of the case (name and fingerprint).  ``warm``
+    (free wake, :mod:`.placement_warm`): ``{"store": file}`` — the centre point, whose worker writes its
+    converged baseline there; ``{"from": key, "file": file}`` — a point whose baseline coupling starts
+    from that stored baseline (name suffix ``_warm``; key and file in the fingerprint)."""
     s = round_stations(stations)
     tag = "_".join(f"{v:.6f}" for v in s) + f"_mu{mu:.4f}" + ("" if actuator == "linear" else f"_{actuator}")
     extra = (("stations", s), ("mu", float(mu)), ("actuator", actuator))
+    if warm and "store" in warm:
+        extra += (("warm_store", str(warm["store"])),)
+    elif warm:
+        tag += "_warm"
+        extra += (("warm_from", str(warm["from"])), ("warm_file", str(warm["file"])))
     return [Case(name=f"{m}_{tag}", method=m, inputs=(), limit=None, verify=False, extra=extra)
             for m in CONTROLLERS[::-1] if m in controllers]
 
@@ -199,7 +214,16 @@ class FlapPlacementAdapter:
                         actuator=cfg["actuator"])
             return VoltageStudy(vcfg, HYSTERESIS_KIND)
         fr = build_flap_rotor(cfg["model"], placed, cfg["control"], case.option("mu"))
-        fr.baseline()
+        if case.option("warm_file"):   # the baseline coupling from the centre's (cold if that fails)
+            from .placement_warm import warm_baseline
+
+            fr._placement_warm = warm_baseline(fr, case.option("warm_file"), case.option("warm_from"))
+        else:
+            fr.baseline()
+        if case.option("warm_store") and fr.free_wake:   # the centre: its baseline for the others' starts
+            from .placement_warm import save_start
+
+            save_start(fr, case.option("warm_store"), dict(stations=list(case.option("stations")), mu=case.option("mu")))
         return fr
 
     def run(self, fr, problem, case: Case, log) -> CaseRecord:
@@ -235,6 +259,9 @@ class FlapPlacementAdapter:
             trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
         if fr.free_wake:   # outer wake iterations of the baseline and of the answer (Jv on the frozen wake)
             rec.details = free_wake_details(fr, r)
+            warm = getattr(fr, "_placement_warm", None)   # how the baseline coupling was started
+            rec.details["warm_start"] = warm or dict(warm=False, cold=True,
+                                                     stored_for_others=bool(case.option("warm_store")))
         return rec
 
     @staticmethod
@@ -262,8 +289,11 @@ class FlapPlacementAdapter:
     def progress(rec: CaseRecord) -> str:
         st = [f["station"] for f in rec.flaps]
         fw = (rec.details or {}).get("free_wake")
+        ws = (rec.details or {}).get("warm_start") or {}
         extra = "" if not fw else (f", free wake: {fw['outer_iterations']} outer iterations "
-                                   f"(baseline {fw['baseline_outer_iterations']})")
+                                   f"(baseline {fw['baseline_outer_iterations']}"
+                                   f"{', warm from the centre' if ws.get('warm') else ''}"
+                                   f"{', warm start failed: cold' if ws.get('fallback') else ''})")
         return (f"{rec.method} at x = ({st[0]:.4f}, {st[1]:.4f}): Jv/Jv0 = {rec.Jv / rec.Jv_baseline:.4f}, "
                 f"P_t = {rec.solver['P_t_W']:.3f} W{extra} ({rec.case_wall_time_s:.1f} s)")
 
@@ -284,7 +314,21 @@ class PlacementPoints:
         self.actuator = problem.config["study"]["actuator"] if actuator is None else actuator
         self.controllers = tuple(problem.config["study"]["controllers"])
         self.free_wake = problem.config["model"]["model"]["inflow"].name == "free_wake"
+        #: free wake with ``[study] warm_start`` and an ``out``: the centre first, the rest warm from it
+        self.warm = bool(self.free_wake and problem.config["study"].get("warm_start") and out is not None)
+        lim = problem.config["placement"].limits
+        self.centre = round_stations(lim.to_physical(np.zeros(lim.k)))
         self.records: dict = {}   # (stations, mu) -> {method: CaseRecord}
+
+    def warm_plan(self, mu: float):
+        """``stations -> warm`` argument of :func:`placement_cases` (None: every point cold)."""
+        if not self.warm:
+            return lambda s: None
+        from .placement_warm import start_file, start_key
+
+        key = start_key(self.points.physics_fingerprint(), self.centre, mu, self.actuator)
+        f = start_file(self.out, key)
+        return lambda s: {"store": f} if s == self.centre else {"from": key, "file": f}
 
     def batch(self, stations_list, mu: float | None = None, errors: str = "raise") -> list[dict]:
         """``{method: CaseRecord}`` per stations; ``errors="record"``: a failed point is a record with
@@ -293,12 +337,22 @@ class PlacementPoints:
 
         mu = self.mu if mu is None else mu
         stations_list = [round_stations(s) for s in stations_list]
-        cases = [c for s in stations_list for c in placement_cases(s, mu, self.actuator, self.controllers)]
+        plan = self.warm_plan(mu)
+
+        def cases_of(s):
+            return placement_cases(s, mu, self.actuator, self.controllers, warm=plan(s))
+
+        recs = {}
+        if self.warm and (self.centre in stations_list or not plan(None)["file"].exists()):
+            # the centre first (its worker stores the baseline the others start from), then the rest
+            recs.update(run_cases(self.points, cases_of(self.centre), out=self.out, executor=self.executor,
+                                  log=self.log, errors=errors))
+        cases = [c for s in stations_list for c in cases_of(s) if c.name not in recs]
         uniq = list({c.name: c for c in cases}.values())
-        recs = run_cases(self.points, uniq, out=self.out, executor=self.executor, log=self.log, errors=errors)
+        recs.update(run_cases(self.points, uniq, out=self.out, executor=self.executor, log=self.log, errors=errors))
         out = []
         for s in stations_list:
-            got = {c.method: recs[c.name] for c in placement_cases(s, mu, self.actuator, self.controllers)}
+            got = {c.method: recs[c.name] for c in cases_of(s)}
             self.records[(s, mu)] = got
             out.append(got)
         return out
