@@ -443,7 +443,10 @@ def free_wake_iterations(point: dict) -> dict:
     for m, rec in point.items():
         fw = (rec.details or {}).get("free_wake") or {}
         jf = (fw.get("method") or {}).get("Jv_baseline_wake")
+        ws = (rec.details or {}).get("warm_start") or {}
         out[m] = dict(baseline_outer_iterations=fw.get("baseline_outer_iterations"),
+                      baseline_start="centre" if ws.get("warm") else ("cold (warm start failed)" if ws.get("fallback")
+                                                                      else "cold"),
                       outer_iterations=fw.get("outer_iterations"),
                       Jv_ratio_frozen_wake=None if jf is None else float(jf / rec.Jv_baseline),
                       Jv_ratio_own_wake=float(rec.Jv / rec.Jv_baseline))

@@ -286,13 +286,14 @@ def _free_wake_lines(s: dict) -> list:
     rows = [[i + 1] + _fw_cells(p) for i, p in enumerate(fw)]
     rows += [[k] + _fw_cells(c["free_wake"]) for k, c in s.get("configurations", {}).items() if c.get("free_wake")]
     return ["## Free wake: outer iterations per point (baseline / answer on its own wake)", "",
-            _t(["point", "controller", "baseline outer", "answer outer", "Jv/Jv0 frozen baseline wake",
+            _t(["point", "controller", "baseline outer", "baseline start", "answer outer", "Jv/Jv0 frozen baseline wake",
                 "Jv/Jv0 own wake"], rows), ""]
 
 
 def _fw_cells(p: dict) -> list:
     m, d = next(iter(p.items()))
-    return [m, d["baseline_outer_iterations"], d["outer_iterations"], _f(d["Jv_ratio_frozen_wake"]),
+    return [m, d["baseline_outer_iterations"], d.get("baseline_start", "cold"), d["outer_iterations"],
+            _f(d["Jv_ratio_frozen_wake"]),
             _f(d["Jv_ratio_own_wake"])]
 
 
