@@ -54,8 +54,8 @@ def test_warm_start_is_refused_without_the_free_wake(tmp_path, capsys):
     assert rc == 2 and len(err.splitlines()) == 1 and "study.warm_start" in err, err
 
 
-@pytest.mark.slow
 def test_warm_point_equals_the_cold_point_within_the_coupling_tolerance(tmp_path):
+    """12 s wall on the 2-core machine (30 deg / 1-revolution wake, 2F/2L/2T, 12 elements)."""
     rp = RotorProblem.load(FW, SMALL_FW)
     pp = points_problem(rp)
     tol = rp.config["model"]["model"]["inflow"].coupling.get("tol", 5e-3)

@@ -199,7 +199,9 @@ class FlapPlacementAdapter:
 
     @staticmethod
     def group_key(problem, case: Case) -> tuple:
-        return tuple(case.option("stations")), case.option("mu"), case.option("actuator", "linear")
+        # a warm-started point's rotor is another model than the same point's cold one
+        return (tuple(case.option("stations")), case.option("mu"), case.option("actuator", "linear"),
+                case.option("warm_file"))
 
     @staticmethod
     def build(problem, case: Case):
