@@ -44,7 +44,8 @@ def test_warm_and_cold_cases_differ_in_name_and_fingerprint(tmp_path):
 def test_warm_start_is_refused_without_the_free_wake(tmp_path, capsys):
     from periodic_ocp.cli import main
 
-    text = FW.read_text().replace('inflow = "free_wake"', 'inflow = "drees"').replace("workers = 2", "workers = 2\nwarm_start = true")
+    text = FW.read_text().replace('inflow = "free_wake"', 'inflow = "drees"')
+    text = text.replace("\nworkers = 2", "\nwarm_start = true\nworkers = 2")
     text = text.replace('"data/', f'"{FW.parent}/data/')
     text = text[:text.index("[inflow.free_wake]")] + text[text.index("[grid]"):]
     p = tmp_path / "drees_warm.toml"
