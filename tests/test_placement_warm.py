@@ -5,7 +5,8 @@ Independent references:
 * the answer: a point whose baseline coupling starts from the centre's converged baseline against the
   same point from the cold (Drees) start — the same fixed point, so equal within the coupling
   tolerance (inflow and 4/rev hub loads to < tol = 5e-3 relative; Jv, quadratic in the hub loads,
-  to 2 tol) — on a coarse wake and a small blade model.
+  to 2 tol) — on a coarse wake and a small blade model;
+* the fallback: a missing, unreadable or non-converging warm start ends in the cold start (a stand-in rotor).
 """
 from pathlib import Path
 
@@ -79,3 +80,44 @@ def test_warm_point_equals_the_cold_point_within_the_coupling_tolerance(tmp_path
     assert w.Jv_baseline == pytest.approx(c.Jv_baseline, rel=2 * tol)
     assert w.Jv == pytest.approx(c.Jv, rel=2 * tol)
     assert w.flap_power == pytest.approx(c.flap_power, rel=2 * tol)
+
+
+class _Rotor:
+    """A stand-in for the FlapRotor's baseline: records how it was called; ``fail_warm`` raises the
+    coupling's SolveError when started warm."""
+
+    def __init__(self, fail_warm=False):
+        self.calls, self.fail_warm, self._baseline, self.wake_info = [], fail_warm, None, {}
+
+    def baseline(self, warm=None):
+        from periodic_ocp.core.solver import SolveError, SolverStats
+
+        self.calls.append("warm" if warm is not None else "cold")
+        if warm is not None and self.fail_warm:
+            raise SolveError("coupling", SolverStats(status="Free_Wake_Coupling_Not_Converged", success=False,
+                                                     iterations=30, objective=float("nan"), primal_infeasibility=0.1,
+                                                     dual_infeasibility=0.1, wall_time_s=1.0, linear_solver="free wake"))
+        self._baseline = "done"
+
+
+def test_a_missing_or_failing_warm_start_falls_back_to_the_cold_start(tmp_path):
+    import pickle
+
+    import numpy as np
+
+    from periodic_ocp.studies.placement_warm import BaselineStart, warm_baseline
+
+    fr = _Rotor()
+    got = warm_baseline(fr, tmp_path / "missing.pkl", "k")
+    assert fr.calls == ["cold"] and not got["warm"] and "missing" in got["fallback"]
+    f = tmp_path / "start.pkl"
+    f.write_bytes(pickle.dumps(BaselineStart(field=np.zeros(3), wake=None, solution=None, source=dict(stations=[0.65, 0.83]))))
+    fr = _Rotor()
+    assert warm_baseline(fr, f, "k") == dict(warm=True, key="k", source=dict(stations=[0.65, 0.83]))
+    assert fr.calls == ["warm"]
+    fr = _Rotor(fail_warm=True)
+    got = warm_baseline(fr, f, "k")
+    assert fr.calls == ["warm", "cold"] and not got["warm"] and "SolveError" in got["fallback"]
+    f.write_bytes(b"truncated")
+    fr = _Rotor()
+    assert not warm_baseline(fr, f, "k")["warm"] and fr.calls == ["cold"]
