@@ -45,7 +45,6 @@ def test_free_wake_placement_file_reads():
     ("hessian_check = false", "hessian_check = true", "study.hessian_check"),
     ("speeds = []", "speeds = [0.2, 0.3]", "study.speeds"),
     ('controllers = ["tmatrix"]', 'controllers = ["tmatrix", "ocp"]', "study.controllers"),
-    ('controllers = ["tmatrix"]', 'actuator = "hysteresis"', "study.actuator"),
 ])
 def test_refused_free_wake_keys_exit_2_naming_the_key(tmp_path, capsys, old, new, key):
     from periodic_ocp.cli import main

@@ -232,9 +232,10 @@ class VoltageStudy:
     an actuator object instead of building ``kind`` from the data file).  β of Eq. 9 in
     V⁻² (assumption, not in the paper): β_δ·k², k the linear actuator's gain [rad/V], so that Σβ uᵀu
     weighs a voltage as the deflection controller's β_δ weighs the flap angle it would give without
-    hysteresis."""
+    hysteresis.  ``baseline``: how the rotor's baseline is solved (``baseline(rotor)``; default
+    ``rotor.baseline()``) — with the free wake the placement's warm start from the centre's coupling."""
 
-    def __init__(self, cfg: dict, kind: str, actuator=None):
+    def __init__(self, cfg: dict, kind: str, actuator=None, baseline=None):
         from ..actuators import LinearActuator, build_actuator
         from .flap_cases import build_flap_rotor
 
@@ -247,7 +248,10 @@ class VoltageStudy:
         self.harmonics = tuple(a["harmonics"])
         rotor = build_flap_rotor(cfg, cfg["flaps"], cfg["control"], cfg["mu"], harmonics=range(1, DELTA_HARMONICS + 1))
         self.plant = ExactFlapPlant(rotor, self.act, self.harmonics)
-        rotor.baseline()
+        if baseline is None:
+            rotor.baseline()
+        else:
+            baseline(rotor)
         self._tm = self._ocp = None
 
     @property

@@ -39,8 +39,11 @@ only: the CCD with the T-matrix controller, the surfaces and A/B/C re-evaluated.
 couples its own baseline wake (Jv0 on it); T0 is identified on that frozen wake and the answer's Jv, P_t
 are reported on its own converged wake (:func:`.flap.tmatrix_on_own_wake`, as
 :meth:`.flap.FlapStudy.tmatrix_reported`); the outer iterations are in each record's ``details`` and the
-summary's ``ccd_free_wake``.  ``direct``, ``epsilon_front``, ``hessian_check``, ``speeds``, an "ocp"
-controller and the hysteresis actuator are refused with the free wake (one line naming the key).
+summary's ``ccd_free_wake``.  With ``actuator = "hysteresis"`` (``problems/flap_placement_fw_hysteresis.toml``)
+each point is the VoltageStudy whose δ-harmonic rotor couples its (warm-started) baseline wake, T0 through
+the exact actuator on that frozen wake, and the answer's δ harmonics (the actuator's output) on their own
+converged wake (:func:`voltage_answer_on_own_wake`).  ``direct``, ``epsilon_front``, ``hessian_check``,
+``speeds`` and an "ocp" controller are refused with the free wake (one line naming the key).
 
 Summary (the placement issue's CLI contract): ``ccd``, ``rsm``, ``configurations``, ``front``,
 ``hessian_check``, ``paper_controller`` (the same study with the T-matrix), ``speed_sweep``,
@@ -148,10 +151,9 @@ FREE_WAKE_REFUSED = ("direct", "epsilon_front", "hessian_check")
 
 def _refuse_on_free_wake(st: Table, study: dict) -> None:
     """``[model] inflow = "free_wake"``: every point is the T-matrix controller on its own converged
-    wake (as :meth:`.flap.FlapStudy.tmatrix_reported`); the rest of the study is refused by key."""
+    wake (as :meth:`.flap.FlapStudy.tmatrix_reported`; with ``actuator = "hysteresis"`` through the exact
+    actuator, :func:`voltage_answer_on_own_wake`); the rest of the study is refused by key."""
     why = "is not available with [model] inflow = \"free_wake\" (the placement runs the paper's CCD with the T-matrix)"
-    if study["actuator"] != "linear":
-        raise st.error("actuator", f"{study['actuator']!r} {why}: the free wake takes the deflection input")
     for key in FREE_WAKE_REFUSED:
         if study[key]:
             raise st.error(key, f"{why}: set it false")
@@ -214,25 +216,16 @@ class FlapPlacementAdapter:
                 raise ValueError(f"case {case.name!r}: the hysteresis actuator needs an [actuator] table")
             vcfg = dict(cfg["model"], flaps=placed, control=cfg["control"], mu=case.option("mu"),
                         actuator=cfg["actuator"])
-            return VoltageStudy(vcfg, HYSTERESIS_KIND)
+            # the δ-harmonic rotor's baseline: with the free wake the (warm-startable) converged coupling
+            return VoltageStudy(vcfg, HYSTERESIS_KIND, baseline=lambda fr: _placement_baseline(fr, case))
         fr = build_flap_rotor(cfg["model"], placed, cfg["control"], case.option("mu"))
-        if case.option("warm_file"):   # the baseline coupling from the centre's (cold if that fails)
-            from .placement_warm import warm_baseline
-
-            fr._placement_warm = warm_baseline(fr, case.option("warm_file"), case.option("warm_from"))
-        else:
-            fr.baseline()
-        if case.option("warm_store") and fr.free_wake:   # the centre: its baseline for the others' starts
-            from .placement_warm import save_start
-
-            save_start(fr, case.option("warm_store"), dict(stations=list(case.option("stations")), mu=case.option("mu")))
-        return fr
+        return _placement_baseline(fr, case)
 
     def run(self, fr, problem, case: Case, log) -> CaseRecord:
         from ..rotor.flap_voltage import VoltageStudy
 
         if isinstance(fr, VoltageStudy):
-            return self._run_voltage(fr, case)
+            return self._run_voltage(fr, case, log)
         t0 = time.perf_counter()
         c = problem.config["control"]
         if fr.free_wake:
@@ -267,15 +260,25 @@ class FlapPlacementAdapter:
         return rec
 
     @staticmethod
-    def _run_voltage(vs, case: Case) -> CaseRecord:
+    def _run_voltage(vs, case: Case, log=None) -> CaseRecord:
         """The hysteresis point: the answer re-evaluated with the exact actuator (Jv, P_t); the
-        surrogate's claim, the voltage range and the δ peaks beside it."""
+        surrogate's claim, the voltage range and the δ peaks beside it.  With the free wake the
+        T-matrix is identified on the baseline's frozen wake and the answer's δ harmonics (the exact
+        actuator's output: the hysteresis does not depend on the wake) are reported on their own
+        converged wake (:func:`voltage_answer_on_own_wake`)."""
         t0 = time.perf_counter()
+        fr = vs.plant.rotor
+        if fr.free_wake:
+            if case.method != "tmatrix":
+                raise ValueError(f"case {case.name!r}: the free-wake placement runs the T-matrix controller only")
+            fr.log = log   # the outer wake iterations
         ans = vs.tmatrix() if case.method == "tmatrix" else vs.ocp()
-        fr, r, acts = vs.plant.rotor, ans["exact"], ans["actuation"]
+        r, acts = ans["exact"], ans["actuation"]
+        if fr.free_wake:
+            r = voltage_answer_on_own_wake(vs, ans)
         b = fr.baseline()
         volts = vs.plant.voltage_report(acts, ans["harmonics_V"], [f.name for f in fr.flap_list])
-        return CaseRecord(
+        rec = CaseRecord(
             name=case.name, kind=KIND, method=case.method, Jv=r.Jv, Jv_baseline=b.Jv, Jv_surrogate=ans.get("Jv_surrogate"),
             flap_power=r.flap_power["P_t"], actuator="hysteresis", voltage=volts,
             flaps=[dict(name=f.name, station=f.station, delta_peak_deg=float(np.max(np.abs(a["delta_deg"]))),
@@ -286,6 +289,12 @@ class FlapPlacementAdapter:
             wall_time_s=ans["wall_time_s"], case_wall_time_s=time.perf_counter() - t0,
             response_solves=ans["response_solves"],
             trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
+        if fr.free_wake:   # as the deflection path: outer iterations of baseline and answer, the warm start
+            rec.details = free_wake_details(fr, r)
+            rec.details["warm_start"] = getattr(fr, "_placement_warm", None) or dict(
+                warm=False, cold=True, stored_for_others=bool(case.option("warm_store")))
+            rec.case_wall_time_s = time.perf_counter() - t0
+        return rec
 
     @staticmethod
     def progress(rec: CaseRecord) -> str:
@@ -301,6 +310,36 @@ class FlapPlacementAdapter:
 
 
 ADAPTER = FlapPlacementAdapter()
+
+
+def _placement_baseline(fr, case: Case):
+    """Solve the baseline of the point's rotor ``fr``: with the free wake from the centre's stored
+    coupling when the case names one (cold if that fails, :func:`.placement_warm.warm_baseline`), and
+    the centre's stored for the others (:func:`.placement_warm.save_start`).  Returns ``fr``."""
+    if case.option("warm_file"):   # the baseline coupling from the centre's (cold if that fails)
+        from .placement_warm import warm_baseline
+
+        fr._placement_warm = warm_baseline(fr, case.option("warm_file"), case.option("warm_from"))
+    else:
+        fr.baseline()
+    if case.option("warm_store") and fr.free_wake:   # the centre: its baseline for the others' starts
+        from .placement_warm import save_start
+
+        save_start(fr, case.option("warm_store"), dict(stations=list(case.option("stations")), mu=case.option("mu")))
+    return fr
+
+
+def voltage_answer_on_own_wake(vs, ans: dict):
+    """A voltage answer of :class:`~periodic_ocp.rotor.flap_voltage.VoltageStudy` (free wake) on its own
+    converged wake: the exact actuator's δ harmonics of the answer (fixed: the hysteresis does not
+    depend on the wake) through :func:`~periodic_ocp.rotor.flap_wake.evaluate_own_wake`, started from
+    the answer on the baseline's frozen wake (``ans["exact"]``).  The FlapResult, ``info["free_wake"]``."""
+    from ..rotor.flap_wake import evaluate_own_wake
+
+    if "own_wake" not in ans:
+        coef = np.radians(np.concatenate([a["delta_coef_deg"] for a in ans["actuation"]]))
+        ans["own_wake"] = evaluate_own_wake(vs.plant.rotor, coef, ans["exact"])
+    return ans["own_wake"]
 
 
 # -- the placement points through the runner ---------------------------------------------------
