@@ -32,7 +32,7 @@ def test_free_wake_hysteresis_file_reads():
     assert st["actuator"] == "hysteresis" and st["controllers"] == ("tmatrix",) and st["warm_start"]
     assert not (st["direct"] or st["epsilon_front"] or st["hessian_check"] or st["speeds"])
     assert cfg["actuator"]["perturbation_V"] == 10.0 and tuple(cfg["actuator"]["harmonics"]) == (2, 3, 4, 5)
-    assert list(cfg["control"]["beta"]) == [6.86e-4]                             # the hysteresis file's beta
+    assert list(cfg["control"]["beta"]) == [1.55e-2]                             # flap_placement_fw.toml's beta
     assert [f.station for f in cfg["flaps"]] == [0.65, 0.83]                     # Table 2 initial layout
 
 
