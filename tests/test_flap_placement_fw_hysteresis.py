@@ -59,11 +59,11 @@ SMALL_FWH = {"model.mode_set": "2F/1L/1T", "grid.n_elements": 12, "inflow.free_w
              "inflow.free_wake.max_outer": 15}
 
 
-@pytest.mark.slow
 def test_point_reports_its_delta_harmonics_on_their_own_wake():
     """The placement point's Jv, P_t (the T-matrix through the exact actuator on the frozen baseline
     wake, the answer on its own wake) equal those of a second path: the record's voltage harmonics
-    through a fresh exact actuator, their δ harmonics on a fresh rotor's own converged wake."""
+    through a fresh exact actuator, their δ harmonics on a fresh rotor's own converged wake
+    (15 s on the 2-core machine: a 30 deg / 1-revolution wake, 2F/1L/1T, 12 elements)."""
     from periodic_ocp.actuators import build_actuator
     from periodic_ocp.rotor.flap_cases import build_flap_rotor
     from periodic_ocp.rotor.flap_voltage import DELTA_HARMONICS, ExactFlapPlant
@@ -78,8 +78,9 @@ def test_point_reports_its_delta_harmonics_on_their_own_wake():
     assert fw["baseline"]["converged"] and fw["method"]["converged"] and fw["outer_iterations"] >= 1
     assert rec.actuator == "hysteresis" and rec.details["warm_start"]["cold"]
 
-    cfg = rp.config
     import dataclasses
+
+    cfg = rp.config
     placed = [dataclasses.replace(f, station=s) for f, s in zip(cfg["flaps"], stations)]
     fr = build_flap_rotor(dict(cfg["model"], mu=0.3), placed, cfg["control"], 0.3,
                           harmonics=range(1, DELTA_HARMONICS + 1))
