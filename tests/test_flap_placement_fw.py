@@ -46,10 +46,12 @@ def test_free_wake_placement_file_reads():
     ("speeds = []", "speeds = [0.2, 0.3]", "study.speeds"),
     ('controllers = ["tmatrix"]', 'controllers = ["tmatrix", "ocp"]', "study.controllers"),
 ])
-def test_refused_free_wake_keys_exit_2_naming_the_key(tmp_path, capsys, old, new, key):
+@pytest.mark.parametrize("problem", ["flap_placement_fw.toml", "flap_placement_fw_hysteresis.toml"])
+def test_refused_free_wake_keys_exit_2_naming_the_key(tmp_path, capsys, old, new, key, problem):
+    # the deflection and the hysteresis actuator on the free wake refuse the same keys
     from periodic_ocp.cli import main
 
-    rc = main(["run", str(_variant(tmp_path, old, new)), "--out", str(tmp_path / "out")])
+    rc = main(["run", str(problem_variant(FW.parent / problem, tmp_path, old, new)), "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err.strip()
     assert rc == 2 and len(err.splitlines()) == 1
     assert re.search(re.escape(key), err) and "free_wake" in err, err

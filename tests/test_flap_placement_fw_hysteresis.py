@@ -8,13 +8,11 @@ Independent references:
   same stations couples its own baseline wake and :func:`~periodic_ocp.rotor.flap_wake.evaluate_own_wake`
   gives Jv and P_t of those δ harmonics (a coarse wake and a small model).
 """
-import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from flap_helpers import problem_variant
 from periodic_ocp.studies.flap_placement import placement_cases, points_problem
 from periodic_ocp.studies.problem import RotorProblem
 from periodic_ocp.studies.runner import run_cases
@@ -34,22 +32,6 @@ def test_free_wake_hysteresis_file_reads():
     assert cfg["actuator"]["perturbation_V"] == 10.0 and tuple(cfg["actuator"]["harmonics"]) == (2, 3, 4, 5)
     assert list(cfg["control"]["beta"]) == [1.55e-2]                             # flap_placement_fw.toml's beta
     assert [f.station for f in cfg["flaps"]] == [0.65, 0.83]                     # Table 2 initial layout
-
-
-@pytest.mark.parametrize("old, new, key", [
-    ("direct = false", "direct = true", "study.direct"),
-    ("epsilon_front = false", "epsilon_front = true", "study.epsilon_front"),
-    ("hessian_check = false", "hessian_check = true", "study.hessian_check"),
-    ("speeds = []", "speeds = [0.2, 0.3]", "study.speeds"),
-    ('controllers = ["tmatrix"]', 'controllers = ["tmatrix", "ocp"]', "study.controllers"),
-])
-def test_refused_free_wake_hysteresis_keys_exit_2_naming_the_key(tmp_path, capsys, old, new, key):
-    from periodic_ocp.cli import main
-
-    rc = main(["run", str(problem_variant(FWH, tmp_path, old, new)), "--out", str(tmp_path / "out")])
-    err = capsys.readouterr().err.strip()
-    assert rc == 2 and len(err.splitlines()) == 1
-    assert re.search(re.escape(key), err), err
 
 
 #: a coarse free wake and a small blade model for the second-path test (speed, not accuracy)
