@@ -252,11 +252,8 @@ class FlapPlacementAdapter:
             wall_time_s=r.wall_time_s, case_wall_time_s=time.perf_counter() - t0,
             response_solves=r.response_solves,
             trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
-        if fr.free_wake:   # outer wake iterations of the baseline and of the answer (Jv on the frozen wake)
-            rec.details = free_wake_details(fr, r)
-            warm = getattr(fr, "_placement_warm", None)   # how the baseline coupling was started
-            rec.details["warm_start"] = warm or dict(warm=False, cold=True,
-                                                     stored_for_others=bool(case.option("warm_store")))
+        if fr.free_wake:
+            rec.details = _free_wake_point_details(fr, r, case)
         return rec
 
     @staticmethod
@@ -289,11 +286,8 @@ class FlapPlacementAdapter:
             wall_time_s=ans["wall_time_s"], case_wall_time_s=time.perf_counter() - t0,
             response_solves=ans["response_solves"],
             trim={k: v for k, v in r.rotor.trim.items() if k.endswith("_deg")})
-        if fr.free_wake:   # as the deflection path: outer iterations of baseline and answer, the warm start
-            rec.details = free_wake_details(fr, r)
-            rec.details["warm_start"] = getattr(fr, "_placement_warm", None) or dict(
-                warm=False, cold=True, stored_for_others=bool(case.option("warm_store")))
-            rec.case_wall_time_s = time.perf_counter() - t0
+        if fr.free_wake:   # as the deflection path
+            rec.details = _free_wake_point_details(fr, r, case)
         return rec
 
     @staticmethod
@@ -310,6 +304,16 @@ class FlapPlacementAdapter:
 
 
 ADAPTER = FlapPlacementAdapter()
+
+
+def _free_wake_point_details(fr, r, case: Case) -> dict:
+    """A free-wake point's record ``details`` (deflection and voltage paths alike): the outer wake
+    iterations of its baseline and of the answer ``r`` (:func:`.flap.free_wake_details`, Jv on the
+    frozen wake there) and how its baseline coupling was started (``warm_start``)."""
+    d = free_wake_details(fr, r)
+    d["warm_start"] = getattr(fr, "_placement_warm", None) or dict(
+        warm=False, cold=True, stored_for_others=bool(case.option("warm_store")))
+    return d
 
 
 def _placement_baseline(fr, case: Case):
